@@ -1,0 +1,13 @@
+# The panoview command-line program: wires core, io and renderer together.
+add_executable(panoview
+  main.cpp
+  paths.cpp
+  render_command.cpp
+  demo_data.cpp)
+target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer
+  CLI11::CLI11 spdlog::spdlog OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)
+target_compile_definitions(panoview PRIVATE
+  PANOVIEW_DEFAULT_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
+  PANOVIEW_DEFAULT_ASSET_DIR="${PANOVIEW_ASSET_DIR}"
+  PANOVIEW_VERSION="${PROJECT_VERSION}")
+add_dependencies(panoview panoview_shaders_checked)

@@ -1,0 +1,31 @@
+// panoview: low-latency stereoscopic VR teleoperation. Subcommands in commands.hpp.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "panoview/core/error.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"panoview " PANOVIEW_VERSION ": panoramic stereo reconstruction for robot teleoperation"};
+    app.require_subcommand(1);
+    std::string log_level = "info";
+    app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+    app.parse_complete_callback([&] { spdlog::set_level(spdlog::level::from_str(log_level)); });
+    spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+    panoview::app::add_render_command(app);
+    panoview::app::add_demo_data_command(app);
+    panoview::app::add_info_command(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const panoview::Error& e) {
+        spdlog::error("{}", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        spdlog::error("unexpected error: {}", e.what());
+        return 1;
+    }
+    return 0;
+}

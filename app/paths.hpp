@@ -1,0 +1,13 @@
+#pragma once
+#include <filesystem>
+
+namespace panoview::app {
+
+/// Shader directory: $PANOVIEW_SHADER_DIR, else the source tree's shaders/.
+std::filesystem::path shader_dir();
+/// Asset directory: $PANOVIEW_ASSET_DIR, else the source tree's assets/.
+std::filesystem::path asset_dir();
+/// An HMD profile by name (assets/hmd/NAME.json) or by path.
+std::filesystem::path hmd_profile_path(const std::string& name_or_path);
+
+}  // namespace panoview::app

@@ -1,0 +1,146 @@
+// panoview render: splice a directory of stamped frames and write the HMD view and atlases.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <sstream>
+
+#include "commands.hpp"
+#include "panoview/core/error.hpp"
+#include "panoview/gl/gl.hpp"
+#include "panoview/io/camera_yaml.hpp"
+#include "panoview/io/frame_index.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
+#include "panoview/io/image_io.hpp"
+#include "panoview/renderer/panorama_renderer.hpp"
+#include "paths.hpp"
+
+namespace panoview::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RenderOptions {
+    fs::path frames_dir;
+    fs::path index, left_camera, right_camera;
+    std::string hmd = "dk2";
+    double yaw = 0, pitch = 0, roll = 0;
+    std::string mode = "panoramic";
+    fs::path out = "panoview-out/hmd.png";
+    fs::path atlas_dir;
+    std::string atlas_size = "4096x2048";
+    double radius = 3.0;
+    std::vector<std::string> overlays;
+    std::string backend = "spirv";
+    long long display_time_ns = -1;
+    bool gl_debug = false;
+};
+
+AtlasSize parse_size(const std::string& s) {
+    AtlasSize a;
+    char x = 0;
+    std::istringstream in(s);
+    if (!(in >> a.width >> x >> a.height) || x != 'x' || !in.eof())
+        throw Error("--atlas-size", "'" + s + "' is not WIDTHxHEIGHT");
+    return a;
+}
+
+void run_render(const RenderOptions& o) {
+    const fs::path index = o.index.empty() ? o.frames_dir / "index.csv" : o.index;
+    const fs::path lcam = o.left_camera.empty() ? o.frames_dir / "left.yaml" : o.left_camera;
+    const fs::path rcam = o.right_camera.empty() ? o.frames_dir / "right.yaml" : o.right_camera;
+    const std::array<CameraModel, 2> cameras{io::load_camera_yaml(lcam), io::load_camera_yaml(rcam)};
+    const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
+    const auto records = io::read_frame_index(index);
+    const YprDeg view{o.yaw, o.pitch, o.roll};
+    if (!view.is_finite()) throw Error("render", "HMD orientation must be finite");
+
+    gl::HeadlessContext ctx({o.gl_debug});
+    spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
+
+    renderer::RendererConfig cfg;
+    cfg.atlas = parse_size(o.atlas_size);
+    cfg.sphere_radius_m = o.radius;
+    cfg.shader_dir = shader_dir();
+    cfg.shader_backend = gl::parse_backend(o.backend);
+    renderer::PanoramaRenderer r(cfg, cameras, hmd);
+
+    TimeNs newest = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& rec : records) {
+        StampedFrame f;
+        f.stamp = rec.stamp;
+        try {
+            f.image = std::make_shared<Image>(io::read_image(rec.image));
+            r.splice(f);
+        } catch (const Error& e) {
+            throw Error(index.string() + ":" + std::to_string(rec.line), e.what());
+        }
+        newest = std::max(newest, rec.stamp.capture_time_ns);
+    }
+    renderer::ViewParams vp;
+    vp.hmd = view;
+    vp.mode = renderer::parse_view_mode(o.mode);
+    vp.display_time_ns = o.display_time_ns >= 0 ? o.display_time_ns : newest;
+    for (const auto& ov : o.overlays) {
+        if (ov == "footprint")
+            vp.overlays |= renderer::kOverlayFootprint;
+        else if (ov == "age")
+            vp.overlays |= renderer::kOverlayAgeTint;
+        else if (ov != "none")
+            throw Error("--overlay", "unknown overlay '" + ov + "' (footprint, age, none)");
+    }
+    r.render(vp);
+    gl::finish();
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    spdlog::info("spliced {} frames into {}x{} atlases and rendered {} {}x{} ({}) in {:.0f} ms",
+                 r.stats().frames_spliced, cfg.atlas.width, cfg.atlas.height, hmd.name, hmd.panel_width_px(),
+                 hmd.panel_height_px(), renderer::view_mode_name(vp.mode), ms);
+
+    io::write_image(o.out, r.read_output());
+    spdlog::info("wrote {}", o.out.string());
+    const fs::path adir = o.atlas_dir.empty() ? o.out.parent_path() : o.atlas_dir;
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const fs::path p = adir / (std::string("atlas_") + eye_name(e) + ".png");
+        io::write_image(p, r.read_atlas(e));
+        spdlog::info("wrote {}", p.string());
+    }
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* c = app.add_subcommand("render", "Splice a directory of stamped frames; write the HMD view and atlases");
+    c->add_option("--frames", o->frames_dir, "directory with index.csv, left.yaml, right.yaml")->required();
+    c->add_option("--index", o->index, "frame index CSV (default FRAMES/index.csv)");
+    c->add_option("--left-camera", o->left_camera, "left camera YAML (default FRAMES/left.yaml)");
+    c->add_option("--right-camera", o->right_camera, "right camera YAML (default FRAMES/right.yaml)");
+    c->add_option("--hmd", o->hmd, "HMD profile: a name in assets/hmd or a JSON path")->capture_default_str();
+    c->add_option("--yaw", o->yaw, "HMD yaw, degrees (positive turns left)")->capture_default_str();
+    c->add_option("--pitch", o->pitch, "HMD pitch, degrees (positive looks up)")->capture_default_str();
+    c->add_option("--roll", o->roll, "HMD roll, degrees")->capture_default_str();
+    c->add_option("--mode", o->mode, "panoramic or direct")->capture_default_str();
+    c->add_option("--out", o->out, "HMD image (PNG)")->capture_default_str();
+    c->add_option("--atlas-dir", o->atlas_dir, "where atlas_left.png/atlas_right.png go (default: beside --out)");
+    c->add_option("--atlas-size", o->atlas_size, "atlas WIDTHxHEIGHT")->capture_default_str();
+    c->add_option("--radius", o->radius, "panorama sphere radius in metres (0 = infinitely far)")->capture_default_str();
+    c->add_option("--overlay", o->overlays, "footprint, age (repeatable)")->delimiter(',');
+    c->add_option("--shader-backend", o->backend, "spirv or glsl")->capture_default_str();
+    c->add_option("--display-time-ns", o->display_time_ns, "display time for the age tint (default: newest frame)");
+    c->add_flag("--gl-debug", o->gl_debug, "GL debug context, messages to the log");
+    c->callback([o] { run_render(*o); });
+}
+
+void add_info_command(CLI::App& app) {
+    CLI::App* c = app.add_subcommand("info", "Print the headless GL driver and the data paths");
+    c->callback([] {
+        gl::HeadlessContext ctx;
+        spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
+        spdlog::info("max compute invocations per group: {}", ctx.info().max_compute_work_group_invocations);
+        spdlog::info("shaders: {}", shader_dir().string());
+        spdlog::info("assets: {}", asset_dir().string());
+    });
+}
+
+}  // namespace panoview::app

@@ -1,0 +1,77 @@
+#pragma once
+// A head-mounted display as data: panel, refresh, lens geometry and the lens distortion
+// model OpenHMD calls "universal" (a PanoTools-style radial polynomial with per-channel
+// scales for chromatic aberration). The functions below are the CPU reference of the
+// stereo pass and bake its distortion mesh.
+//
+// Per-eye panel coordinates: pixels of one eye's viewport, x right, y down, (0,0) the
+// top-left corner of the top-left pixel (so that pixel (i,j) has its centre at i+0.5, j+0.5).
+// Eye-space tangents: (tan right, tan up) of the ray through the lens.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "panoview/core/orientation.hpp"
+
+namespace panoview {
+
+enum class Eye : int { Left = 0, Right = 1 };
+constexpr const char* eye_name(Eye e) { return e == Eye::Left ? "left" : "right"; }
+
+struct LensGeometry {
+    Vec2 centre_m;  ///< lens axis on the eye's viewport, metres from its top-left corner
+};
+
+struct HmdProfile {
+    std::string name;
+    std::string source;  ///< where the numbers come from
+    int eye_width_px = 0;
+    int eye_height_px = 0;
+    double refresh_hz = 60.0;
+    double viewport_width_m = 0;   ///< one eye's share of the panel
+    double viewport_height_m = 0;
+    double eye_to_screen_m = 0;    ///< distance at which panel metres become tangents
+    double warp_scale_m = 0;       ///< normalises lens radius for the polynomial
+    std::array<LensGeometry, 2> lens;
+    /// Universal distortion: scale(r) = k[3] + k[2] r + k[1] r^2 + k[0] r^3 (OpenHMD order).
+    std::array<double, 4> distortion_k{0, 0, 0, 1};
+    /// Per colour channel (r, g, b) radial scale applied after distortion.
+    std::array<double, 3> aberration{1, 1, 1};
+    /// Per-eye calibration rotation (P_Pcalib in the paper), head frame.
+    std::array<YprDeg, 2> eye_calibration{};
+
+    int panel_width_px() const { return 2 * eye_width_px; }
+    int panel_height_px() const { return eye_height_px; }
+    bool has_distortion() const;
+    bool has_aberration() const;
+    void validate(const std::string& where) const;
+
+    /// A distortion-free profile whose every eye is the pinhole camera fx = fy, (cx, cy):
+    /// used to view the atlas through a robot camera's own intrinsics.
+    static HmdProfile pinhole(int width, int height, double f_px, double cx, double cy,
+                              double refresh_hz = 60.0);
+};
+
+/// Panel pixel -> eye-space tangent for one colour channel (0 r, 1 g, 2 b).
+Vec2 lens_tangent(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel);
+
+/// Inverse of lens_tangent (Newton on the radial polynomial); nullopt where no panel
+/// point maps to that tangent (beyond the polynomial's monotonic range).
+std::optional<Vec2> lens_panel_from_tangent(const HmdProfile& hmd, Eye eye, const Vec2& tangent,
+                                            int channel);
+
+/// Unit ray in the eye's REP-103 frame (x fwd, y left, z up) for a tangent.
+Vec3 eye_ray_from_tangent(const Vec2& tangent);
+
+/// Distortion mesh for the stereo pass: a (cols+1) x (rows+1) vertex grid over one eye's
+/// viewport. Per vertex: ndc x, ndc y (of the eye viewport), then tangents r.xy g.xy b.xy.
+struct LensMesh {
+    int cols = 0, rows = 0;
+    std::vector<float> vertices;  ///< 8 floats per vertex
+    std::vector<unsigned> indices;
+    static constexpr int kFloatsPerVertex = 8;
+};
+LensMesh bake_lens_mesh(const HmdProfile& hmd, Eye eye, int cols, int rows);
+
+}  // namespace panoview

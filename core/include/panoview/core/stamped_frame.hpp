@@ -1,0 +1,25 @@
+#pragma once
+// One eye image as the robot captured it: the unit of work of the whole pipeline.
+#include <cstdint>
+#include <memory>
+
+#include "panoview/core/clock.hpp"
+#include "panoview/core/hmd_profile.hpp"
+#include "panoview/core/image.hpp"
+#include "panoview/core/orientation.hpp"
+
+namespace panoview {
+
+struct FrameStamp {
+    Eye eye = Eye::Left;
+    std::uint64_t sequence = 0;
+    TimeNs capture_time_ns = 0;  ///< exposure time, on the operator's clock once synchronised
+    YprDeg head;                 ///< head orientation at capture (encoder, interpolated)
+};
+
+struct StampedFrame {
+    FrameStamp stamp;
+    std::shared_ptr<const Image> image;  ///< shared: queues and recorders hold it without copies
+};
+
+}  // namespace panoview

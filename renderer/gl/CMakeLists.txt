@@ -1,0 +1,9 @@
+# The thin GL layer: the only target that sees EGL/GL headers (epoxy stays PRIVATE).
+add_library(panoview_gl STATIC
+  src/egl_context.cpp
+  src/gl_objects.cpp
+  src/shader_compiler.cpp)
+add_library(panoview::gl ALIAS panoview_gl)
+target_include_directories(panoview_gl PUBLIC include)
+target_link_libraries(panoview_gl PUBLIC panoview::core
+  PRIVATE PkgConfig::EPOXY panoview::shaderc spdlog::spdlog)

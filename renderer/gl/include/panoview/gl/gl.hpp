@@ -1,0 +1,196 @@
+#pragma once
+// The thin GL layer: typed RAII objects over OpenGL 4.5 core. This folder is the only
+// place in panoview that includes EGL or GL headers; everything else uses these types.
+// Every call that can fail checks glGetError and throws panoview::Error naming the call.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panoview/core/image.hpp"
+
+namespace panoview::gl {
+
+struct ContextInfo {
+    std::string vendor, renderer, version, glsl_version;
+    bool spirv = false;  ///< GL_ARB_gl_spirv available
+    int max_compute_work_group_invocations = 0;
+    std::string summary() const;
+};
+
+/// A GL 4.5 core context with no window: Mesa's surfaceless EGL platform, or EGL's
+/// device platform (NVIDIA) when surfaceless is absent. Current on the creating thread.
+class HeadlessContext {
+public:
+    struct Options {
+        bool debug = false;  ///< debug context; GL debug messages routed to the log
+    };
+    explicit HeadlessContext(const Options& opts);
+    HeadlessContext() : HeadlessContext(Options{}) {}
+    ~HeadlessContext();
+    HeadlessContext(const HeadlessContext&) = delete;
+    HeadlessContext& operator=(const HeadlessContext&) = delete;
+    const ContextInfo& info() const { return info_; }
+    const std::string& platform() const { return platform_; }
+
+private:
+    void* display_ = nullptr;
+    void* context_ = nullptr;
+    std::string platform_;
+    ContextInfo info_;
+};
+
+/// Reads vendor/renderer/version of the current context.
+ContextInfo query_context_info();
+/// Routes GL debug output of the current context to the log (needs a debug context).
+void enable_debug_output();
+/// Throws panoview::Error("gl: <where>", ...) if the GL error flag is set.
+void check(const char* where);
+
+/// Move-only owner of one GL object name.
+class Handle {
+public:
+    Handle() = default;
+    Handle(unsigned id, void (*deleter)(unsigned)) : id_(id), deleter_(deleter) {}
+    Handle(Handle&& o) noexcept : id_(o.id_), deleter_(o.deleter_) { o.id_ = 0; }
+    Handle& operator=(Handle&& o) noexcept;
+    ~Handle() { reset(); }
+    void reset();
+    unsigned id() const { return id_; }
+    explicit operator bool() const { return id_ != 0; }
+
+private:
+    unsigned id_ = 0;
+    void (*deleter_)(unsigned) = nullptr;
+};
+
+enum class TexFormat { Rgba8, Rg32ui, Rgba16f, Rgba32f };
+enum class Filter { Nearest, Linear };
+enum class Wrap { ClampToEdge, RepeatXClampY };
+enum class Access { Read, Write, ReadWrite };
+
+class Buffer;
+
+class Texture2D {
+public:
+    Texture2D() = default;
+    Texture2D(int width, int height, TexFormat format);
+    int width() const { return w_; }
+    int height() const { return h_; }
+    TexFormat format() const { return format_; }
+    unsigned id() const { return h.id(); }
+    void set_sampling(Filter f, Wrap w);
+    /// Upload a whole image (its pixel format must match the texture's channel count).
+    void upload(const Image& img);
+    /// Upload from a pixel buffer object at a byte offset (no client-memory stall).
+    void upload_from(const Buffer& pbo, std::size_t offset, PixelFormat fmt, int width, int height);
+    void clear_zero();
+    /// Read back as RGBA8 (Rgba8 textures only). Tests and export only: it stalls.
+    Image read_rgba8() const;
+    /// Read back raw 32-bit pairs (Rg32ui textures only).
+    std::vector<std::uint32_t> read_rg32ui() const;
+    void bind_sampler(int unit) const;
+    void bind_image(int unit, Access access) const;
+
+private:
+    Handle h;
+    int w_ = 0, h_ = 0;
+    TexFormat format_ = TexFormat::Rgba8;
+};
+
+class Buffer {
+public:
+    enum class Usage { Static, Dynamic, PersistentWrite };
+    Buffer() = default;
+    Buffer(std::size_t bytes, Usage usage, const void* data = nullptr);
+    unsigned id() const { return h.id(); }
+    std::size_t size() const { return size_; }
+    void write(std::size_t offset, const void* data, std::size_t bytes);
+    /// Persistent, coherent write mapping (Usage::PersistentWrite only).
+    std::uint8_t* mapped() const { return mapped_; }
+    void bind_uniform(int binding) const;
+    void bind_uniform_range(int binding, std::size_t offset, std::size_t bytes) const;
+    void bind_storage(int binding) const;
+
+private:
+    Handle h;
+    std::size_t size_ = 0;
+    std::uint8_t* mapped_ = nullptr;
+};
+
+/// A GPU fence; waits are bounded so a lost GPU never hangs the caller forever.
+class Fence {
+public:
+    Fence() = default;
+    ~Fence();
+    Fence(Fence&& o) noexcept : sync_(o.sync_) { o.sync_ = nullptr; }
+    Fence& operator=(Fence&& o) noexcept;
+    void insert();
+    bool signalled() const;
+    /// Returns false if not signalled within timeout_ns.
+    bool wait(std::int64_t timeout_ns) const;
+
+private:
+    void* sync_ = nullptr;
+};
+
+enum class ShaderStage { Vertex, Fragment, Compute };
+
+/// A linked program. Built from SPIR-V or GLSL source by renderer's ShaderCompiler.
+class Program {
+public:
+    struct Stage {
+        ShaderStage stage;
+        std::string name;                 ///< for messages: the file it came from
+        std::vector<std::uint32_t> spirv; ///< used when non-empty
+        std::string glsl;                 ///< used otherwise
+    };
+    Program() = default;
+    explicit Program(const std::vector<Stage>& stages);
+    unsigned id() const { return h.id(); }
+    void use() const;
+    explicit operator bool() const { return bool(h); }
+
+private:
+    Handle h;
+};
+
+/// A colour-only framebuffer over one texture.
+class Framebuffer {
+public:
+    Framebuffer() = default;
+    explicit Framebuffer(const Texture2D& color);
+    void bind() const;
+    static void bind_default();
+
+private:
+    Handle h;
+};
+
+/// Interleaved float vertices + 32-bit indices, attributes given as component counts.
+class Mesh {
+public:
+    Mesh() = default;
+    Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
+         const std::vector<int>& attribute_sizes);
+    void draw() const;
+
+private:
+    Handle vao_;
+    Buffer vbo_, ibo_;
+    int index_count_ = 0;
+};
+
+/// GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT of the current context.
+int uniform_buffer_offset_alignment();
+void viewport(int x, int y, int w, int h);
+void clear_color(float r, float g, float b, float a);
+void dispatch_compute(unsigned gx, unsigned gy, unsigned gz);
+/// Makes image writes visible to later image loads, texture fetches and framebuffer reads.
+void barrier_images_and_textures();
+void barrier_pixel_buffers();
+void flush();
+void finish();
+
+}  // namespace panoview::gl

@@ -1,0 +1,104 @@
+#include <spdlog/spdlog.h>
+
+#include <vector>
+
+#include "gl_headers.hpp"
+#include "panoview/core/error.hpp"
+#include "panoview/gl/gl.hpp"
+
+namespace panoview::gl {
+
+namespace {
+
+const char* egl_error_name(EGLint e) {
+    switch (e) {
+        case EGL_SUCCESS: return "EGL_SUCCESS";
+        case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
+        case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
+        case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
+        case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
+        case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
+        case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
+        case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
+        case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
+        case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
+        default: return "EGL error";
+    }
+}
+
+[[noreturn]] void egl_fail(const std::string& what) {
+    throw Error("egl", what + " failed (" + egl_error_name(eglGetError()) + ")");
+}
+
+bool has_extension(const char* list, const char* name) {
+    if (!list) return false;
+    const std::string s = std::string(" ") + list + " ";
+    return s.find(std::string(" ") + name + " ") != std::string::npos;
+}
+
+// Surfaceless first (Mesa: llvmpipe or a GPU driver); then each EGL device (NVIDIA).
+EGLDisplay open_display(std::string& platform) {
+    const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+    if (has_extension(client, "EGL_MESA_platform_surfaceless")) {
+        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+        if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
+            platform = "surfaceless";
+            return d;
+        }
+    }
+    if (has_extension(client, "EGL_EXT_platform_device")) {
+        EGLint n = 0;
+        eglQueryDevicesEXT(0, nullptr, &n);
+        std::vector<EGLDeviceEXT> devices(std::max(n, 0));
+        if (n > 0 && eglQueryDevicesEXT(n, devices.data(), &n)) {
+            for (EGLint i = 0; i < n; ++i) {
+                EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+                if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
+                    platform = "device " + std::to_string(i);
+                    return d;
+                }
+            }
+        }
+    }
+    throw Error("egl", "no headless EGL display: neither EGL_MESA_platform_surfaceless nor an "
+                       "EGL device could be initialised (is Mesa's libegl-mesa0 installed?)");
+}
+
+}  // namespace
+
+HeadlessContext::HeadlessContext(const Options& opts) {
+    EGLDisplay dpy = open_display(platform_);
+    display_ = dpy;
+    if (!eglBindAPI(EGL_OPENGL_API)) egl_fail("eglBindAPI(EGL_OPENGL_API)");
+    // EGL's default surface type is "window", which a headless display has none of.
+    const EGLint cfg_attr[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    EGLConfig cfg = nullptr;
+    EGLint ncfg = 0;
+    if (!eglChooseConfig(dpy, cfg_attr, &cfg, 1, &ncfg) || ncfg < 1) {
+        if (!has_extension(eglQueryString(dpy, EGL_EXTENSIONS), "EGL_KHR_no_config_context"))
+            egl_fail("eglChooseConfig (pbuffer-capable OpenGL config)");
+        cfg = EGL_NO_CONFIG_KHR;
+    }
+    const EGLint ctx_attr[] = {EGL_CONTEXT_MAJOR_VERSION, 4,
+                               EGL_CONTEXT_MINOR_VERSION, 5,
+                               EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                               EGL_CONTEXT_OPENGL_DEBUG, opts.debug ? EGL_TRUE : EGL_FALSE,
+                               EGL_NONE};
+    EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attr);
+    if (ctx == EGL_NO_CONTEXT) egl_fail("eglCreateContext (OpenGL 4.5 core)");
+    context_ = ctx;
+    if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) egl_fail("eglMakeCurrent (no surface)");
+    info_ = query_context_info();
+    if (opts.debug) enable_debug_output();
+}
+
+HeadlessContext::~HeadlessContext() {
+    auto dpy = static_cast<EGLDisplay>(display_);
+    if (dpy) {
+        eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (context_) eglDestroyContext(dpy, static_cast<EGLContext>(context_));
+        eglTerminate(dpy);
+    }
+}
+
+}  // namespace panoview::gl

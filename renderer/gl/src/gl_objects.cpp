@@ -1,0 +1,378 @@
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "gl_headers.hpp"
+#include "panoview/core/error.hpp"
+#include "panoview/gl/gl.hpp"
+
+namespace panoview::gl {
+
+namespace {
+
+const char* gl_error_name(GLenum e) {
+    switch (e) {
+        case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+        case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+        case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+        case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+        case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+        default: return "unknown GL error";
+    }
+}
+
+std::string gl_string(GLenum name) {
+    const auto* s = reinterpret_cast<const char*>(glGetString(name));
+    return s ? s : "";
+}
+
+struct FormatInfo {
+    GLenum internal, format, type;
+};
+FormatInfo format_info(TexFormat f) {
+    switch (f) {
+        case TexFormat::Rgba8: return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE};
+        case TexFormat::Rg32ui: return {GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT};
+        case TexFormat::Rgba16f: return {GL_RGBA16F, GL_RGBA, GL_HALF_FLOAT};
+        case TexFormat::Rgba32f: return {GL_RGBA32F, GL_RGBA, GL_FLOAT};
+    }
+    return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE};
+}
+
+GLenum client_format(PixelFormat f) {
+    switch (f) {
+        case PixelFormat::Bgr8: return GL_BGR;
+        case PixelFormat::Bgra8: return GL_BGRA;
+        case PixelFormat::Rgba8: return GL_RGBA;
+    }
+    return GL_RGBA;
+}
+
+void GLAPIENTRY debug_callback(GLenum, GLenum type, GLuint id, GLenum severity, GLsizei,
+                               const GLchar* message, const void*) {
+    if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) {
+        spdlog::debug("gl debug [{}]: {}", id, message);
+    } else if (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH) {
+        spdlog::error("gl debug [{}]: {}", id, message);
+    } else {
+        spdlog::warn("gl debug [{}]: {}", id, message);
+    }
+}
+
+}  // namespace
+
+std::string ContextInfo::summary() const {
+    return "GL vendor: " + vendor + " | renderer: " + renderer + " | version: " + version +
+           " | GLSL " + glsl_version + (spirv ? " | ARB_gl_spirv" : "");
+}
+
+ContextInfo query_context_info() {
+    ContextInfo i;
+    i.vendor = gl_string(GL_VENDOR);
+    i.renderer = gl_string(GL_RENDERER);
+    i.version = gl_string(GL_VERSION);
+    i.glsl_version = gl_string(GL_SHADING_LANGUAGE_VERSION);
+    i.spirv = epoxy_has_gl_extension("GL_ARB_gl_spirv");
+    glGetIntegerv(GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS, &i.max_compute_work_group_invocations);
+    if (epoxy_gl_version() < 45)
+        throw Error("gl", "OpenGL 4.5 is required, the context offers " + i.version);
+    return i;
+}
+
+void enable_debug_output() {
+    glEnable(GL_DEBUG_OUTPUT);
+    glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    glDebugMessageCallback(debug_callback, nullptr);
+}
+
+void check(const char* where) {
+    GLenum e = glGetError();
+    if (e == GL_NO_ERROR) return;
+    std::string msg = gl_error_name(e);
+    while ((e = glGetError()) != GL_NO_ERROR) msg += std::string(", ") + gl_error_name(e);
+    throw Error(std::string("gl: ") + where, msg);
+}
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+    if (this != &o) {
+        reset();
+        id_ = o.id_;
+        deleter_ = o.deleter_;
+        o.id_ = 0;
+    }
+    return *this;
+}
+
+void Handle::reset() {
+    if (id_ && deleter_) deleter_(id_);
+    id_ = 0;
+}
+
+// ---- Texture2D -------------------------------------------------------------------------
+
+Texture2D::Texture2D(int width, int height, TexFormat format) : w_(width), h_(height), format_(format) {
+    if (width <= 0 || height <= 0) throw Error("gl: Texture2D", "size must be positive");
+    GLint max_size = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+    if (width > max_size || height > max_size)
+        throw Error("gl: Texture2D", std::to_string(width) + "x" + std::to_string(height) +
+                                         " exceeds GL_MAX_TEXTURE_SIZE " + std::to_string(max_size));
+    GLuint id = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &id);
+    h = Handle(id, [](unsigned i) { glDeleteTextures(1, &i); });
+    glTextureStorage2D(id, 1, format_info(format).internal, width, height);
+    set_sampling(Filter::Nearest, Wrap::ClampToEdge);
+    check("Texture2D storage");
+}
+
+void Texture2D::set_sampling(Filter f, Wrap w) {
+    const GLint filter = f == Filter::Linear ? GL_LINEAR : GL_NEAREST;
+    glTextureParameteri(id(), GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(id(), GL_TEXTURE_MAG_FILTER, filter);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_S, w == Wrap::RepeatXClampY ? GL_REPEAT : GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
+void Texture2D::upload(const Image& img) {
+    if (img.width != w_ || img.height != h_)
+        throw Error("gl: Texture2D::upload", "image size does not match the texture");
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(id(), 0, 0, 0, w_, h_, client_format(img.format), GL_UNSIGNED_BYTE, img.pixels.data());
+    check("Texture2D::upload");
+}
+
+void Texture2D::upload_from(const Buffer& pbo, std::size_t offset, PixelFormat fmt, int width, int height) {
+    if (width != w_ || height != h_)
+        throw Error("gl: Texture2D::upload_from", "image size does not match the texture");
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo.id());
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(id(), 0, 0, 0, width, height, client_format(fmt), GL_UNSIGNED_BYTE,
+                        reinterpret_cast<const void*>(offset));
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    check("Texture2D::upload_from");
+}
+
+void Texture2D::clear_zero() {
+    const auto fi = format_info(format_);
+    const std::uint32_t zero[4] = {0, 0, 0, 0};
+    glClearTexImage(id(), 0, fi.format, fi.type, zero);
+    check("Texture2D::clear_zero");
+}
+
+Image Texture2D::read_rgba8() const {
+    if (format_ != TexFormat::Rgba8) throw Error("gl: Texture2D::read_rgba8", "not an rgba8 texture");
+    Image img(w_, h_, PixelFormat::Rgba8);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(img.pixels.size()),
+                      img.pixels.data());
+    check("Texture2D::read_rgba8");
+    return img;
+}
+
+std::vector<std::uint32_t> Texture2D::read_rg32ui() const {
+    if (format_ != TexFormat::Rg32ui) throw Error("gl: Texture2D::read_rg32ui", "not an rg32ui texture");
+    std::vector<std::uint32_t> v(static_cast<size_t>(w_) * h_ * 2);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTextureImage(id(), 0, GL_RG_INTEGER, GL_UNSIGNED_INT, static_cast<GLsizei>(v.size() * 4), v.data());
+    check("Texture2D::read_rg32ui");
+    return v;
+}
+
+void Texture2D::bind_sampler(int unit) const { glBindTextureUnit(unit, id()); }
+
+void Texture2D::bind_image(int unit, Access access) const {
+    const GLenum a = access == Access::Read ? GL_READ_ONLY : access == Access::Write ? GL_WRITE_ONLY : GL_READ_WRITE;
+    glBindImageTexture(unit, id(), 0, GL_FALSE, 0, a, format_info(format_).internal);
+}
+
+// ---- Buffer ----------------------------------------------------------------------------
+
+Buffer::Buffer(std::size_t bytes, Usage usage, const void* data) : size_(bytes) {
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    h = Handle(id, [](unsigned i) { glDeleteBuffers(1, &i); });
+    GLbitfield flags = 0;
+    if (usage == Usage::Dynamic) flags = GL_DYNAMIC_STORAGE_BIT;
+    if (usage == Usage::PersistentWrite) flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes), data, flags);
+    if (usage == Usage::PersistentWrite) {
+        mapped_ = static_cast<std::uint8_t*>(glMapNamedBufferRange(
+            id, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
+        if (!mapped_) check("Buffer map");
+    }
+    check("Buffer storage");
+}
+
+void Buffer::write(std::size_t offset, const void* data, std::size_t bytes) {
+    if (offset + bytes > size_) throw Error("gl: Buffer::write", "write past the end of the buffer");
+    glNamedBufferSubData(id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes), data);
+}
+
+void Buffer::bind_uniform(int binding) const { glBindBufferBase(GL_UNIFORM_BUFFER, binding, id()); }
+void Buffer::bind_uniform_range(int binding, std::size_t offset, std::size_t bytes) const {
+    glBindBufferRange(GL_UNIFORM_BUFFER, binding, id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes));
+}
+void Buffer::bind_storage(int binding) const { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, id()); }
+
+// ---- Fence -----------------------------------------------------------------------------
+
+Fence::~Fence() {
+    if (sync_) glDeleteSync(static_cast<GLsync>(sync_));
+}
+
+Fence& Fence::operator=(Fence&& o) noexcept {
+    if (this != &o) {
+        if (sync_) glDeleteSync(static_cast<GLsync>(sync_));
+        sync_ = o.sync_;
+        o.sync_ = nullptr;
+    }
+    return *this;
+}
+
+void Fence::insert() {
+    if (sync_) glDeleteSync(static_cast<GLsync>(sync_));
+    sync_ = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+}
+
+bool Fence::signalled() const { return wait(0); }
+
+bool Fence::wait(std::int64_t timeout_ns) const {
+    if (!sync_) return true;
+    const GLenum r = glClientWaitSync(static_cast<GLsync>(sync_), GL_SYNC_FLUSH_COMMANDS_BIT,
+                                      static_cast<GLuint64>(std::max<std::int64_t>(timeout_ns, 0)));
+    return r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED;
+}
+
+// ---- Program ---------------------------------------------------------------------------
+
+namespace {
+
+GLenum stage_enum(ShaderStage s) {
+    switch (s) {
+        case ShaderStage::Vertex: return GL_VERTEX_SHADER;
+        case ShaderStage::Fragment: return GL_FRAGMENT_SHADER;
+        case ShaderStage::Compute: return GL_COMPUTE_SHADER;
+    }
+    return GL_COMPUTE_SHADER;
+}
+
+std::string shader_log(GLuint s) {
+    GLint len = 0;
+    glGetShaderiv(s, GL_INFO_LOG_LENGTH, &len);
+    std::string log(std::max(len, 1), '\0');
+    glGetShaderInfoLog(s, len, nullptr, log.data());
+    return log.c_str();
+}
+
+}  // namespace
+
+Program::Program(const std::vector<Stage>& stages) {
+    const GLuint prog = glCreateProgram();
+    h = Handle(prog, [](unsigned i) { glDeleteProgram(i); });
+    std::vector<GLuint> shaders;
+    for (const Stage& st : stages) {
+        const GLuint s = glCreateShader(stage_enum(st.stage));
+        shaders.push_back(s);
+        if (!st.spirv.empty()) {
+            glShaderBinary(1, &s, GL_SHADER_BINARY_FORMAT_SPIR_V_ARB, st.spirv.data(),
+                           static_cast<GLsizei>(st.spirv.size() * 4));
+            glSpecializeShaderARB(s, "main", 0, nullptr, nullptr);
+        } else {
+            const char* src = st.glsl.c_str();
+            glShaderSource(s, 1, &src, nullptr);
+            glCompileShader(s);
+        }
+        GLint ok = 0;
+        glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            const std::string log = shader_log(s);
+            for (GLuint x : shaders) glDeleteShader(x);
+            throw Error("gl: " + st.name, "driver rejected the shader: " + log);
+        }
+        glAttachShader(prog, s);
+    }
+    glLinkProgram(prog);
+    for (GLuint s : shaders) glDeleteShader(s);
+    GLint ok = 0;
+    glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        GLint len = 0;
+        glGetProgramiv(prog, GL_INFO_LOG_LENGTH, &len);
+        std::string log(std::max(len, 1), '\0');
+        glGetProgramInfoLog(prog, len, nullptr, log.data());
+        throw Error("gl: " + (stages.empty() ? std::string("program") : stages.front().name),
+                    "link failed: " + std::string(log.c_str()));
+    }
+    check("Program link");
+}
+
+void Program::use() const { glUseProgram(id()); }
+
+// ---- Framebuffer, Mesh, state ----------------------------------------------------------
+
+Framebuffer::Framebuffer(const Texture2D& color) {
+    GLuint id = 0;
+    glCreateFramebuffers(1, &id);
+    h = Handle(id, [](unsigned i) { glDeleteFramebuffers(1, &i); });
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, color.id(), 0);
+    const GLenum status = glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) throw Error("gl: Framebuffer", "incomplete framebuffer");
+}
+
+void Framebuffer::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, h.id()); }
+void Framebuffer::bind_default() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
+
+Mesh::Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
+           const std::vector<int>& attribute_sizes)
+    : vbo_(vertices.size() * sizeof(float), Buffer::Usage::Static, vertices.data()),
+      ibo_(indices.size() * sizeof(unsigned), Buffer::Usage::Static, indices.data()),
+      index_count_(static_cast<int>(indices.size())) {
+    GLuint vao = 0;
+    glCreateVertexArrays(1, &vao);
+    vao_ = Handle(vao, [](unsigned i) { glDeleteVertexArrays(1, &i); });
+    int stride = 0;
+    for (int s : attribute_sizes) stride += s;
+    int offset = 0;
+    for (size_t a = 0; a < attribute_sizes.size(); ++a) {
+        glEnableVertexArrayAttrib(vao, static_cast<GLuint>(a));
+        glVertexArrayAttribFormat(vao, static_cast<GLuint>(a), attribute_sizes[a], GL_FLOAT, GL_FALSE,
+                                  static_cast<GLuint>(offset * sizeof(float)));
+        glVertexArrayAttribBinding(vao, static_cast<GLuint>(a), 0);
+        offset += attribute_sizes[a];
+    }
+    glVertexArrayVertexBuffer(vao, 0, vbo_.id(), 0, static_cast<GLsizei>(stride * sizeof(float)));
+    glVertexArrayElementBuffer(vao, ibo_.id());
+    check("Mesh");
+}
+
+void Mesh::draw() const {
+    glBindVertexArray(vao_.id());
+    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+}
+
+int uniform_buffer_offset_alignment() {
+    GLint a = 256;
+    glGetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &a);
+    return std::max(a, 16);
+}
+void viewport(int x, int y, int w, int h) { glViewport(x, y, w, h); }
+void clear_color(float r, float g, float b, float a) {
+    glClearColor(r, g, b, a);
+    glClear(GL_COLOR_BUFFER_BIT);
+}
+void dispatch_compute(unsigned gx, unsigned gy, unsigned gz) {
+    if (gx && gy && gz) glDispatchCompute(gx, gy, gz);
+}
+void barrier_images_and_textures() {
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                    GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+}
+void barrier_pixel_buffers() { glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT); }
+void flush() { glFlush(); }
+void finish() { glFinish(); }
+
+}  // namespace panoview::gl

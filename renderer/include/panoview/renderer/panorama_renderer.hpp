@@ -1,0 +1,129 @@
+#pragma once
+// The heart of panoview: stamped eye frames spliced into per-eye spherical panorama
+// atlases (compute), and a stereo pass that re-projects both atlases through the HMD's
+// lens with the current HMD orientation. Direct mode draws each eye's newest frame
+// head-locked through the same lens pass (the paper's baseline).
+//
+// Threading: all calls on the thread whose GL context is current.
+#include <array>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "panoview/core/hmd_profile.hpp"
+#include "panoview/core/panorama_geometry.hpp"
+#include "panoview/core/stamped_frame.hpp"
+#include "panoview/gl/gl.hpp"
+#include "panoview/gl/shader_compiler.hpp"
+#include "panoview/renderer/pass_params.hpp"
+
+namespace panoview::renderer {
+
+enum class ViewMode { Panoramic, Direct };
+const char* view_mode_name(ViewMode m);
+ViewMode parse_view_mode(const std::string& s);
+
+struct RendererConfig {
+    AtlasSize atlas{4096, 2048};
+    /// Panorama sphere radius; 0 = infinitely far (eye offsets then give no parallax).
+    double sphere_radius_m = 3.0;
+    double feather_px = 12.0;
+    std::filesystem::path shader_dir;
+    gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
+    int lens_mesh_cells = 48;  ///< per side and eye; interpolation error is tested < 0.05 px
+    int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
+};
+
+struct ViewParams {
+    YprDeg hmd;                     ///< current HMD orientation
+    TimeNs display_time_ns = 0;     ///< for the age tint
+    ViewMode mode = ViewMode::Panoramic;
+    std::uint32_t overlays = kOverlayNone;
+    double age_full_tint_s = 5.0;
+    double age_tint_strength = 0.6;
+    double grid_spacing_deg = 10.0;
+    double outline_px = 2.5;        ///< footprint outline width, camera pixels
+};
+
+struct RendererStats {
+    std::uint64_t frames_spliced = 0;
+    std::uint64_t frames_rejected = 0;
+    std::uint64_t texels_dispatched = 0;
+    std::uint64_t upload_waits = 0;  ///< times an upload slot was still in use
+};
+
+class PanoramaRenderer {
+public:
+    PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
+                     const HmdProfile& hmd);
+    ~PanoramaRenderer();
+
+    /// Validate, upload and splice one frame. Throws panoview::Error (and counts the
+    /// rejection) for a frame that does not fit its camera or has a non-finite pose;
+    /// the atlases are untouched then.
+    void splice(const StampedFrame& frame);
+
+    /// Render both eyes into the output texture (panel size, both eyes side by side).
+    void render(const ViewParams& view);
+
+    /// Forget all panorama content.
+    void clear();
+
+    /// Rebuild every shader program from the files. On failure the previous programs stay
+    /// in use and the error is rethrown, so a typo never blanks the display.
+    void reload_shaders();
+    /// Files whose change should trigger reload_shaders().
+    std::vector<std::filesystem::path> shader_files() const;
+
+    void set_hmd(const HmdProfile& hmd);
+
+    const gl::Texture2D& output() const { return output_; }
+    /// Read-backs (stall the GPU: tests, export, the render command; never the display loop).
+    Image read_output() const;  ///< top row first, RGBA
+    Image read_atlas(Eye eye) const;
+    std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
+
+    const RendererConfig& config() const { return cfg_; }
+    const HmdProfile& hmd() const { return hmd_; }
+    const CameraModel& camera(Eye e) const { return cameras_[int(e)]; }
+    const RendererStats& stats() const { return stats_; }
+    /// Newest frame stamp spliced per eye (by capture time), if any.
+    std::optional<FrameStamp> newest(Eye e) const;
+
+private:
+    struct Slot {
+        gl::Buffer pbo;
+        gl::Texture2D texture;
+        gl::Fence fence;
+    };
+    struct EyeState {
+        gl::Texture2D atlas_color;
+        gl::Texture2D atlas_stamp;
+        std::vector<Slot> slots;
+        int next_slot = 0;
+        int newest_slot = -1;
+        FrameStamp newest_stamp;
+        double r2_limit = 0;
+        gl::Mesh lens_mesh;
+    };
+    const gl::Program& program(const std::string& key);
+    void build_lens_meshes();
+
+    RendererConfig cfg_;
+    std::array<CameraModel, 2> cameras_;
+    HmdProfile hmd_;
+    gl::ShaderCompiler compiler_;
+    std::map<std::string, gl::Program> programs_;
+    std::array<EyeState, 2> eyes_;
+    gl::Buffer splice_ubo_;
+    gl::Buffer eye_ubo_;
+    std::size_t eye_ubo_stride_ = 0;
+    gl::Texture2D output_;
+    gl::Framebuffer output_fb_;
+    RendererStats stats_;
+};
+
+}  // namespace panoview::renderer

@@ -1,0 +1,56 @@
+#pragma once
+// Pass descriptions: plain std140 mirrors of the shaders' uniform blocks
+// (shaders/include/*_block.inc.glsl), filled from core types. No GL here.
+#include <cstdint>
+
+#include "panoview/core/clock.hpp"
+#include "panoview/core/panorama_geometry.hpp"
+
+namespace panoview::renderer {
+
+struct CameraBlock {
+    float R_cam_world[16];  // column-major mat4, upper 3x3 used
+    float centre[4];
+    float focal_centre[4];
+    float k[4];
+    float k3_size[4];
+    float limits[4];
+};
+static_assert(sizeof(CameraBlock) == 144, "CameraBlock must match std140");
+
+struct SpliceBlock {
+    CameraBlock cam;
+    std::int32_t rect[4];
+    std::int32_t atlas_size[4];
+    std::uint32_t stamp[4];
+};
+static_assert(sizeof(SpliceBlock) == 192, "SpliceBlock must match std140");
+
+enum Overlay : std::uint32_t {
+    kOverlayNone = 0,
+    kOverlayFootprint = 1,  // shaders: OVERLAY_FOOTPRINT
+    kOverlayAgeTint = 2,    // shaders: OVERLAY_AGE_TINT
+};
+
+struct EyePassBlock {
+    float R_world_view[16];
+    float eye_origin[4];
+    std::int32_t atlas_flags[4];
+    std::uint32_t now[4];
+    float age[4];
+    CameraBlock newest;
+};
+static_assert(sizeof(EyePassBlock) == 272, "EyePassBlock must match std140");
+
+/// Largest undistorted r^2 (normalised coordinates) over the image border, with margin:
+/// beyond it the distortion polynomial is outside its calibrated field.
+double calibrated_r2_limit(const CameraIntrinsics& K);
+
+/// Fill a CameraBlock from a placed camera. `has_frame` = false marks "no frame yet".
+CameraBlock make_camera_block(const PlacedCamera& pc, double radius_m, double feather_px,
+                              double r2_limit, bool has_frame);
+
+void store_mat3(const Mat3& m, float out[16]);
+void store_stamp(TimeNs t, std::uint32_t out[4]);
+
+}  // namespace panoview::renderer

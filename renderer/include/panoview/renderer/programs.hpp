@@ -1,0 +1,22 @@
+#pragma once
+// The renderer's shader programs and their #define variants, in one list: used by the
+// renderer to build them and by the build-time shader check to compile every variant.
+#include <string>
+#include <vector>
+
+#include "panoview/gl/shader_compiler.hpp"
+
+namespace panoview::renderer {
+
+struct ProgramVariant {
+    bool direct = false;     ///< DIRECT_MODE: newest frame head-locked
+    bool chromatic = false;  ///< CHROMATIC: one lookup per colour channel
+};
+
+std::string splice_program_key();
+std::string stereo_program_key(const ProgramVariant& v);
+/// Stages of a program by key; throws panoview::Error for an unknown key.
+std::vector<gl::ShaderSource> program_sources(const std::string& key);
+std::vector<std::string> all_program_keys();
+
+}  // namespace panoview::renderer

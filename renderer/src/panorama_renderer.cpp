@@ -1,0 +1,259 @@
+#include "panoview/renderer/panorama_renderer.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "panoview/core/error.hpp"
+#include "panoview/renderer/programs.hpp"
+
+namespace panoview::renderer {
+
+namespace {
+
+constexpr int kGroupX = 16, kGroupY = 8;  // splice.comp.glsl local size
+constexpr std::int64_t kSlotWaitNs = 200'000'000;
+
+std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
+
+}  // namespace
+
+const char* view_mode_name(ViewMode m) { return m == ViewMode::Panoramic ? "panoramic" : "direct"; }
+
+ViewMode parse_view_mode(const std::string& s) {
+    if (s == "panoramic") return ViewMode::Panoramic;
+    if (s == "direct") return ViewMode::Direct;
+    throw Error("view mode", "unknown mode '" + s + "' (expected panoramic or direct)");
+}
+
+PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
+                                   const HmdProfile& hmd)
+    : cfg_(cfg), cameras_(cameras), hmd_(hmd), compiler_(cfg.shader_dir, cfg.shader_backend) {
+    if (cfg_.atlas.width < 16 || cfg_.atlas.height < 8 || cfg_.atlas.width > 16384 || cfg_.atlas.height > 16384)
+        throw Error("renderer", "atlas size " + std::to_string(cfg_.atlas.width) + "x" +
+                                    std::to_string(cfg_.atlas.height) + " is outside 16x8..16384x16384");
+    if (!std::isfinite(cfg_.sphere_radius_m) || cfg_.sphere_radius_m < 0)
+        throw Error("renderer", "sphere radius must be >= 0 (0 = infinitely far)");
+    if (cfg_.sphere_radius_m > 0) {
+        for (const auto& c : cameras_)
+            if (c.extrinsics.t_head_eye_m.norm() * 2 >= cfg_.sphere_radius_m)
+                throw Error("renderer", "sphere radius must be at least twice the eye offset");
+    }
+    if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
+    hmd_.validate("renderer: hmd profile " + hmd_.name);
+    for (int e = 0; e < 2; ++e) {
+        const CameraIntrinsics& K = cameras_[e].intrinsics;
+        K.validate(std::string("renderer: ") + eye_name(Eye(e)) + " camera");
+        EyeState& s = eyes_[e];
+        s.atlas_color = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rgba8);
+        s.atlas_color.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
+        s.atlas_stamp = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rg32ui);
+        const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
+        for (int i = 0; i < cfg_.frame_slots; ++i) {
+            Slot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
+                      gl::Texture2D(K.width, K.height, gl::TexFormat::Rgba8), gl::Fence()};
+            slot.texture.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
+            s.slots.push_back(std::move(slot));
+        }
+        s.r2_limit = calibrated_r2_limit(K);
+    }
+    splice_ubo_ = gl::Buffer(sizeof(SpliceBlock), gl::Buffer::Usage::Dynamic);
+    eye_ubo_stride_ = round_up(sizeof(EyePassBlock), gl::uniform_buffer_offset_alignment());
+    eye_ubo_ = gl::Buffer(2 * eye_ubo_stride_, gl::Buffer::Usage::Dynamic);
+    set_hmd(hmd_);
+    clear();
+    // Build the programs now: a broken shader is reported at start, not at first use.
+    program(splice_program_key());
+    program(stereo_program_key({false, hmd_.has_aberration()}));
+    program(stereo_program_key({true, hmd_.has_aberration()}));
+}
+
+PanoramaRenderer::~PanoramaRenderer() = default;
+
+void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
+    hmd.validate("renderer: hmd profile " + hmd.name);
+    hmd_ = hmd;
+    build_lens_meshes();
+    if (output_.width() != hmd_.panel_width_px() || output_.height() != hmd_.panel_height_px()) {
+        output_ = gl::Texture2D(hmd_.panel_width_px(), hmd_.panel_height_px(), gl::TexFormat::Rgba8);
+        output_fb_ = gl::Framebuffer(output_);
+    }
+}
+
+void PanoramaRenderer::build_lens_meshes() {
+    for (int e = 0; e < 2; ++e) {
+        const LensMesh m = bake_lens_mesh(hmd_, Eye(e), cfg_.lens_mesh_cells, cfg_.lens_mesh_cells);
+        eyes_[e].lens_mesh = gl::Mesh(m.vertices, m.indices, {2, 2, 2, 2});
+    }
+}
+
+void PanoramaRenderer::clear() {
+    for (auto& s : eyes_) {
+        s.atlas_color.clear_zero();
+        s.atlas_stamp.clear_zero();
+        s.newest_slot = -1;
+        s.newest_stamp = {};
+    }
+}
+
+const gl::Program& PanoramaRenderer::program(const std::string& key) {
+    auto it = programs_.find(key);
+    if (it != programs_.end()) return it->second;
+    return programs_.emplace(key, compiler_.build(program_sources(key))).first->second;
+}
+
+void PanoramaRenderer::reload_shaders() {
+    std::map<std::string, gl::Program> fresh;
+    for (const auto& [key, prog] : programs_) fresh.emplace(key, compiler_.build(program_sources(key)));
+    programs_ = std::move(fresh);  // only when every program built
+}
+
+std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const {
+    const auto s = compiler_.files_read();
+    return {s.begin(), s.end()};
+}
+
+std::optional<FrameStamp> PanoramaRenderer::newest(Eye e) const {
+    const EyeState& s = eyes_[int(e)];
+    if (s.newest_slot < 0) return std::nullopt;
+    return s.newest_stamp;
+}
+
+void PanoramaRenderer::splice(const StampedFrame& f) {
+    const int e = static_cast<int>(f.stamp.eye);
+    const std::string where = std::string("splice: ") + (e == 0 || e == 1 ? eye_name(f.stamp.eye) : "?") +
+                              " frame " + std::to_string(f.stamp.sequence);
+    auto reject = [&](const std::string& why) {
+        ++stats_.frames_rejected;
+        throw Error(where, why);
+    };
+    if (e != 0 && e != 1) reject("eye must be left or right");
+    if (!f.image || f.image->empty()) reject("frame has no image");
+    if (!f.stamp.head.is_finite()) reject("head orientation contains NaN or inf");
+    if (f.stamp.capture_time_ns < 0) reject("capture time is negative");
+    const CameraModel& cam = cameras_[e];
+    const Image& img = *f.image;
+    if (img.width != cam.intrinsics.width || img.height != cam.intrinsics.height)
+        reject("image is " + std::to_string(img.width) + "x" + std::to_string(img.height) + " but the " +
+               eye_name(f.stamp.eye) + " camera is " + std::to_string(cam.intrinsics.width) + "x" +
+               std::to_string(cam.intrinsics.height));
+    if (img.pixels.size() != img.row_bytes() * img.height) reject("image buffer size does not match its header");
+
+    EyeState& s = eyes_[e];
+    // Upload through a persistent-mapped PBO ring; skip the slot showing the newest frame.
+    int slot_index = s.next_slot;
+    if (slot_index == s.newest_slot) slot_index = (slot_index + 1) % int(s.slots.size());
+    s.next_slot = (slot_index + 1) % int(s.slots.size());
+    Slot& slot = s.slots[slot_index];
+    if (!slot.fence.signalled()) {
+        ++stats_.upload_waits;
+        if (!slot.fence.wait(kSlotWaitNs)) reject("GPU did not release an upload buffer within 200 ms");
+    }
+    std::memcpy(slot.pbo.mapped(), img.pixels.data(), img.pixels.size());
+    slot.texture.upload_from(slot.pbo, 0, img.format, img.width, img.height);
+
+    const PlacedCamera pc = place_camera(cam, f.stamp.head);
+    SpliceBlock block{};
+    block.cam = make_camera_block(pc, cfg_.sphere_radius_m, cfg_.feather_px, s.r2_limit, true);
+    block.atlas_size[0] = cfg_.atlas.width;
+    block.atlas_size[1] = cfg_.atlas.height;
+    store_stamp(f.stamp.capture_time_ns, block.stamp);
+
+    program(splice_program_key()).use();
+    s.atlas_color.bind_image(0, gl::Access::ReadWrite);
+    s.atlas_stamp.bind_image(1, gl::Access::ReadWrite);
+    slot.texture.bind_sampler(0);
+    for (const TexelRect& r : atlas_footprint(cfg_.atlas, pc, cfg_.sphere_radius_m)) {
+        block.rect[0] = r.x0;
+        block.rect[1] = r.y0;
+        block.rect[2] = r.w;
+        block.rect[3] = r.h;
+        splice_ubo_.write(0, &block, sizeof(block));
+        splice_ubo_.bind_uniform(0);
+        gl::dispatch_compute((r.w + kGroupX - 1) / kGroupX, (r.h + kGroupY - 1) / kGroupY, 1);
+        stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
+        // Rects of one frame never overlap, but the next frame's may: order them.
+        gl::barrier_images_and_textures();
+    }
+    slot.fence.insert();
+    gl::check("splice");
+    ++stats_.frames_spliced;
+    if (s.newest_slot < 0 || f.stamp.capture_time_ns >= s.newest_stamp.capture_time_ns) {
+        s.newest_slot = slot_index;
+        s.newest_stamp = f.stamp;
+    }
+}
+
+void PanoramaRenderer::render(const ViewParams& v) {
+    if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
+    const bool direct = v.mode == ViewMode::Direct;
+    const gl::Program& prog = program(stereo_program_key({direct, hmd_.has_aberration()}));
+    const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
+
+    std::vector<std::uint8_t> ubo(2 * eye_ubo_stride_, 0);
+    for (int e = 0; e < 2; ++e) {
+        const EyeState& s = eyes_[e];
+        const CameraModel& cam = cameras_[e];
+        const Mat3 R_calib = rotation_from_ypr(hmd_.eye_calibration[e]);
+        EyePassBlock b{};
+        // Direct mode: the view is head-locked (no HMD rotation) and the newest frame is
+        // placed as if the head were at rest, so it is drawn straight in front of the eye.
+        const Mat3 R_world_view = direct ? R_calib : Mat3(R_world_hmd * R_calib);
+        store_mat3(R_world_view, b.R_world_view);
+        const Vec3 origin = direct ? Vec3::Zero()
+                                   : Vec3(R_world_hmd * cam.extrinsics.t_head_eye_m - cam.extrinsics.t_head_eye_m);
+        b.eye_origin[0] = float(origin.x());
+        b.eye_origin[1] = float(origin.y());
+        b.eye_origin[2] = float(origin.z());
+        b.eye_origin[3] = float(direct ? 0.0 : cfg_.sphere_radius_m);
+        b.atlas_flags[0] = cfg_.atlas.width;
+        b.atlas_flags[1] = cfg_.atlas.height;
+        b.atlas_flags[2] = static_cast<std::int32_t>(v.overlays);
+        store_stamp(v.display_time_ns, b.now);
+        b.age[0] = float(v.age_full_tint_s);
+        b.age[1] = float(v.age_tint_strength);
+        b.age[2] = float(std::clamp(v.grid_spacing_deg, 1.0, 90.0));
+        b.age[3] = float(v.outline_px);
+        const bool has = s.newest_slot >= 0;
+        const PlacedCamera pc = place_camera(cam, direct || !has ? YprDeg{} : s.newest_stamp.head);
+        b.newest = make_camera_block(pc, direct ? 0.0 : cfg_.sphere_radius_m, cfg_.feather_px, s.r2_limit, has);
+        std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
+    }
+    eye_ubo_.write(0, ubo.data(), ubo.size());
+
+    output_fb_.bind();
+    prog.use();
+    for (int e = 0; e < 2; ++e) {
+        const EyeState& s = eyes_[e];
+        gl::viewport(e * hmd_.eye_width_px, 0, hmd_.eye_width_px, hmd_.eye_height_px);
+        eye_ubo_.bind_uniform_range(1, e * eye_ubo_stride_, sizeof(EyePassBlock));
+        s.atlas_color.bind_sampler(0);
+        s.atlas_stamp.bind_sampler(1);
+        s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
+        s.lens_mesh.draw();
+    }
+    gl::Framebuffer::bind_default();
+    gl::check("render");
+}
+
+Image PanoramaRenderer::read_output() const {
+    Image img = output_.read_rgba8();
+    // GL's framebuffer rows run bottom-up; images are top row first.
+    const std::size_t rb = img.row_bytes();
+    std::vector<std::uint8_t> tmp(rb);
+    for (int y = 0; y < img.height / 2; ++y) {
+        std::memcpy(tmp.data(), img.row(y), rb);
+        std::memcpy(img.row(y), img.row(img.height - 1 - y), rb);
+        std::memcpy(img.row(img.height - 1 - y), tmp.data(), rb);
+    }
+    return img;
+}
+
+Image PanoramaRenderer::read_atlas(Eye eye) const { return eyes_[int(eye)].atlas_color.read_rgba8(); }
+
+std::vector<std::uint32_t> PanoramaRenderer::read_atlas_stamps(Eye eye) const {
+    return eyes_[int(eye)].atlas_stamp.read_rg32ui();
+}
+
+}  // namespace panoview::renderer

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package panoview needs to build, run and test.
+# Idempotent: packages already present are skipped, so a second run costs seconds.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # headless GL: Mesa's EGL (surfaceless) + llvmpipe, libepoxy as the loader
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
+  # maths
+  libeigen3-dev
+  # images, camera model and calibration files (only the OpenCV modules we use)
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev
+  # shader compiler: shaderc links statically with Debian's glslang/SPIRV-Tools
+  libshaderc-dev glslc glslang-dev glslang-tools spirv-tools
+  # command line, configs, logs
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

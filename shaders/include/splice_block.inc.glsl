@@ -1,0 +1,14 @@
+// The splice pass's uniform block; std140, mirrored by
+// renderer/include/panoview/renderer/pass_params.hpp (SpliceBlock).
+#ifndef SPLICE_BLOCK_INC_GLSL
+#define SPLICE_BLOCK_INC_GLSL
+#include "camera_model.inc.glsl"
+
+layout(std140, binding = 0) uniform SpliceBlock {
+    CameraBlock cam;
+    ivec4 rect;        // x0, y0, w, h of this dispatch in the atlas
+    ivec4 atlas_size;  // w, h
+    uvec4 stamp;       // capture time ns: lo, hi
+} splice;
+
+#endif

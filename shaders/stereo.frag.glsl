@@ -1,0 +1,85 @@
+#version 450
+// Stereo pass: each HMD pixel's lens ray, rotated by the current HMD orientation,
+// looks up the eye's panorama atlas (panoramic mode) or, with DIRECT_MODE, the eye's
+// newest frame held in front of the eye (the paper's baseline).
+// Variants: CHROMATIC (one lookup per colour channel), DIRECT_MODE.
+#include "frames.inc.glsl"
+#include "camera_model.inc.glsl"
+#include "stamp.inc.glsl"
+#include "eye_pass_block.inc.glsl"
+
+layout(location = 0) in vec2 v_tan_r;
+layout(location = 1) in vec2 v_tan_g;
+layout(location = 2) in vec2 v_tan_b;
+layout(location = 0) out vec4 out_color;
+
+layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
+layout(binding = 1) uniform usampler2D atlas_stamp;  // nearest
+layout(binding = 2) uniform sampler2D newest_frame;  // linear, clamped
+
+vec3 world_ray(vec2 tangent) {
+    // REP-103 eye ray: x forward, y left (tangent x is to the right), z up.
+    return mat3(pass.R_world_view) * vec3(1.0, -tangent.x, tangent.y);
+}
+
+vec3 unseen_grid(vec3 dir) {
+    // A neutral dark grid of lon/lat lines where no frame has reached yet.
+    vec2 ll = vec2(atan(dir.y, dir.x), atan(dir.z, length(dir.xy))) * (180.0 / PI);
+    vec2 cell = ll / pass.age.z;
+    vec2 dist = abs(fract(cell + 0.5) - 0.5) / max(fwidth(cell), vec2(1e-4));
+    float line = 1.0 - clamp(min(dist.x, dist.y) - 0.5, 0.0, 1.0);
+    return mix(vec3(0.055), vec3(0.16), line);
+}
+
+// Colour of the view in direction `ray` (world): rgb and coverage.
+vec4 view_sample(vec3 ray, out vec3 dir) {
+#ifdef DIRECT_MODE
+    dir = normalize(ray);
+    vec2 px;
+    if (pass.newest.limits.y == 0.0 || !camera_pixel(pass.newest, dir, px)) return vec4(0.0);
+    float edge = image_edge_distance(pass.newest, px);
+    if (edge <= 0.0) return vec4(0.0);
+    return vec4(textureLod(newest_frame, (px + 0.5) / pass.newest.k3_size.yz, 0.0).rgb, 1.0);
+#else
+    dir = sphere_direction(pass.eye_origin.xyz, ray, pass.eye_origin.w);
+    return textureLod(atlas_color, atlas_uv(dir), 0.0);
+#endif
+}
+
+void main() {
+    vec3 dir;
+    vec4 g = view_sample(world_ray(v_tan_g), dir);
+#ifdef CHROMATIC
+    vec3 dir_r, dir_b;
+    vec4 r = view_sample(world_ray(v_tan_r), dir_r);
+    vec4 b = view_sample(world_ray(v_tan_b), dir_b);
+    vec3 rgb = vec3(r.r, g.g, b.b);
+    vec3 cover = vec3(r.a, g.a, b.a);
+#else
+    vec3 rgb = g.rgb;
+    vec3 cover = vec3(g.a);
+#endif
+    vec3 color = mix(unseen_grid(dir), rgb, cover);
+
+    int flags = pass.atlas_flags.z;
+#ifndef DIRECT_MODE
+    if ((flags & OVERLAY_AGE_TINT) != 0 && g.a > 0.0) {
+        // Older content turns blue: how long ago this texel was captured.
+        ivec2 size = pass.atlas_flags.xy;
+        vec2 uv = atlas_uv(dir);
+        ivec2 t = ivec2(mod(uv * vec2(size), vec2(size)));
+        float age_s = stamp_seconds_between(pass.now.xy, texelFetch(atlas_stamp, t, 0).xy);
+        float k = clamp(age_s / max(pass.age.x, 1e-3), 0.0, 1.0) * pass.age.y;
+        color = mix(color, vec3(0.15, 0.35, 1.0) * dot(color, vec3(0.333)) * 1.6, k);
+    }
+#endif
+    if ((flags & OVERLAY_FOOTPRINT) != 0 && pass.newest.limits.y != 0.0) {
+        // The newest frame's outline (the paper's orange box).
+        vec2 px;
+        if (camera_pixel(pass.newest, dir, px)) {
+            float e = abs(image_edge_distance(pass.newest, px));
+            if (e < pass.age.w) color = vec3(1.0, 0.55, 0.0);
+        }
+    }
+    out_color = vec4(color, 1.0);
+}
