@@ -79,14 +79,20 @@ cv::Mat make_world(int W, int H) {
     return world;
 }
 
-// Renders what a placed camera sees of the world sphere.
-cv::Mat render_view(const cv::Mat& world, const PlacedCamera& pc, double radius) {
-    const CameraIntrinsics& K = pc.camera->intrinsics;
+// Renders what a camera sees of the world sphere. The room is one sphere centred on the
+// neck's rotation centre, seen from each eye's actual position: so the two eyes see it
+// with real disparity (unlike panoview's per-eye proxy spheres, which are centred on the
+// eyes' rest positions).
+cv::Mat render_view(const cv::Mat& world, const CameraModel& cam, const YprDeg& head, double radius) {
+    const CameraIntrinsics& K = cam.intrinsics;
+    const PlacedCamera pc = place_camera(cam, head);
+    const Vec3 centre_from_neck = rotation_from_ypr(head) * cam.extrinsics.t_head_eye_m;
     cv::Mat mx(K.height, K.width, CV_32F), my(K.height, K.width, CV_32F);
     const AtlasSize ws{world.cols, world.rows};
     for (int y = 0; y < K.height; ++y)
         for (int x = 0; x < K.width; ++x) {
-            const Vec3 d = direction_for_camera_pixel(pc, {double(x), double(y)}, radius);
+            const Vec3 ray = pc.R_world_cam * unproject_pixel(K, {double(x), double(y)});
+            const Vec3 d = sphere_direction(centre_from_neck, ray, radius);
             const Vec2 p = atlas_pixel_from_direction(ws, d);
             mx.at<float>(y, x) = float(p.x() - 0.5);
             my.at<float>(y, x) = float(p.y() - 0.5);
@@ -138,7 +144,7 @@ void run_demo_data(const DemoOptions& o) {
             char name[64];
             std::snprintf(name, sizeof name, "frames/%s_%03zu.jpg", eye_name(Eye(e)), i);
             r.image = o.out / name;
-            const cv::Mat img = render_view(world, place_camera(cams[e], poses[i]), o.radius);
+            const cv::Mat img = render_view(world, cams[e], poses[i], o.radius);
             if (!cv::imwrite(r.image.string(), img, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality}))
                 throw Error("demo-data", "cannot write " + r.image.string());
             recs.push_back(r);

@@ -1,0 +1,48 @@
+# Tests mirror the code: core/ and io/ are pure (no GL); renderer/ shares one headless
+# GL context per binary (support/gl_fixture.hpp). Data paths come from the build.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(PANOVIEW_GOLDEN_DIR "${CMAKE_SOURCE_DIR}/golden_images")
+set(PANOVIEW_TEST_OUTPUT_DIR "${CMAKE_BINARY_DIR}/test-output")
+
+add_library(panoview_test_support STATIC support/image_compare.cpp support/test_frames.cpp)
+target_include_directories(panoview_test_support PUBLIC support)
+target_link_libraries(panoview_test_support PUBLIC panoview::core panoview::io GTest::gtest
+  PRIVATE OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)
+target_compile_definitions(panoview_test_support PUBLIC
+  PANOVIEW_TEST_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
+  PANOVIEW_TEST_ASSET_DIR="${PANOVIEW_ASSET_DIR}"
+  PANOVIEW_TEST_GOLDEN_DIR="${PANOVIEW_GOLDEN_DIR}"
+  PANOVIEW_TEST_OUTPUT_DIR="${PANOVIEW_TEST_OUTPUT_DIR}")
+
+function(panoview_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE panoview_test_support GTest::gtest_main ${T_LIBS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+panoview_test(test_core LABEL pure
+  SOURCES core/test_orientation.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
+          core/test_panorama_geometry.cpp
+  LIBS panoview::io OpenCV::core OpenCV::calib3d)
+panoview_test(test_io LABEL pure
+  SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp
+  LIBS OpenCV::core)
+panoview_test(test_renderer LABEL gl
+  SOURCES renderer/test_gl_layer.cpp renderer/test_splice.cpp renderer/test_stereo.cpp
+          renderer/test_shaders.cpp renderer/test_golden.cpp
+  LIBS panoview::renderer OpenCV::core OpenCV::imgproc OpenCV::calib3d)
+
+# The program itself, as a user runs it: bad input must give a clear error, not a crash.
+add_test(NAME cli.render_demo COMMAND panoview render --frames ${PANOVIEW_ASSET_DIR}/demo
+  --out ${PANOVIEW_TEST_OUTPUT_DIR}/cli/hmd.png --atlas-size 1024x512)
+add_test(NAME cli.missing_frames_dir COMMAND panoview render --frames /nonexistent/frames)
+set_tests_properties(cli.missing_frames_dir PROPERTIES WILL_FAIL FALSE
+  PASS_REGULAR_EXPRESSION "camera /nonexistent/frames/left.yaml: file does not exist")
+add_test(NAME cli.gl_info COMMAND panoview info)
+set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
+# No GL or EGL header outside renderer/gl (the thin-layer rule).
+add_test(NAME layering.gl_headers_only_in_gl_layer
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gl_includes.cmake)

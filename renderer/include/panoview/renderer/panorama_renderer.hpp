@@ -33,7 +33,7 @@ struct RendererConfig {
     double feather_px = 12.0;
     std::filesystem::path shader_dir;
     gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
-    int lens_mesh_cells = 48;  ///< per side and eye; interpolation error is tested < 0.05 px
+    int lens_mesh_cells = 128;  ///< per side and eye; DK2 interpolation error is tested < 0.1 px
     int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
 };
 

@@ -1,0 +1,126 @@
+#include <gtest/gtest.h>
+
+#include "panoview/core/hmd_profile.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
+
+using namespace panoview;
+
+namespace {
+constexpr int renderer_default_cells = 128;  // RendererConfig::lens_mesh_cells
+HmdProfile dk2() { return io::load_hmd_profile(std::string(PANOVIEW_TEST_ASSET_DIR) + "/hmd/dk2.json"); }
+}  // namespace
+
+TEST(HmdLens, Dk2ProfileIsOpenHmdsDk2) {
+    const HmdProfile h = dk2();
+    EXPECT_EQ(h.eye_width_px, 960);
+    EXPECT_EQ(h.eye_height_px, 1080);
+    EXPECT_EQ(h.refresh_hz, 75);
+    EXPECT_EQ(h.distortion_k[0], 0.247);
+    EXPECT_EQ(h.distortion_k[3], 0.795);
+    EXPECT_TRUE(h.has_distortion());
+    EXPECT_TRUE(h.has_aberration());
+}
+
+TEST(HmdLens, LensCentreLooksStraightAhead) {
+    const HmdProfile h = dk2();
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const Vec2 c = h.lens[int(e)].centre_m;
+        const Vec2 px{c.x() / h.viewport_width_m * h.eye_width_px, c.y() / h.viewport_height_m * h.eye_height_px};
+        for (int ch = 0; ch < 3; ++ch) EXPECT_LT(lens_tangent(h, e, px, ch).norm(), 1e-12);
+    }
+    // The lens axes are lens_separation apart across the panel's middle (the DK2's
+    // 63.5 mm is a little wider than half its 125.76 mm panel).
+    EXPECT_NEAR(h.viewport_width_m - h.lens[0].centre_m.x() + h.lens[1].centre_m.x(), 0.0635, 1e-12);
+    EXPECT_NEAR(h.lens[0].centre_m.y(), h.viewport_height_m / 2, 1e-4);
+}
+
+TEST(HmdLens, TangentDirectionsFollowThePanel) {
+    const HmdProfile h = dk2();
+    const Vec2 right = lens_tangent(h, Eye::Left, {950, 540}, 1);
+    const Vec2 top = lens_tangent(h, Eye::Left, {480, 5}, 1);
+    EXPECT_GT(right.x(), 0.5);
+    EXPECT_GT(top.y(), 0.5);
+    EXPECT_GT(eye_ray_from_tangent(right).dot(-Vec3::UnitY()), 0.0);  // right of the panel looks right
+    EXPECT_GT(eye_ray_from_tangent(top).z(), 0.0);                    // top looks up
+}
+
+// Issue #2: the distortion model round-trips within 0.01 px, for every colour channel.
+TEST(HmdLens, DistortionRoundTripWithinHundredthOfAPixel) {
+    const HmdProfile h = dk2();
+    double worst = 0;
+    for (Eye e : {Eye::Left, Eye::Right})
+        for (int ch = 0; ch < 3; ++ch)
+            for (int y = 0; y <= h.eye_height_px; y += 20)
+                for (int x = 0; x <= h.eye_width_px; x += 20) {
+                    const Vec2 px(x, y);
+                    const auto back = lens_panel_from_tangent(h, e, lens_tangent(h, e, px, ch), ch);
+                    ASSERT_TRUE(back) << x << "," << y;
+                    worst = std::max(worst, (*back - px).norm());
+                }
+    EXPECT_LT(worst, 0.01);
+}
+
+TEST(HmdLens, ChromaticAberrationSpreadsChannelsRadially) {
+    const HmdProfile h = dk2();
+    const Vec2 px{50, 100};
+    const double r = lens_tangent(h, Eye::Left, px, 0).norm();
+    const double g = lens_tangent(h, Eye::Left, px, 1).norm();
+    const double b = lens_tangent(h, Eye::Left, px, 2).norm();
+    EXPECT_NEAR(r / g, 0.985, 1e-12);
+    EXPECT_NEAR(b / g, 1.015, 1e-12);
+}
+
+TEST(HmdLens, PinholeProfileIsTheCamera) {
+    const double f = 554.256, cx = 319.5, cy = 239.5;
+    const HmdProfile h = HmdProfile::pinhole(640, 480, f, cx, cy);
+    EXPECT_FALSE(h.has_distortion());
+    for (int y = 0; y < 480; y += 53)
+        for (int x = 0; x < 640; x += 61) {
+            // Panel pixel (x, y)'s centre is at x + 0.5 in panel coordinates.
+            const Vec2 t = lens_tangent(h, Eye::Right, {x + 0.5, y + 0.5}, 1);
+            EXPECT_NEAR(t.x(), (x - cx) / f, 1e-9);
+            EXPECT_NEAR(t.y(), -(y - cy) / f, 1e-9);
+        }
+}
+
+// The stereo pass interpolates tangents over the baked mesh; its error must stay far
+// below the half-pixel marker tolerance.
+TEST(HmdLens, BakedMeshInterpolatesWithinTenthOfAPixel) {
+    const HmdProfile h = dk2();
+    const int cells = renderer_default_cells;
+    const LensMesh m = bake_lens_mesh(h, Eye::Left, cells, cells);
+    ASSERT_EQ(m.vertices.size(), size_t((cells + 1) * (cells + 1) * LensMesh::kFloatsPerVertex));
+    ASSERT_EQ(m.indices.size(), size_t(cells * cells * 6));
+    auto vtx = [&](int i, int j) {
+        const float* v = &m.vertices[size_t(j * (cells + 1) + i) * LensMesh::kFloatsPerVertex];
+        return Vec2(v[4], v[5]);  // green tangent
+    };
+    double worst = 0;
+    for (int y = 1; y < h.eye_height_px; y += 7)
+        for (int x = 1; x < h.eye_width_px; x += 7) {
+            const double u = double(x) / h.eye_width_px * cells, v = double(y) / h.eye_height_px * cells;
+            const int i = std::min(int(u), cells - 1), j = std::min(int(v), cells - 1);
+            const double fu = u - i, fv = v - j;
+            // Triangles (a, c, b) and (b, c, d) as bake_lens_mesh emits them.
+            const Vec2 a = vtx(i, j), b = vtx(i + 1, j), c = vtx(i, j + 1), d = vtx(i + 1, j + 1);
+            const Vec2 t = fu + fv <= 1 ? Vec2(a + fu * (b - a) + fv * (c - a))
+                                        : Vec2(d + (1 - fu) * (c - d) + (1 - fv) * (b - d));
+            const auto back = lens_panel_from_tangent(h, Eye::Left, t, 1);
+            ASSERT_TRUE(back);
+            worst = std::max(worst, (*back - Vec2(x, y)).norm());
+        }
+    EXPECT_LT(worst, 0.1);
+    RecordProperty("worst_px", std::to_string(worst));
+}
+
+TEST(HmdLens, InvalidProfilesAreRejected) {
+    HmdProfile h = dk2();
+    h.distortion_k[3] = 0;
+    EXPECT_THROW(h.validate("p"), std::exception);
+    h = dk2();
+    h.eye_width_px = 0;
+    EXPECT_THROW(h.validate("p"), std::exception);
+    h = dk2();
+    h.aberration[1] = std::nan("");
+    EXPECT_THROW(h.validate("p"), std::exception);
+}

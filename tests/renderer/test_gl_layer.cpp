@@ -1,0 +1,59 @@
+#include <gtest/gtest.h>
+
+#include "gl_fixture.hpp"
+#include "panoview/core/error.hpp"
+
+using namespace panoview;
+
+class GlLayer : public test::GlTest {};
+
+TEST_F(GlLayer, ContextIsOpenGl45CoreWithCompute) {
+    const gl::ContextInfo i = gl::query_context_info();
+    EXPECT_NE(i.version.find("4."), std::string::npos) << i.version;
+    EXPECT_FALSE(i.renderer.empty());
+    EXPECT_GE(i.max_compute_work_group_invocations, 128);
+    RecordProperty("gl_renderer", i.renderer);
+}
+
+TEST_F(GlLayer, TextureRoundTrip) {
+    Image img(7, 5, PixelFormat::Rgba8);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 13);
+    gl::Texture2D t(7, 5, gl::TexFormat::Rgba8);
+    t.upload(img);
+    EXPECT_EQ(t.read_rgba8().pixels, img.pixels);
+}
+
+TEST_F(GlLayer, BgrUploadLandsAsRgb) {
+    Image img(2, 1, PixelFormat::Bgr8);
+    img.pixels = {10, 20, 30, 40, 50, 60};
+    gl::Texture2D t(2, 1, gl::TexFormat::Rgba8);
+    t.upload(img);
+    const Image back = t.read_rgba8();
+    EXPECT_EQ(back.pixels, (std::vector<std::uint8_t>{30, 20, 10, 255, 60, 50, 40, 255}));
+}
+
+TEST_F(GlLayer, PersistentPixelBufferUpload) {
+    Image img(4, 4, PixelFormat::Rgba8);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(255 - i);
+    gl::Buffer pbo(img.pixels.size(), gl::Buffer::Usage::PersistentWrite);
+    ASSERT_NE(pbo.mapped(), nullptr);
+    std::copy(img.pixels.begin(), img.pixels.end(), pbo.mapped());
+    gl::Texture2D t(4, 4, gl::TexFormat::Rgba8);
+    t.upload_from(pbo, 0, PixelFormat::Rgba8, 4, 4);
+    gl::Fence f;
+    f.insert();
+    EXPECT_TRUE(f.wait(1'000'000'000));
+    EXPECT_EQ(t.read_rgba8().pixels, img.pixels);
+}
+
+TEST_F(GlLayer, ErrorsNameTheCall) {
+    EXPECT_THROW(gl::Texture2D(0, 10, gl::TexFormat::Rgba8), Error);
+    try {
+        gl::Texture2D(1 << 20, 4, gl::TexFormat::Rgba8);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("GL_MAX_TEXTURE_SIZE"), std::string::npos);
+    }
+    gl::Texture2D t(4, 4, gl::TexFormat::Rgba8);
+    EXPECT_THROW(t.upload(Image(3, 3, PixelFormat::Rgba8)), Error);
+}

@@ -1,0 +1,76 @@
+// Golden images: deterministic headless renders of the built-in demo, compared with
+// golden_images/*.png. A regression net, not proof (the analytic tests are the proof).
+// Regenerate after reviewing a deliberate change: scripts/update-goldens.sh
+#include <gtest/gtest.h>
+
+#include "gl_fixture.hpp"
+#include "image_compare.hpp"
+#include "panoview/io/camera_yaml.hpp"
+#include "panoview/io/frame_index.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
+#include "panoview/io/image_io.hpp"
+
+using namespace panoview;
+using test::GlTest;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kAssets = PANOVIEW_TEST_ASSET_DIR;
+
+std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas) {
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets / "demo/left.yaml"),
+                                          io::load_camera_yaml(kAssets / "demo/right.yaml")};
+    auto cfg = GlTest::config(atlas.width, atlas.height);
+    auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets / "hmd" / (hmd + ".json")));
+    for (const auto& rec : io::read_frame_index(kAssets / "demo/index.csv")) {
+        StampedFrame f;
+        f.stamp = rec.stamp;
+        f.image = std::make_shared<Image>(io::read_image(rec.image));
+        r->splice(f);
+    }
+    return r;
+}
+
+// llvmpipe is deterministic on one machine; the margin absorbs LLVM/Mesa rounding
+// differences between builds, and is far below any geometric error (a 1 px shift of the
+// demo's edges costs > 10 dB).
+const test::Tolerance kTol{48, 0.6, 38.0};
+
+}  // namespace
+
+class Golden : public GlTest {};
+
+TEST_F(Golden, DemoDk2Panoramic) {
+    auto r = demo_renderer("dk2", {4096, 2048});
+    renderer::ViewParams v;
+    v.hmd = {10, 5, 0};
+    v.overlays = renderer::kOverlayFootprint;
+    r->render(v);
+    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic", kTol));
+}
+
+TEST_F(Golden, DemoDk2Direct) {
+    auto r = demo_renderer("dk2", {4096, 2048});
+    renderer::ViewParams v;
+    v.hmd = {-30, 10, 0};
+    v.mode = renderer::ViewMode::Direct;
+    r->render(v);
+    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_direct", kTol));
+}
+
+TEST_F(Golden, DemoUndistortedAgeTint) {
+    auto r = demo_renderer("undistorted", {4096, 2048});
+    renderer::ViewParams v;
+    v.hmd = {-35, -10, 0};
+    v.overlays = renderer::kOverlayAgeTint | renderer::kOverlayFootprint;
+    v.display_time_ns = 1'500'000'000;
+    v.age_full_tint_s = 0.5;
+    r->render(v);
+    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_undistorted_age", kTol));
+}
+
+TEST_F(Golden, DemoAtlasLeft) {
+    auto r = demo_renderer("dk2", {2048, 1024});
+    EXPECT_TRUE(test::matches_golden(r->read_atlas(Eye::Left), "demo_atlas_left", kTol));
+}

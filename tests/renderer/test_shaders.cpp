@@ -1,0 +1,135 @@
+// Shaders as files: errors name file and line, a broken edit never replaces working
+// programs (hot reload), and both ways into the driver agree.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "gl_fixture.hpp"
+#include "image_compare.hpp"
+#include "panoview/core/error.hpp"
+#include "panoview/renderer/programs.hpp"
+
+using namespace panoview;
+using test::GlTest;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path copy_shaders(const std::string& name) {
+    const fs::path dst = test::test_output_dir("shaders") / name;
+    fs::remove_all(dst);
+    fs::copy(PANOVIEW_TEST_SHADER_DIR, dst, fs::copy_options::recursive);
+    return dst;
+}
+
+void replace_in(const fs::path& f, const std::string& from, const std::string& to) {
+    std::ifstream in(f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string s = ss.str();
+    const auto at = s.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    s.replace(at, from.size(), to);
+    std::ofstream(f) << s;
+}
+
+int line_of(const fs::path& f, const std::string& text) {
+    std::ifstream in(f);
+    std::string l;
+    for (int n = 1; std::getline(in, l); ++n)
+        if (l.find(text) != std::string::npos) return n;
+    return -1;
+}
+
+}  // namespace
+
+class Shaders : public GlTest {};
+
+TEST_F(Shaders, EveryVariantCompiles) {
+    gl::ShaderCompiler sc(PANOVIEW_TEST_SHADER_DIR, gl::ShaderBackend::Spirv);
+    for (const auto& key : renderer::all_program_keys()) EXPECT_NO_THROW(sc.build(renderer::program_sources(key))) << key;
+    gl::ShaderCompiler glsl(PANOVIEW_TEST_SHADER_DIR, gl::ShaderBackend::Glsl);
+    for (const auto& key : renderer::all_program_keys()) EXPECT_NO_THROW(glsl.build(renderer::program_sources(key))) << key;
+}
+
+TEST_F(Shaders, CompileErrorsNameFileAndLine) {
+    const fs::path dir = copy_shaders("broken_include");
+    replace_in(dir / "include/camera_model.inc.glsl", "float r2 = dot(p, p);", "float r2 = dot(p, p) + undefined_thing;");
+    const int line = line_of(dir / "include/camera_model.inc.glsl", "undefined_thing");
+    gl::ShaderCompiler sc(dir, gl::ShaderBackend::Spirv);
+    try {
+        sc.build(renderer::program_sources("splice"));
+        FAIL();
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("camera_model.inc.glsl:" + std::to_string(line) + ": error"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("undefined_thing"), std::string::npos) << msg;
+    }
+}
+
+TEST_F(Shaders, MissingFilesAreClearErrors) {
+    const fs::path dir = copy_shaders("missing_include");
+    replace_in(dir / "splice.comp.glsl", "#include \"stamp.inc.glsl\"", "#include \"no_such.inc.glsl\"");
+    gl::ShaderCompiler sc(dir, gl::ShaderBackend::Spirv);
+    try {
+        sc.build(renderer::program_sources("splice"));
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no_such.inc.glsl"), std::string::npos) << e.what();
+    }
+    fs::remove(dir / "stereo.frag.glsl");
+    try {
+        sc.build(renderer::program_sources("stereo"));
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot read shader file"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(gl::ShaderCompiler("/nonexistent/shaders", gl::ShaderBackend::Spirv), Error);
+}
+
+// Hot reload: a broken edit keeps the old programs running; fixing it takes effect.
+TEST_F(Shaders, ReloadKeepsWorkingProgramsOnError) {
+    const fs::path dir = copy_shaders("reload");
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::RendererConfig cfg = config(1024, 512);
+    cfg.shader_dir = dir;
+    renderer::PanoramaRenderer r(cfg, cams, pinhole_of(cams[0].intrinsics));
+    r.render({});
+    const Image before = r.read_output();
+    const auto files = r.shader_files();
+    EXPECT_TRUE(std::any_of(files.begin(), files.end(),
+                            [](const fs::path& p) { return p.filename() == "eye_pass_block.inc.glsl"; }));
+
+    replace_in(dir / "stereo.frag.glsl", "out_color = vec4(color, 1.0);", "out_color = vec4(color, 1.0) syntax error;");
+    EXPECT_THROW(r.reload_shaders(), Error);
+    r.render({});
+    EXPECT_EQ(test::compare_rgb(r.read_output(), before).max_abs, 0);  // still the old program
+
+    replace_in(dir / "stereo.frag.glsl", "out_color = vec4(color, 1.0) syntax error;", "out_color = vec4(1.0, 0.0, 1.0, 1.0);");
+    r.reload_shaders();
+    r.render({});
+    const Image after = r.read_output();
+    EXPECT_EQ(after.pixels[0], 255);
+    EXPECT_EQ(after.pixels[1], 0);
+    EXPECT_EQ(after.pixels[2], 255);
+}
+
+// SPIR-V and GLSL source paths give the same picture within a small tolerance.
+TEST_F(Shaders, BackendsAgree) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
+    Image out[2];
+    for (int b = 0; b < 2; ++b) {
+        renderer::RendererConfig cfg = config(2048, 1024);
+        cfg.shader_backend = b == 0 ? gl::ShaderBackend::Spirv : gl::ShaderBackend::Glsl;
+        renderer::PanoramaRenderer r(cfg, cams, pinhole_of(cams[0].intrinsics));
+        r.splice(frame(Eye::Left, 1, {10, 5, 0}, test::smooth_texture(640, 480, 9)));
+        r.render({{12, 3, 1}});
+        out[b] = r.read_output();
+    }
+    const auto d = test::compare_rgb(out[0], out[1]);
+    EXPECT_LE(d.mean, 0.5);
+    EXPECT_GT(d.psnr_db, 40.0);
+    RecordProperty("spirv_vs_glsl_max", std::to_string(d.max_abs));
+}

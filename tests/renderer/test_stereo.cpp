@@ -1,0 +1,152 @@
+// The stereo pass against the CPU reference: markers on predicted HMD pixels through the
+// DK2 lens, direct mode, the unseen grid and the overlays.
+#include <gtest/gtest.h>
+
+#include "gl_fixture.hpp"
+#include "image_compare.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
+
+using namespace panoview;
+using test::GlTest;
+
+namespace {
+
+HmdProfile dk2() { return io::load_hmd_profile(std::string(PANOVIEW_TEST_ASSET_DIR) + "/hmd/dk2.json"); }
+
+// Where the stereo pass should draw sphere direction `dir` of eye `e`, for channel ch.
+std::optional<Vec2> predicted_panel_px(const HmdProfile& h, const CameraModel& cam, Eye e, const YprDeg& hmd,
+                                       const Vec3& dir, double radius, int ch) {
+    const Mat3 R_view = rotation_from_ypr(hmd) * rotation_from_ypr(h.eye_calibration[int(e)]);
+    const Vec3 origin = rotation_from_ypr(hmd) * cam.extrinsics.t_head_eye_m - cam.extrinsics.t_head_eye_m;
+    const Vec3 ray = R_view.transpose() * (radius * dir - origin);
+    if (ray.x() <= 0) return std::nullopt;
+    return lens_panel_from_tangent(h, e, {-ray.y() / ray.x(), ray.z() / ray.x()}, ch);
+}
+
+}  // namespace
+
+class Stereo : public GlTest {};
+
+TEST_F(Stereo, MarkerLandsOnItsPredictedHmdPixelThroughTheDk2Lens) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
+    const HmdProfile h = dk2();
+    renderer::PanoramaRenderer r(config(), cams, h);
+    const YprDeg P{20, -10, 5};
+    const PlacedCamera pl = place_camera(cams[0], P), pr = place_camera(cams[1], P);
+    const Vec2 mpx{290.4, 205.8};
+    const Vec3 dir_l = direction_for_camera_pixel(pl, mpx, 3.0);
+    const Vec3 dir_r = direction_for_camera_pixel(pr, mpx, 3.0);
+    r.splice(frame(Eye::Left, 1, P, test::marker_frame(640, 480, mpx, 2.5)));
+    r.splice(frame(Eye::Right, 1, P, test::marker_frame(640, 480, mpx, 2.5)));
+    // Several HMD orientations, none equal to the capture pose: the operator looked away.
+    for (const YprDeg Q : {YprDeg{20, -10, 5}, YprDeg{30, -5, 0}, YprDeg{8, -20, -6}}) {
+        r.render({Q});
+        const Image out = r.read_output();
+        for (Eye e : {Eye::Left, Eye::Right}) {
+            const Vec3& dir = e == Eye::Left ? dir_l : dir_r;
+            const auto p = predicted_panel_px(h, cams[int(e)], e, Q, dir, 3.0, 1);
+            ASSERT_TRUE(p);
+            const Vec2 expect = *p - Vec2(0.5, 0.5) + Vec2(e == Eye::Left ? 0 : h.eye_width_px, 0);
+            const auto got = test::centroid(out, 1, 40, int(expect.x()) - 25, int(expect.y()) - 25,
+                                            int(expect.x()) + 26, int(expect.y()) + 26);
+            ASSERT_TRUE(got) << "no marker near " << expect.transpose();
+            EXPECT_LT((*got - expect).norm(), 0.5)
+                << eye_name(e) << " hmd " << Q.yaw << "," << Q.pitch << " got " << got->transpose() << " expected "
+                << expect.transpose();
+        }
+    }
+}
+
+// Direct mode: the newest frame head-locked, wherever the operator looks.
+TEST_F(Stereo, DirectModeShowsTheNewestFrameHeadLocked) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    const auto& K = cams[0].intrinsics;
+    renderer::PanoramaRenderer r(config(), cams, pinhole_of(K));
+    const Image old_frame = test::smooth_texture(640, 480, 1);
+    const Image newest = test::smooth_texture(640, 480, 2);
+    r.splice(frame(Eye::Left, 2000, {30, 10, 0}, newest));
+    r.splice(frame(Eye::Left, 1000, {-20, 0, 0}, old_frame));  // late and older: not shown
+    renderer::ViewParams v;
+    v.mode = renderer::ViewMode::Direct;
+    v.hmd = {-25, 7, 3};
+    r.render(v);
+    const Image mask = interior_mask(640, 480, 2);
+    EXPECT_GT(test::psnr_db(eye_half(r.read_output(), Eye::Left), newest, &mask), 40.0);
+}
+
+TEST_F(Stereo, UnseenTexelsShowADarkGrid) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(1024, 512), cams, dk2());
+    r.render({{0, 0, 0}});
+    const Image out = r.read_output();
+    int lines = 0, brightest = 0;
+    for (size_t i = 0; i < out.pixels.size(); i += 4) {
+        const int v = out.pixels[i + 1];
+        brightest = std::max(brightest, v);
+        lines += v > 25;
+        EXPECT_EQ(out.pixels[i], out.pixels[i + 2]) << "grid is neutral grey";
+    }
+    EXPECT_LE(brightest, 45);   // dark
+    EXPECT_GT(lines, 2000);     // but a grid, not a flat colour
+}
+
+TEST_F(Stereo, FootprintOverlayOutlinesTheNewestFrame) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    const auto& K = cams[0].intrinsics;
+    // A view wider than the camera so the whole outline is visible.
+    const HmdProfile wide = HmdProfile::pinhole(640, 480, K.fx * 0.6, K.cx, K.cy);
+    renderer::PanoramaRenderer r(config(), cams, wide);
+    r.splice(frame(Eye::Left, 1, {0, 0, 0}, test::smooth_texture(640, 480, 3)));
+    auto orange = [&](const Image& img) {
+        int n = 0;
+        for (size_t i = 0; i < img.pixels.size(); i += 4)
+            n += img.pixels[i] == 255 && img.pixels[i + 1] == 140 && img.pixels[i + 2] == 0;
+        return n;
+    };
+    renderer::ViewParams v;
+    r.render(v);
+    EXPECT_EQ(orange(eye_half(r.read_output(), Eye::Left)), 0);
+    v.overlays = renderer::kOverlayFootprint;
+    r.render(v);
+    const Image left = eye_half(r.read_output(), Eye::Left);
+    // The outline: about 2 x (640 + 480) x 0.6 pixels long, a few pixels wide.
+    EXPECT_GT(orange(left), 1500);
+    // The frame centre stays clear; a point on the frame's left edge is outlined.
+    const auto edge = test::centroid(left, 0, 250, 0, 230, 200, 250);
+    ASSERT_TRUE(edge);
+    EXPECT_NEAR(edge->x(), K.cx - 0.6 * (K.cx + 0.5), 2.0);
+}
+
+TEST_F(Stereo, AgeTintGrowsWithAge) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(), cams, pinhole_of(cams[0].intrinsics));
+    r.splice(frame(Eye::Left, 1'000'000'000, {0, 0, 0}, test::smooth_texture(640, 480, 4)));
+    auto blue_minus_red = [&](TimeNs now) {
+        renderer::ViewParams v;
+        v.overlays = renderer::kOverlayAgeTint;
+        v.display_time_ns = now;
+        r.render(v);
+        const Image img = eye_half(r.read_output(), Eye::Left);
+        double s = 0;
+        for (size_t i = 0; i < img.pixels.size(); i += 4) s += int(img.pixels[i + 2]) - int(img.pixels[i]);
+        return s / (img.pixels.size() / 4);
+    };
+    const double fresh = blue_minus_red(1'000'000'000);
+    const double aged = blue_minus_red(6'000'000'000);
+    const double untinted = [&] {
+        r.render({});
+        const Image img = eye_half(r.read_output(), Eye::Left);
+        double s = 0;
+        for (size_t i = 0; i < img.pixels.size(); i += 4) s += int(img.pixels[i + 2]) - int(img.pixels[i]);
+        return s / (img.pixels.size() / 4);
+    }();
+    EXPECT_NEAR(fresh, untinted, 0.5);
+    EXPECT_GT(aged, fresh + 20);
+}
+
+TEST_F(Stereo, NonFiniteHmdPoseIsRefused) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, dk2());
+    EXPECT_THROW(r.render({{0, std::nan(""), 0}}), std::exception);
+    EXPECT_NO_THROW(r.render({{0, 0, 0}}));
+}
