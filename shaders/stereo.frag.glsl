@@ -2,15 +2,17 @@
 // Stereo pass: each HMD pixel's lens ray, rotated by the current HMD orientation,
 // looks up the eye's panorama atlas (panoramic mode) or, with DIRECT_MODE, the eye's
 // newest frame held in front of the eye (the paper's baseline).
-// Variants: CHROMATIC (one lookup per colour channel), DIRECT_MODE.
+// Variants (compile-time, because a uniform branch still costs both sides on llvmpipe):
+//   CHROMATIC          one lookup per colour channel
+//   DIRECT_MODE        the newest frame head-locked instead of the atlas
+//   OVERLAY_FOOTPRINT  outline of the newest frame (the paper's orange box)
+//   OVERLAY_AGE_TINT   older content turns blue
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
+#include "hmd_lens.inc.glsl"
 #include "eye_pass_block.inc.glsl"
 
-layout(location = 0) in vec2 v_tan_r;
-layout(location = 1) in vec2 v_tan_g;
-layout(location = 2) in vec2 v_tan_b;
 layout(location = 0) out vec4 out_color;
 
 layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
@@ -47,23 +49,26 @@ vec4 view_sample(vec3 ray, out vec3 dir) {
 }
 
 void main() {
+    // Panel pixel of this eye (x right, y down): the viewport origin is bottom-left.
+    vec2 panel_px = vec2(gl_FragCoord.x - pass.viewport.x, pass.viewport.w - (gl_FragCoord.y - pass.viewport.y));
     vec3 dir;
-    vec4 g = view_sample(world_ray(v_tan_g), dir);
+    vec4 g = view_sample(world_ray(lens_tangent(pass.lens, panel_px, pass.lens.aberration.y)), dir);
 #ifdef CHROMATIC
     vec3 dir_r, dir_b;
-    vec4 r = view_sample(world_ray(v_tan_r), dir_r);
-    vec4 b = view_sample(world_ray(v_tan_b), dir_b);
+    vec4 r = view_sample(world_ray(lens_tangent(pass.lens, panel_px, pass.lens.aberration.x)), dir_r);
+    vec4 b = view_sample(world_ray(lens_tangent(pass.lens, panel_px, pass.lens.aberration.z)), dir_b);
     vec3 rgb = vec3(r.r, g.g, b.b);
     vec3 cover = vec3(r.a, g.a, b.a);
 #else
     vec3 rgb = g.rgb;
     vec3 cover = vec3(g.a);
 #endif
-    vec3 color = mix(unseen_grid(dir), rgb, cover);
+    // The grid only where some channel is not fully covered.
+    vec3 color = rgb;
+    if (min(cover.r, min(cover.g, cover.b)) < 1.0) color = mix(unseen_grid(dir), rgb, cover);
 
-    int flags = pass.atlas_flags.z;
-#ifndef DIRECT_MODE
-    if ((flags & OVERLAY_AGE_TINT) != 0 && g.a > 0.0) {
+#if defined(OVERLAY_AGE_TINT) && !defined(DIRECT_MODE)
+    if (g.a > 0.0) {
         // Older content turns blue: how long ago this texel was captured.
         ivec2 size = pass.atlas_flags.xy;
         vec2 uv = atlas_uv(dir);
@@ -73,7 +78,8 @@ void main() {
         color = mix(color, vec3(0.15, 0.35, 1.0) * dot(color, vec3(0.333)) * 1.6, k);
     }
 #endif
-    if ((flags & OVERLAY_FOOTPRINT) != 0 && pass.newest.limits.y != 0.0) {
+#ifdef OVERLAY_FOOTPRINT
+    if (pass.newest.limits.y != 0.0) {
         // The newest frame's outline (the paper's orange box).
         vec2 px;
         if (camera_pixel(pass.newest, dir, px)) {
@@ -81,5 +87,6 @@ void main() {
             if (e < pass.age.w) color = vec3(1.0, 0.55, 0.0);
         }
     }
+#endif
     out_color = vec4(color, 1.0);
 }

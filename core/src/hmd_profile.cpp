@@ -105,33 +105,4 @@ std::optional<Vec2> lens_panel_from_tangent(const HmdProfile& h, Eye eye, const 
 
 Vec3 eye_ray_from_tangent(const Vec2& t) { return Vec3(1.0, -t.x(), t.y()).normalized(); }
 
-LensMesh bake_lens_mesh(const HmdProfile& h, Eye eye, int cols, int rows) {
-    if (cols < 1 || rows < 1 || cols > 1024 || rows > 1024)
-        throw Error("bake_lens_mesh", "grid must be 1..1024 cells per side");
-    LensMesh m;
-    m.cols = cols;
-    m.rows = rows;
-    m.vertices.reserve(static_cast<size_t>(cols + 1) * (rows + 1) * LensMesh::kFloatsPerVertex);
-    for (int j = 0; j <= rows; ++j) {
-        for (int i = 0; i <= cols; ++i) {
-            const double u = double(i) / cols, v = double(j) / rows;
-            const Vec2 px{u * h.eye_width_px, v * h.eye_height_px};
-            m.vertices.push_back(float(2 * u - 1));
-            m.vertices.push_back(float(1 - 2 * v));  // GL's NDC y is up, panel y is down
-            for (int c = 0; c < 3; ++c) {
-                const Vec2 t = lens_tangent(h, eye, px, c);
-                m.vertices.push_back(float(t.x()));
-                m.vertices.push_back(float(t.y()));
-            }
-        }
-    }
-    for (int j = 0; j < rows; ++j) {
-        for (int i = 0; i < cols; ++i) {
-            const unsigned a = j * (cols + 1) + i, b = a + 1, c = a + cols + 1, d = c + 1;
-            m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
-        }
-    }
-    return m;
-}
-
 }  // namespace panoview

@@ -65,8 +65,8 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     clear();
     // Build the programs now: a broken shader is reported at start, not at first use.
     program(splice_program_key());
-    program(stereo_program_key({false, hmd_.has_aberration()}));
-    program(stereo_program_key({true, hmd_.has_aberration()}));
+    program(stereo_program_key({false, hmd_.has_aberration(), false, false}));
+    program(stereo_program_key({true, hmd_.has_aberration(), false, false}));
 }
 
 PanoramaRenderer::~PanoramaRenderer() = default;
@@ -74,17 +74,9 @@ PanoramaRenderer::~PanoramaRenderer() = default;
 void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
     hmd.validate("renderer: hmd profile " + hmd.name);
     hmd_ = hmd;
-    build_lens_meshes();
     if (output_.width() != hmd_.panel_width_px() || output_.height() != hmd_.panel_height_px()) {
         output_ = gl::Texture2D(hmd_.panel_width_px(), hmd_.panel_height_px(), gl::TexFormat::Rgba8);
         output_fb_ = gl::Framebuffer(output_);
-    }
-}
-
-void PanoramaRenderer::build_lens_meshes() {
-    for (int e = 0; e < 2; ++e) {
-        const LensMesh m = bake_lens_mesh(hmd_, Eye(e), cfg_.lens_mesh_cells, cfg_.lens_mesh_cells);
-        eyes_[e].lens_mesh = gl::Mesh(m.vertices, m.indices, {2, 2, 2, 2});
     }
 }
 
@@ -188,7 +180,8 @@ void PanoramaRenderer::splice(const StampedFrame& f) {
 void PanoramaRenderer::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
-    const gl::Program& prog = program(stereo_program_key({direct, hmd_.has_aberration()}));
+    const gl::Program& prog = program(stereo_program_key(
+        {direct, hmd_.has_aberration(), (v.overlays & kOverlayFootprint) != 0, (v.overlays & kOverlayAgeTint) != 0}));
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
     std::vector<std::uint8_t> ubo(2 * eye_ubo_stride_, 0);
@@ -209,7 +202,6 @@ void PanoramaRenderer::render(const ViewParams& v) {
         b.eye_origin[3] = float(direct ? 0.0 : cfg_.sphere_radius_m);
         b.atlas_flags[0] = cfg_.atlas.width;
         b.atlas_flags[1] = cfg_.atlas.height;
-        b.atlas_flags[2] = static_cast<std::int32_t>(v.overlays);
         store_stamp(v.display_time_ns, b.now);
         b.age[0] = float(v.age_full_tint_s);
         b.age[1] = float(v.age_tint_strength);
@@ -218,6 +210,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const bool has = s.newest_slot >= 0;
         const PlacedCamera pc = place_camera(cam, direct || !has ? YprDeg{} : s.newest_stamp.head);
         b.newest = make_camera_block(pc, direct ? 0.0 : cfg_.sphere_radius_m, cfg_.feather_px, s.r2_limit, has);
+        b.lens = make_lens_block(hmd_, Eye(e));
+        b.viewport[0] = float(e * hmd_.eye_width_px);
+        b.viewport[1] = 0;
+        b.viewport[2] = float(hmd_.eye_width_px);
+        b.viewport[3] = float(hmd_.eye_height_px);
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
@@ -231,7 +228,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
         s.atlas_color.bind_sampler(0);
         s.atlas_stamp.bind_sampler(1);
         s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
-        s.lens_mesh.draw();
+        no_attributes_.draw_triangles(3);
     }
     gl::Framebuffer::bind_default();
     gl::check("render");

@@ -33,6 +33,20 @@ void store_stamp(TimeNs t, std::uint32_t out[4]) {
     out[2] = out[3] = 0;
 }
 
+LensBlock make_lens_block(const HmdProfile& h, Eye eye) {
+    LensBlock b{};
+    const Vec2& c = h.lens[int(eye)].centre_m;
+    b.centre_scale[0] = float(c.x());
+    b.centre_scale[1] = float(c.y());
+    b.centre_scale[2] = float(h.viewport_width_m / h.eye_width_px);
+    b.centre_scale[3] = float(h.viewport_height_m / h.eye_height_px);
+    for (int i = 0; i < 4; ++i) b.k[i] = float(h.distortion_k[i]);
+    for (int i = 0; i < 3; ++i) b.aberration[i] = float(h.aberration[i]);
+    b.aberration[3] = float(h.warp_scale_m);
+    b.screen[0] = float(h.eye_to_screen_m);
+    return b;
+}
+
 CameraBlock make_camera_block(const PlacedCamera& pc, double radius, double feather_px, double r2_limit,
                               bool has_frame) {
     CameraBlock b{};

@@ -10,6 +10,8 @@ std::string stereo_program_key(const ProgramVariant& v) {
     std::string k = "stereo";
     if (v.direct) k += "+DIRECT_MODE";
     if (v.chromatic) k += "+CHROMATIC";
+    if (v.footprint) k += "+OVERLAY_FOOTPRINT";
+    if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
     return k;
 }
 
@@ -18,7 +20,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key == "splice") return {{"splice.comp.glsl", ShaderStage::Compute, {}}};
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
-        for (const char* d : {"DIRECT_MODE", "CHROMATIC"})
+        for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"stereo.vert.glsl", ShaderStage::Vertex, {}},
                 {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
@@ -28,8 +30,11 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key()};
-    for (bool direct : {false, true})
-        for (bool chromatic : {false, true}) keys.push_back(stereo_program_key({direct, chromatic}));
+    for (int bits = 0; bits < 16; ++bits) {
+        const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8)};
+        if (v.direct && v.age_tint) continue;  // the same program as without the tint
+        keys.push_back(stereo_program_key(v));
+    }
     return keys;
 }
 

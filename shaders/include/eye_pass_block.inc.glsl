@@ -3,18 +3,17 @@
 #ifndef EYE_PASS_BLOCK_INC_GLSL
 #define EYE_PASS_BLOCK_INC_GLSL
 #include "camera_model.inc.glsl"
-
-// Overlay flags (atlas_flags.z)
-const int OVERLAY_FOOTPRINT = 1;
-const int OVERLAY_AGE_TINT = 2;
+#include "hmd_lens.inc.glsl"
 
 layout(std140, binding = 1) uniform EyePassBlock {
     mat4 R_world_view;   // eye ray (REP-103) -> world, upper 3x3
     vec4 eye_origin;     // xyz: viewer position relative to the sphere centre; w: radius
-    ivec4 atlas_flags;   // atlas w, h, overlay flags
+    ivec4 atlas_flags;   // atlas w, h; overlays are compile-time variants
     uvec4 now;           // display time ns: lo, hi
     vec4 age;            // seconds for full tint, tint strength, grid spacing deg, outline px
     CameraBlock newest;  // this eye's newest frame: footprint outline and direct mode
+    LensBlock lens;      // this eye's lens
+    vec4 viewport;       // x, y, w, h of the eye's viewport in the panel (pixels)
 } pass;
 
 #endif

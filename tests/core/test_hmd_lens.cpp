@@ -6,7 +6,6 @@
 using namespace panoview;
 
 namespace {
-constexpr int renderer_default_cells = 128;  // RendererConfig::lens_mesh_cells
 HmdProfile dk2() { return io::load_hmd_profile(std::string(PANOVIEW_TEST_ASSET_DIR) + "/hmd/dk2.json"); }
 }  // namespace
 
@@ -81,36 +80,6 @@ TEST(HmdLens, PinholeProfileIsTheCamera) {
             EXPECT_NEAR(t.x(), (x - cx) / f, 1e-9);
             EXPECT_NEAR(t.y(), -(y - cy) / f, 1e-9);
         }
-}
-
-// The stereo pass interpolates tangents over the baked mesh; its error must stay far
-// below the half-pixel marker tolerance.
-TEST(HmdLens, BakedMeshInterpolatesWithinTenthOfAPixel) {
-    const HmdProfile h = dk2();
-    const int cells = renderer_default_cells;
-    const LensMesh m = bake_lens_mesh(h, Eye::Left, cells, cells);
-    ASSERT_EQ(m.vertices.size(), size_t((cells + 1) * (cells + 1) * LensMesh::kFloatsPerVertex));
-    ASSERT_EQ(m.indices.size(), size_t(cells * cells * 6));
-    auto vtx = [&](int i, int j) {
-        const float* v = &m.vertices[size_t(j * (cells + 1) + i) * LensMesh::kFloatsPerVertex];
-        return Vec2(v[4], v[5]);  // green tangent
-    };
-    double worst = 0;
-    for (int y = 1; y < h.eye_height_px; y += 7)
-        for (int x = 1; x < h.eye_width_px; x += 7) {
-            const double u = double(x) / h.eye_width_px * cells, v = double(y) / h.eye_height_px * cells;
-            const int i = std::min(int(u), cells - 1), j = std::min(int(v), cells - 1);
-            const double fu = u - i, fv = v - j;
-            // Triangles (a, c, b) and (b, c, d) as bake_lens_mesh emits them.
-            const Vec2 a = vtx(i, j), b = vtx(i + 1, j), c = vtx(i, j + 1), d = vtx(i + 1, j + 1);
-            const Vec2 t = fu + fv <= 1 ? Vec2(a + fu * (b - a) + fv * (c - a))
-                                        : Vec2(d + (1 - fu) * (c - d) + (1 - fv) * (b - d));
-            const auto back = lens_panel_from_tangent(h, Eye::Left, t, 1);
-            ASSERT_TRUE(back);
-            worst = std::max(worst, (*back - Vec2(x, y)).norm());
-        }
-    EXPECT_LT(worst, 0.1);
-    RecordProperty("worst_px", std::to_string(worst));
 }
 
 TEST(HmdLens, InvalidProfilesAreRejected) {

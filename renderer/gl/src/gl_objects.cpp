@@ -312,7 +312,7 @@ Program::Program(const std::vector<Stage>& stages) {
 
 void Program::use() const { glUseProgram(id()); }
 
-// ---- Framebuffer, Mesh, state ----------------------------------------------------------
+// ---- Framebuffer, VertexArray, state ----------------------------------------------------------
 
 Framebuffer::Framebuffer(const Texture2D& color) {
     GLuint id = 0;
@@ -326,32 +326,15 @@ Framebuffer::Framebuffer(const Texture2D& color) {
 void Framebuffer::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, h.id()); }
 void Framebuffer::bind_default() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
 
-Mesh::Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
-           const std::vector<int>& attribute_sizes)
-    : vbo_(vertices.size() * sizeof(float), Buffer::Usage::Static, vertices.data()),
-      ibo_(indices.size() * sizeof(unsigned), Buffer::Usage::Static, indices.data()),
-      index_count_(static_cast<int>(indices.size())) {
+VertexArray::VertexArray() {
     GLuint vao = 0;
     glCreateVertexArrays(1, &vao);
     vao_ = Handle(vao, [](unsigned i) { glDeleteVertexArrays(1, &i); });
-    int stride = 0;
-    for (int s : attribute_sizes) stride += s;
-    int offset = 0;
-    for (size_t a = 0; a < attribute_sizes.size(); ++a) {
-        glEnableVertexArrayAttrib(vao, static_cast<GLuint>(a));
-        glVertexArrayAttribFormat(vao, static_cast<GLuint>(a), attribute_sizes[a], GL_FLOAT, GL_FALSE,
-                                  static_cast<GLuint>(offset * sizeof(float)));
-        glVertexArrayAttribBinding(vao, static_cast<GLuint>(a), 0);
-        offset += attribute_sizes[a];
-    }
-    glVertexArrayVertexBuffer(vao, 0, vbo_.id(), 0, static_cast<GLsizei>(stride * sizeof(float)));
-    glVertexArrayElementBuffer(vao, ibo_.id());
-    check("Mesh");
 }
 
-void Mesh::draw() const {
+void VertexArray::draw_triangles(int vertex_count) const {
     glBindVertexArray(vao_.id());
-    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+    glDrawArrays(GL_TRIANGLES, 0, vertex_count);
 }
 
 int uniform_buffer_offset_alignment() {

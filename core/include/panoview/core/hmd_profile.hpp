@@ -1,8 +1,8 @@
 #pragma once
 // A head-mounted display as data: panel, refresh, lens geometry and the lens distortion
 // model OpenHMD calls "universal" (a PanoTools-style radial polynomial with per-channel
-// scales for chromatic aberration). The functions below are the CPU reference of the
-// stereo pass and bake its distortion mesh.
+// scales for chromatic aberration). lens_tangent() is the CPU reference of
+// shaders/include/hmd_lens.inc.glsl, which evaluates the same polynomial per pixel.
 //
 // Per-eye panel coordinates: pixels of one eye's viewport, x right, y down, (0,0) the
 // top-left corner of the top-left pixel (so that pixel (i,j) has its centre at i+0.5, j+0.5).
@@ -63,15 +63,5 @@ std::optional<Vec2> lens_panel_from_tangent(const HmdProfile& hmd, Eye eye, cons
 
 /// Unit ray in the eye's REP-103 frame (x fwd, y left, z up) for a tangent.
 Vec3 eye_ray_from_tangent(const Vec2& tangent);
-
-/// Distortion mesh for the stereo pass: a (cols+1) x (rows+1) vertex grid over one eye's
-/// viewport. Per vertex: ndc x, ndc y (of the eye viewport), then tangents r.xy g.xy b.xy.
-struct LensMesh {
-    int cols = 0, rows = 0;
-    std::vector<float> vertices;  ///< 8 floats per vertex
-    std::vector<unsigned> indices;
-    static constexpr int kFloatsPerVertex = 8;
-};
-LensMesh bake_lens_mesh(const HmdProfile& hmd, Eye eye, int cols, int rows);
 
 }  // namespace panoview

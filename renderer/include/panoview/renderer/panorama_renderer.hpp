@@ -33,7 +33,6 @@ struct RendererConfig {
     double feather_px = 12.0;
     std::filesystem::path shader_dir;
     gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
-    int lens_mesh_cells = 128;  ///< per side and eye; DK2 interpolation error is tested < 0.1 px
     int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
 };
 
@@ -107,10 +106,8 @@ private:
         int newest_slot = -1;
         FrameStamp newest_stamp;
         double r2_limit = 0;
-        gl::Mesh lens_mesh;
     };
     const gl::Program& program(const std::string& key);
-    void build_lens_meshes();
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;
@@ -123,6 +120,7 @@ private:
     std::size_t eye_ubo_stride_ = 0;
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;
+    gl::VertexArray no_attributes_;
     RendererStats stats_;
 };
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "panoview/core/clock.hpp"
+#include "panoview/core/hmd_profile.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 
 namespace panoview::renderer {
@@ -28,9 +29,17 @@ static_assert(sizeof(SpliceBlock) == 192, "SpliceBlock must match std140");
 
 enum Overlay : std::uint32_t {
     kOverlayNone = 0,
-    kOverlayFootprint = 1,  // shaders: OVERLAY_FOOTPRINT
-    kOverlayAgeTint = 2,    // shaders: OVERLAY_AGE_TINT
+    kOverlayFootprint = 1,  // selects the OVERLAY_FOOTPRINT shader variant
+    kOverlayAgeTint = 2,    // selects the OVERLAY_AGE_TINT shader variant
 };
+
+struct LensBlock {
+    float centre_scale[4];
+    float k[4];
+    float aberration[4];
+    float screen[4];
+};
+static_assert(sizeof(LensBlock) == 64, "LensBlock must match std140");
 
 struct EyePassBlock {
     float R_world_view[16];
@@ -39,8 +48,10 @@ struct EyePassBlock {
     std::uint32_t now[4];
     float age[4];
     CameraBlock newest;
+    LensBlock lens;
+    float viewport[4];
 };
-static_assert(sizeof(EyePassBlock) == 272, "EyePassBlock must match std140");
+static_assert(sizeof(EyePassBlock) == 352, "EyePassBlock must match std140");
 
 /// Largest undistorted r^2 (normalised coordinates) over the image border, with margin:
 /// beyond it the distortion polynomial is outside its calibrated field.
@@ -49,6 +60,9 @@ double calibrated_r2_limit(const CameraIntrinsics& K);
 /// Fill a CameraBlock from a placed camera. `has_frame` = false marks "no frame yet".
 CameraBlock make_camera_block(const PlacedCamera& pc, double radius_m, double feather_px,
                               double r2_limit, bool has_frame);
+
+/// One eye's lens for shaders/include/hmd_lens.inc.glsl.
+LensBlock make_lens_block(const HmdProfile& hmd, Eye eye);
 
 void store_mat3(const Mat3& m, float out[16]);
 void store_stamp(TimeNs t, std::uint32_t out[4]);

@@ -11,6 +11,8 @@ namespace panoview::renderer {
 struct ProgramVariant {
     bool direct = false;     ///< DIRECT_MODE: newest frame head-locked
     bool chromatic = false;  ///< CHROMATIC: one lookup per colour channel
+    bool footprint = false;  ///< OVERLAY_FOOTPRINT
+    bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
 };
 
 std::string splice_program_key();

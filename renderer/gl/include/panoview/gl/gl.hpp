@@ -168,18 +168,15 @@ private:
     Handle h;
 };
 
-/// Interleaved float vertices + 32-bit indices, attributes given as component counts.
-class Mesh {
+/// A vertex array with no attributes, for passes whose vertex shader makes its own
+/// positions from gl_VertexID (core profile still requires a bound VAO).
+class VertexArray {
 public:
-    Mesh() = default;
-    Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
-         const std::vector<int>& attribute_sizes);
-    void draw() const;
+    VertexArray();
+    void draw_triangles(int vertex_count) const;
 
 private:
     Handle vao_;
-    Buffer vbo_, ibo_;
-    int index_count_ = 0;
 };
 
 /// GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT of the current context.
