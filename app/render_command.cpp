@@ -55,7 +55,9 @@ void run_render(const RenderOptions& o) {
     const YprDeg view{o.yaw, o.pitch, o.roll};
     if (!view.is_finite()) throw Error("render", "HMD orientation must be finite");
 
-    gl::HeadlessContext ctx({o.gl_debug});
+    gl::HeadlessContext::Options copts;
+    if (o.gl_debug) copts.debug = true;
+    gl::HeadlessContext ctx(copts);
     spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
 
     renderer::RendererConfig cfg;

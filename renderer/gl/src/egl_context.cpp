@@ -1,5 +1,7 @@
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "gl_headers.hpp"
@@ -67,6 +69,13 @@ EGLDisplay open_display(std::string& platform) {
 }  // namespace
 
 HeadlessContext::HeadlessContext(const Options& opts) {
+#ifdef NDEBUG
+    const bool build_debug = false;
+#else
+    const bool build_debug = true;
+#endif
+    const char* env = std::getenv("PANOVIEW_GL_DEBUG");
+    const bool debug = opts.debug.value_or(build_debug || (env && std::string(env) == "1"));
     EGLDisplay dpy = open_display(platform_);
     display_ = dpy;
     if (!eglBindAPI(EGL_OPENGL_API)) egl_fail("eglBindAPI(EGL_OPENGL_API)");
@@ -82,14 +91,14 @@ HeadlessContext::HeadlessContext(const Options& opts) {
     const EGLint ctx_attr[] = {EGL_CONTEXT_MAJOR_VERSION, 4,
                                EGL_CONTEXT_MINOR_VERSION, 5,
                                EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                               EGL_CONTEXT_OPENGL_DEBUG, opts.debug ? EGL_TRUE : EGL_FALSE,
+                               EGL_CONTEXT_OPENGL_DEBUG, debug ? EGL_TRUE : EGL_FALSE,
                                EGL_NONE};
     EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attr);
     if (ctx == EGL_NO_CONTEXT) egl_fail("eglCreateContext (OpenGL 4.5 core)");
     context_ = ctx;
     if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) egl_fail("eglMakeCurrent (no surface)");
     info_ = query_context_info();
-    if (opts.debug) enable_debug_output();
+    if (debug) enable_debug_output();
 }
 
 HeadlessContext::~HeadlessContext() {

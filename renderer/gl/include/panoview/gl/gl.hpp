@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,9 @@ struct ContextInfo {
 class HeadlessContext {
 public:
     struct Options {
-        bool debug = false;  ///< debug context; GL debug messages routed to the log
+        /// Debug context with GL debug messages routed to the log. Unset: on in debug
+        /// builds of the GL layer, or when PANOVIEW_GL_DEBUG=1.
+        std::optional<bool> debug;
     };
     explicit HeadlessContext(const Options& opts);
     HeadlessContext() : HeadlessContext(Options{}) {}
