@@ -41,6 +41,9 @@ add_test(NAME cli.render_demo COMMAND panoview render --frames ${PANOVIEW_ASSET_
 add_test(NAME cli.missing_frames_dir COMMAND panoview render --frames /nonexistent/frames)
 set_tests_properties(cli.missing_frames_dir PROPERTIES WILL_FAIL FALSE
   PASS_REGULAR_EXPRESSION "camera /nonexistent/frames/left.yaml: file does not exist")
+add_test(NAME cli.bad_frame_directories
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

@@ -48,21 +48,19 @@ Vec3 direction_for_camera_pixel(const PlacedCamera& pc, const Vec2& px, double r
     return sphere_direction(pc.centre_rel_m, ray, radius);
 }
 
-std::vector<TexelRect> atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius,
-                                       int pad) {
+Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius, int pad) {
     const CameraIntrinsics& K = pc.camera->intrinsics;
     // Sample the image border densely: the footprint's extremes in lat and lon lie on
     // it unless a pole is inside the image, which is tested separately.
     constexpr int kPerEdge = 48;
-    std::vector<Vec2> border;
-    border.reserve(4 * kPerEdge);
+    std::array<Vec2, 4 * kPerEdge> border;
     const double W = K.width - 0.5, H = K.height - 0.5;
     for (int i = 0; i < kPerEdge; ++i) {
         const double t = double(i) / kPerEdge;
-        border.push_back({-0.5 + t * (W + 0.5), -0.5});
-        border.push_back({W, -0.5 + t * (H + 0.5)});
-        border.push_back({W - t * (W + 0.5), H});
-        border.push_back({-0.5, H - t * (H + 0.5)});
+        border[4 * i + 0] = {-0.5 + t * (W + 0.5), -0.5};
+        border[4 * i + 1] = {W, -0.5 + t * (H + 0.5)};
+        border[4 * i + 2] = {W - t * (W + 0.5), H};
+        border[4 * i + 3] = {-0.5, H - t * (H + 0.5)};
     }
     const Vec3 centre_dir = direction_for_camera_pixel(pc, {K.cx, K.cy}, radius);
     const double lon0 = lon_lat_from_direction(centre_dir).x();
@@ -88,22 +86,34 @@ std::vector<TexelRect> atlas_footprint(const AtlasSize& a, const PlacedCamera& p
     int y1 = static_cast<int>(std::ceil(row_of(south ? -kPi / 2 : lat_min))) + pad;
     y0 = std::clamp(y0, 0, a.height);
     y1 = std::clamp(y1, 0, a.height);
-    if (y1 <= y0) return {};
+    Footprint fp;
+    auto add = [&fp](TexelRect r) { fp.rects[fp.count++] = r; };
+    if (y1 <= y0) return fp;
 
-    if (north || south || dlon_max - dlon_min >= 2 * kPi - 1e-9)
-        return {TexelRect{0, y0, a.width, y1 - y0}};
+    if (north || south || dlon_max - dlon_min >= 2 * kPi - 1e-9) {
+        add({0, y0, a.width, y1 - y0});
+        return fp;
+    }
 
     // Columns grow as longitude falls: the left edge belongs to the largest longitude.
     auto col_of = [&](double lon) { return (0.5 - lon / (2 * kPi)) * a.width; };
     int x0 = static_cast<int>(std::floor(col_of(lon0 + dlon_max))) - pad;
     int x1 = static_cast<int>(std::ceil(col_of(lon0 + dlon_min))) + pad;
-    if (x1 - x0 >= a.width) return {TexelRect{0, y0, a.width, y1 - y0}};
+    if (x1 - x0 >= a.width) {
+        add({0, y0, a.width, y1 - y0});
+        return fp;
+    }
     // Wrap into [0, width) and split at the seam.
     const int shift = static_cast<int>(std::floor(double(x0) / a.width)) * a.width;
     x0 -= shift;
     x1 -= shift;
-    if (x1 <= a.width) return {TexelRect{x0, y0, x1 - x0, y1 - y0}};
-    return {TexelRect{x0, y0, a.width - x0, y1 - y0}, TexelRect{0, y0, x1 - a.width, y1 - y0}};
+    if (x1 <= a.width) {
+        add({x0, y0, x1 - x0, y1 - y0});
+    } else {
+        add({x0, y0, a.width - x0, y1 - y0});
+        add({0, y0, x1 - a.width, y1 - y0});
+    }
+    return fp;
 }
 
 }  // namespace panoview

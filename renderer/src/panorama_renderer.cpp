@@ -61,6 +61,7 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     splice_ubo_ = gl::Buffer(sizeof(SpliceBlock), gl::Buffer::Usage::Dynamic);
     eye_ubo_stride_ = round_up(sizeof(EyePassBlock), gl::uniform_buffer_offset_alignment());
     eye_ubo_ = gl::Buffer(2 * eye_ubo_stride_, gl::Buffer::Usage::Dynamic);
+    eye_ubo_staging_.assign(2 * eye_ubo_stride_, 0);
     set_hmd(hmd_);
     clear();
     // Build the programs now: a broken shader is reported at start, not at first use.
@@ -184,7 +185,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
         {direct, hmd_.has_aberration(), (v.overlays & kOverlayFootprint) != 0, (v.overlays & kOverlayAgeTint) != 0}));
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
-    std::vector<std::uint8_t> ubo(2 * eye_ubo_stride_, 0);
+    std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
         const EyeState& s = eyes_[e];
         const CameraModel& cam = cameras_[e];

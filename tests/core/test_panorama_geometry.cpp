@@ -17,7 +17,7 @@ CameraModel camera(bool offset) {
     return c;
 }
 
-bool in_rects(const std::vector<TexelRect>& rs, int x, int y) {
+bool in_rects(const Footprint& rs, int x, int y) {
     for (const auto& r : rs)
         if (x >= r.x0 && x < r.x0 + r.w && y >= r.y0 && y < r.y0 + r.h) return true;
     return false;

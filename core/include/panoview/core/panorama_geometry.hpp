@@ -10,8 +10,8 @@
 // The panorama is a sphere of radius `radius_m` centred on the eye's rest position
 // (its position with the head at yaw = pitch = roll = 0). A radius of 0 means infinitely
 // far: eye offsets then cause no parallax.
+#include <array>
 #include <optional>
-#include <vector>
 
 #include "panoview/core/camera_model.hpp"
 
@@ -50,9 +50,19 @@ struct TexelRect {
     long long area() const { return static_cast<long long>(w) * h; }
 };
 
+/// At most two rectangles; fixed size so the per-frame path allocates nothing.
+struct Footprint {
+    std::array<TexelRect, 2> rects{};
+    int count = 0;
+    const TexelRect* begin() const { return rects.data(); }
+    const TexelRect* end() const { return rects.data() + count; }
+    size_t size() const { return size_t(count); }
+    bool empty() const { return count == 0; }
+    const TexelRect& operator[](size_t i) const { return rects[i]; }
+};
+
 /// Texels a frame can touch, padded by `pad` texels: one rectangle, two where it
 /// straddles the +-180 degree seam, full-width rows where it covers a pole.
-std::vector<TexelRect> atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius_m,
-                                       int pad = 2);
+Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius_m, int pad = 2);
 
 }  // namespace panoview

@@ -118,6 +118,7 @@ private:
     gl::Buffer splice_ubo_;
     gl::Buffer eye_ubo_;
     std::size_t eye_ubo_stride_ = 0;
+    std::vector<std::uint8_t> eye_ubo_staging_;  ///< reused: no allocation per frame
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;
     gl::VertexArray no_attributes_;
