@@ -84,6 +84,7 @@ TEST_F(Splice, UndistortionMatchesOpenCv) {
 TEST_F(Splice, MarkerLandsOnItsPredictedAtlasPixel) {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
     const AtlasSize a{4096, 2048};
+    double worst = 0;
     for (const YprDeg P : {YprDeg{0, 0, 0}, YprDeg{40, -25, 12}, YprDeg{-30, 20, -8}}) {
         renderer::PanoramaRenderer r(config(a.width, a.height), cams, pinhole_of(cams[0].intrinsics));
         const PlacedCamera pc = place_camera(cams[0], P);
@@ -98,8 +99,10 @@ TEST_F(Splice, MarkerLandsOnItsPredictedAtlasPixel) {
             ASSERT_TRUE(got) << "no marker near " << expect.transpose();
             EXPECT_LT((*got - expect).norm(), 0.5) << "pose " << P.yaw << "," << P.pitch << " got "
                                                    << got->transpose() << " expected " << expect.transpose();
+            worst = std::max(worst, (*got - expect).norm());
         }
     }
+    RecordProperty("worst_px", std::to_string(worst));
 }
 
 // The +-180 degree seam and the poles: content arrives intact on both sides.

@@ -39,6 +39,7 @@ TEST_F(Stereo, MarkerLandsOnItsPredictedHmdPixelThroughTheDk2Lens) {
     r.splice(frame(Eye::Left, 1, P, test::marker_frame(640, 480, mpx, 2.5)));
     r.splice(frame(Eye::Right, 1, P, test::marker_frame(640, 480, mpx, 2.5)));
     // Several HMD orientations, none equal to the capture pose: the operator looked away.
+    double worst = 0;
     for (const YprDeg Q : {YprDeg{20, -10, 5}, YprDeg{30, -5, 0}, YprDeg{8, -20, -6}}) {
         r.render({Q});
         const Image out = r.read_output();
@@ -53,8 +54,10 @@ TEST_F(Stereo, MarkerLandsOnItsPredictedHmdPixelThroughTheDk2Lens) {
             EXPECT_LT((*got - expect).norm(), 0.5)
                 << eye_name(e) << " hmd " << Q.yaw << "," << Q.pitch << " got " << got->transpose() << " expected "
                 << expect.transpose();
+            worst = std::max(worst, (*got - expect).norm());
         }
     }
+    RecordProperty("worst_px", std::to_string(worst));
 }
 
 // Direct mode: the newest frame head-locked, wherever the operator looks.
