@@ -16,8 +16,10 @@ packages=(
   libshaderc-dev glslc glslang-dev glslang-tools spirv-tools
   # command line, configs, logs
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # network: sockets (standalone Asio) and JPEG (libjpeg-turbo's TurboJPEG API)
+  libasio-dev libturbojpeg0-dev
+  # tests and benchmarks; clang for the libFuzzer target of the packet decoder
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
 )
 
 missing=()

@@ -30,6 +30,10 @@ panoview_test(test_core LABEL pure
 panoview_test(test_io LABEL pure
   SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp
   LIBS OpenCV::core)
+panoview_test(test_net LABEL net
+  SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
+  LIBS panoview::net)
+target_compile_definitions(test_net PRIVATE ASIO_STANDALONE)
 panoview_test(test_renderer LABEL gl
   SOURCES renderer/test_gl_layer.cpp renderer/test_splice.cpp renderer/test_stereo.cpp
           renderer/test_shaders.cpp renderer/test_golden.cpp

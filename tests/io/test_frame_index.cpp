@@ -76,7 +76,7 @@ TEST(FrameIndex, ErrorsNameFileAndLine) {
 
 TEST(FrameIndex, LimitsAreConfigurable) {
     const fs::path p = write_index("limits.csv", kHeader + "left,1000,50,0,0,a.png\n");
-    io::HeadLimits icub;
+    HeadLimits icub;
     icub.yaw_min = -45;
     icub.yaw_max = 45;
     EXPECT_THROW(io::read_frame_index(p, icub), Error);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "panoview/core/head_limits.hpp"
 #include "panoview/core/stamped_frame.hpp"
 
 namespace panoview::io {
@@ -20,12 +21,6 @@ struct FrameRecord {
     FrameStamp stamp;
     std::filesystem::path image;  ///< absolute (resolved against the directory)
     int line = 0;                 ///< line in the index, for messages
-};
-
-struct HeadLimits {
-    double yaw_min = -180, yaw_max = 180;
-    double pitch_min = -90, pitch_max = 90;
-    double roll_min = -180, roll_max = 180;
 };
 
 /// Parses and validates the index; images are not opened here.

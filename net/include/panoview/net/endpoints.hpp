@@ -1,0 +1,111 @@
+#pragma once
+// The two ends of a panoview link over real sockets (standalone Asio).
+//  - RobotEndpoint listens: TCP for the connect handshake and control (ordering matters),
+//    UDP for frames, head state and clock pongs out, head commands and clock pings in.
+//  - OperatorEndpoint connects: sends hello, receives the robot description, then
+//    streams head commands and clock pings, receives frames (reassembled on the network
+//    thread, decoded on a worker thread, never the caller's) and head state.
+// Each runs its own network thread. Bad input is counted and logged (rate-limited), never
+// thrown at the caller. A peer that vanishes and returns gets a new session; datagrams of
+// an old session are dropped.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "panoview/core/stamped_frame.hpp"
+#include "panoview/net/clock_sync.hpp"
+#include "panoview/net/link_emulator.hpp"
+#include "panoview/net/protocol.hpp"
+#include "panoview/net/stats.hpp"
+
+namespace panoview::net {
+
+using Clock = std::function<TimeNs()>;
+
+/// "host:port" -> parts; throws panoview::Error naming the text.
+std::pair<std::string, std::uint16_t> parse_address(const std::string& addr);
+
+struct EndpointStats {
+    std::vector<ChannelStats::Snapshot> channels;
+    LinkEmulator::Counters link;  ///< this end's outgoing emulated link
+    const ChannelStats::Snapshot* channel(const std::string& name) const;
+    std::string format() const;
+};
+
+class RobotEndpoint {
+public:
+    struct Config {
+        std::string host = "0.0.0.0";
+        std::uint16_t port = 7800;  ///< TCP and UDP; 0 picks a free port (tests)
+        RobotDescription description;
+        LinkConfig link;  ///< robot -> operator
+        ImageEncoding encoding = ImageEncoding::Jpeg;
+        int jpeg_quality = 85;
+        Clock clock;  ///< robot clock; default monotonic_now_ns
+        TimeNs handshake_timeout_ns = 5'000'000'000;
+    };
+    explicit RobotEndpoint(Config cfg);
+    ~RobotEndpoint();
+    std::uint16_t port() const;
+    bool operator_connected() const;
+    std::uint32_t session() const;
+
+    /// One eye, or both eyes of one instant. Encodes (JPEG) on the caller's thread.
+    /// Throws panoview::Error for a frame that cannot be sent (no image, bad pose).
+    /// Without a connected operator the frame is counted as dropped ("no operator").
+    void send_frame(const StampedFrame& a, const StampedFrame* b = nullptr);
+    void send_head_state(TimeNs time_ns, const YprDeg& ypr);
+
+    /// Called on the network thread for each accepted (newest) head command.
+    void on_head_command(std::function<void(const HeadCommand&)> cb);
+    void on_control(std::function<void(ControlCommand)> cb);
+
+    EndpointStats stats() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+class OperatorEndpoint {
+public:
+    struct Config {
+        std::string host = "127.0.0.1";
+        std::uint16_t port = 7800;
+        std::string name = "operator";
+        LinkConfig link;  ///< operator -> robot
+        double ping_hz = 20;
+        TimeNs max_frame_age_ns = 2'000'000'000;  ///< older frames are late: dropped
+        std::size_t frame_queue = 8;              ///< decoded frames waiting per eye
+        TimeNs reconnect_ns = 300'000'000;
+        Clock clock;  ///< operator clock; default monotonic_now_ns
+    };
+    explicit OperatorEndpoint(Config cfg);
+    ~OperatorEndpoint();
+
+    bool connected() const;
+    bool wait_connected(TimeNs timeout_ns) const;
+    std::uint16_t udp_port() const;  ///< where this end receives datagrams
+    std::optional<RobotDescription> description() const;
+
+    void send_head_command(const YprDeg& target);
+    void send_control(ControlCommand c);
+
+    /// Decoded frames, oldest first, with capture times on the operator's clock.
+    std::vector<StampedFrame> take_frames();
+    bool wait_for_frames(TimeNs timeout_ns) const;
+    /// Newest head state, its time on the operator's clock.
+    std::optional<HeadState> latest_head_state() const;
+    ClockSync::Estimate clock_estimate() const;
+    TimeNs now_ns() const;
+
+    EndpointStats stats() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace panoview::net

@@ -1,0 +1,29 @@
+#pragma once
+// JPEG through libjpeg-turbo's TurboJPEG API. One codec per thread (TurboJPEG handles
+// are not shared across threads).
+#include <cstdint>
+#include <vector>
+
+#include "panoview/core/image.hpp"
+
+namespace panoview::net {
+
+class JpegCodec {
+public:
+    JpegCodec();
+    ~JpegCodec();
+    JpegCodec(const JpegCodec&) = delete;
+    JpegCodec& operator=(const JpegCodec&) = delete;
+
+    /// Bgr8/Bgra8/Rgba8 image -> JPEG (4:2:0) at quality 1..100. Throws panoview::Error.
+    void encode(const Image& img, int quality, std::vector<std::uint8_t>& out);
+    /// JPEG -> Bgr8. The stream's own size must equal the declared width x height (a
+    /// packet that lies about its size is refused before any allocation). Throws panoview::Error.
+    Image decode(const std::uint8_t* data, std::size_t size, int expect_width, int expect_height);
+
+private:
+    void* compressor_;
+    void* decompressor_;
+};
+
+}  // namespace panoview::net

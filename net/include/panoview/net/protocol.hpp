@@ -1,0 +1,141 @@
+#pragma once
+// panoview's wire protocol, version 1 (docs/protocol.md): pure encode/decode, no sockets.
+// Every message starts with the same 20-byte big-endian header; UDP datagrams carry one
+// message each, TCP carries a stream of them. Decoders validate everything (lengths,
+// counts, sizes, finiteness, ranges) and report why a message was refused.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "panoview/core/camera_model.hpp"
+#include "panoview/core/clock.hpp"
+#include "panoview/core/head_limits.hpp"
+#include "panoview/core/stamped_frame.hpp"
+
+namespace panoview::net {
+
+constexpr std::uint32_t kMagic = 0x504E5657;  // "PNVW"
+constexpr std::uint16_t kProtocolVersion = 1;
+constexpr std::size_t kHeaderSize = 20;
+/// Largest UDP datagram panoview sends: below a 1500-byte Ethernet MTU minus IP/UDP headers.
+constexpr std::size_t kMaxDatagram = 1400;
+constexpr std::size_t kMaxFragmentData = kMaxDatagram - kHeaderSize - 16;
+/// Largest reassembled frame message (two 4K raw eyes fit; anything larger is refused).
+constexpr std::size_t kMaxFrameBytes = 64u << 20;
+constexpr int kMaxImageSide = 8192;
+/// Largest TCP message (the robot description is a few hundred bytes).
+constexpr std::size_t kMaxControlMessage = 64u << 10;
+
+enum class MsgType : std::uint8_t {
+    Hello = 1,             // TCP, operator -> robot
+    RobotDescription = 2,  // TCP, robot -> operator
+    Control = 3,           // TCP, operator -> robot
+    FrameFragment = 16,    // UDP, robot -> operator
+    HeadState = 17,        // UDP, robot -> operator
+    HeadCommand = 18,      // UDP, operator -> robot
+    ClockPing = 19,        // UDP, operator -> robot
+    ClockPong = 20,        // UDP, robot -> operator
+};
+const char* msg_type_name(MsgType t);
+
+struct Header {
+    MsgType type = MsgType::Hello;
+    std::uint8_t flags = 0;
+    std::uint32_t length = 0;   ///< payload bytes after the header
+    std::uint32_t session = 0;  ///< chosen by the robot per connection; 0 before it
+    std::uint32_t seq = 0;      ///< per message type and sender, newest wins
+};
+
+struct Hello {
+    std::uint16_t udp_port = 0;  ///< where the operator receives datagrams
+    std::string name;
+};
+
+struct RobotDescription {
+    std::uint16_t udp_port = 0;  ///< where the robot receives datagrams
+    std::string robot_name;
+    HeadLimits limits;
+    std::array<CameraModel, 2> cameras;
+    double frame_rate_hz = 30;
+    double encoder_rate_hz = 100;
+};
+
+enum class ControlCommand : std::uint8_t { Start = 1, Stop = 2, WarmUp = 3, Recenter = 4 };
+struct Control {
+    ControlCommand command = ControlCommand::Start;
+};
+
+struct FrameFragment {
+    std::uint32_t frame_id = 0;
+    std::uint16_t index = 0, count = 0;
+    std::uint32_t total_size = 0;  ///< bytes of the whole frame message
+    std::uint32_t offset = 0;      ///< of this fragment's data in it
+    const std::uint8_t* data = nullptr;
+    std::uint16_t data_size = 0;
+};
+
+struct HeadState {
+    TimeNs time_ns = 0;  ///< encoder sample time, robot clock
+    YprDeg ypr;
+};
+
+struct HeadCommand {
+    TimeNs operator_time_ns = 0;
+    YprDeg target;
+};
+
+struct ClockPing {
+    TimeNs t1 = 0;  ///< operator clock, at send
+};
+struct ClockPong {
+    TimeNs t1 = 0, t2 = 0, t3 = 0;  ///< echoed; robot clock at receive; robot clock at send
+};
+
+using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,
+                             ClockPong>;
+
+enum class DecodeStatus {
+    Ok,
+    Truncated,       ///< shorter than its header or fields say
+    BadMagic,        ///< not a panoview packet
+    BadVersion,      ///< another protocol version
+    UnknownType,
+    LengthMismatch,  ///< header length disagrees with the bytes present
+    Oversized,       ///< a size or count beyond panoview's limits
+    BadValue,        ///< NaN/inf, an out-of-range angle, an inconsistent field
+};
+const char* decode_status_name(DecodeStatus s);
+
+/// Encodes one message with its header into `out` (cleared first).
+void encode(const Header& h, const Message& m, std::vector<std::uint8_t>& out);
+
+/// Decodes exactly one message occupying all `n` bytes (a datagram, or one TCP message
+/// once its length is known). On success `m` may point into `p` (FrameFragment::data).
+DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m);
+
+/// Reads only the header (for TCP framing); Ok when the header itself is valid.
+DecodeStatus decode_header(const std::uint8_t* p, std::size_t n, Header& h);
+
+// ---- The frame message carried (fragmented) by FrameFragments -----------------------
+
+enum class ImageEncoding : std::uint8_t { Jpeg = 1, RawBgr = 2 };
+
+struct EncodedEye {
+    FrameStamp stamp;
+    ImageEncoding encoding = ImageEncoding::Jpeg;
+    std::uint16_t width = 0, height = 0;
+    std::vector<std::uint8_t> data;
+};
+
+/// One instant: one or both eyes (which share a stamp when both are present).
+struct FrameMessage {
+    TimeNs send_time_ns = 0;  ///< robot clock, just before fragmenting
+    std::vector<EncodedEye> eyes;
+};
+
+void encode_frame(const FrameMessage& f, std::vector<std::uint8_t>& out);
+DecodeStatus decode_frame(const std::uint8_t* p, std::size_t n, FrameMessage& f);
+
+}  // namespace panoview::net

@@ -1,0 +1,81 @@
+#pragma once
+// Frames over UDP: split into datagram-sized fragments, reassembled with bounded memory.
+// A lost fragment loses that frame only; a frame older than the newest completed one is
+// stale and dropped rather than delivered late.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "panoview/core/clock.hpp"
+#include "panoview/net/protocol.hpp"
+
+namespace panoview::net {
+
+/// Serial-number comparison (RFC 1982) so 32-bit ids and sequence numbers may wrap.
+inline bool seq_newer(std::uint32_t a, std::uint32_t b) { return a != b && std::uint32_t(a - b) < 0x80000000u; }
+
+/// Newest-wins filter for one channel: accepts a sequence number only if it is newer than
+/// every one accepted before (duplicates, reordered and replayed packets are refused).
+class NewestWins {
+public:
+    bool accept(std::uint32_t seq) {
+        if (has_ && !seq_newer(seq, last_)) return false;
+        has_ = true;
+        last_ = seq;
+        return true;
+    }
+    void reset() { has_ = false; }
+
+private:
+    bool has_ = false;
+    std::uint32_t last_ = 0;
+};
+
+/// Splits one encoded frame message into FrameFragment datagrams (header included).
+void fragment_frame(const std::vector<std::uint8_t>& frame, std::uint32_t frame_id, const Header& base,
+                    std::vector<std::vector<std::uint8_t>>& datagrams);
+
+class Reassembler {
+public:
+    struct Limits {
+        int max_partial_frames = 4;        ///< frames being assembled at once
+        TimeNs timeout_ns = 500'000'000;   ///< a partial frame older than this is dropped
+        /// Set from the robot description at connect (two raw eyes); bounds memory at
+        /// max_partial_frames x max_frame_bytes whatever a peer claims.
+        std::size_t max_frame_bytes = 8u << 20;
+    };
+    struct Counters {
+        std::uint64_t completed = 0, stale = 0, duplicate_fragments = 0, inconsistent = 0, evicted = 0,
+                      timed_out = 0, oversized = 0;
+    };
+
+    Reassembler() : Reassembler(Limits{}) {}
+    explicit Reassembler(Limits l) : limits_(l) {}
+
+    /// Feeds one fragment received at `now_ns`. Returns the whole frame message when this
+    /// fragment completes it.
+    std::optional<std::vector<std::uint8_t>> add(const FrameFragment& f, TimeNs now_ns);
+    /// Drops partial frames that have waited too long.
+    void expire(TimeNs now_ns);
+    void reset();
+    const Counters& counters() const { return counters_; }
+    std::size_t partial_frames() const { return partial_.size(); }
+
+private:
+    struct Partial {
+        std::uint32_t frame_id = 0;
+        std::uint32_t total_size = 0;
+        std::uint16_t count = 0, received = 0;
+        TimeNs first_ns = 0;
+        std::vector<std::uint8_t> data;
+        std::vector<bool> have;
+    };
+    Limits limits_;
+    Counters counters_;
+    std::vector<Partial> partial_;
+    bool has_completed_ = false;
+    std::uint32_t newest_completed_ = 0;
+};
+
+}  // namespace panoview::net

@@ -1,0 +1,60 @@
+#pragma once
+// Link statistics per channel: counts, drops by reason, rates and per-stage latency,
+// for logs and (issue #5) the operator's overlay. Thread-safe; cheap to update.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "panoview/core/clock.hpp"
+
+namespace panoview::net {
+
+/// Running latency distribution over the most recent samples (for p50/p95).
+class LatencyStat {
+public:
+    void add(TimeNs v);
+    struct Summary {
+        std::size_t count = 0;
+        double mean_ms = 0, p50_ms = 0, p95_ms = 0, max_ms = 0;
+    };
+    Summary summary() const;
+
+private:
+    static constexpr std::size_t kWindow = 512;
+    std::vector<TimeNs> ring_;
+    std::size_t next_ = 0;
+    std::size_t total_ = 0;
+};
+
+class ChannelStats {
+public:
+    explicit ChannelStats(std::string name) : name_(std::move(name)) {}
+    void packet(std::size_t bytes);
+    void drop(const std::string& reason);
+    void latency(const std::string& stage, TimeNs ns);
+
+    struct Snapshot {
+        std::string name;
+        std::uint64_t packets = 0, bytes = 0;
+        std::map<std::string, std::uint64_t> drops;
+        std::map<std::string, LatencyStat::Summary> latency;
+        std::uint64_t dropped_total() const;
+        std::uint64_t dropped(const std::string& reason) const;
+    };
+    Snapshot snapshot() const;
+
+private:
+    std::string name_;
+    mutable std::mutex mu_;
+    std::uint64_t packets_ = 0, bytes_ = 0;
+    std::map<std::string, std::uint64_t> drops_;
+    std::map<std::string, LatencyStat> latency_;
+};
+
+/// A one-line summary such as "frames: 300 pkts 12.1 MB, dropped 3 (stale 2, loss 1), capture->decoded p50 41.2 ms".
+std::string format_snapshot(const ChannelStats::Snapshot& s);
+
+}  // namespace panoview::net

@@ -1,0 +1,376 @@
+#include <array>
+#include <atomic>
+#include <thread>
+
+#include "endpoint_common.hpp"
+#include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/reassembly.hpp"
+
+namespace panoview::net {
+
+using asio::ip::tcp;
+using asio::ip::udp;
+
+std::pair<std::string, std::uint16_t> parse_address(const std::string& addr) {
+    const auto colon = addr.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == addr.size())
+        throw Error("address '" + addr + "'", "expected HOST:PORT");
+    std::string host = addr.substr(0, colon);
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+    int port = -1;
+    try {
+        size_t used = 0;
+        port = std::stoi(addr.substr(colon + 1), &used);
+        if (used != addr.size() - colon - 1) port = -1;
+    } catch (...) {
+    }
+    if (port < 0 || port > 65535) throw Error("address '" + addr + "'", "port must be 0..65535");
+    return {host, std::uint16_t(port)};
+}
+
+const ChannelStats::Snapshot* EndpointStats::channel(const std::string& name) const {
+    for (const auto& c : channels)
+        if (c.name == name) return &c;
+    return nullptr;
+}
+
+std::string EndpointStats::format() const {
+    std::string s;
+    for (const auto& c : channels) s += "\n  " + format_snapshot(c);
+    s += "\n  link out: " + std::to_string(link.delivered) + " delivered, " + std::to_string(link.lost) + " lost, " +
+         std::to_string(link.queue_dropped) + " queue-dropped";
+    return s;
+}
+
+struct RobotEndpoint::Impl {
+    Config cfg;
+    asio::io_context io;
+    asio::executor_work_guard<asio::io_context::executor_type> work{io.get_executor()};
+    tcp::acceptor acceptor{io};
+    udp::socket udp_rx{io};
+    detail::UdpSender sender;
+    std::thread thread;
+
+    // The one operator connection; replaced when another connects.
+    struct Connection {
+        tcp::socket socket;
+        std::array<std::uint8_t, kHeaderSize> header{};
+        std::vector<std::uint8_t> body;
+        asio::steady_timer handshake;
+        bool greeted = false;
+        explicit Connection(asio::io_context& io) : socket(io), handshake(io) {}
+    };
+    std::shared_ptr<Connection> conn;  // network thread only
+    std::atomic<std::uint32_t> session{0};
+    std::atomic<bool> connected{false};
+
+    std::array<std::uint8_t, 2048> rx_buf{};
+    udp::endpoint rx_from;
+    NewestWins command_filter, ping_filter;
+
+    std::atomic<std::uint32_t> frame_id{0}, state_seq{0}, pong_seq{0};
+    std::mutex codec_mu;
+    JpegCodec codec;
+    std::vector<std::uint8_t> frame_buf;
+    std::vector<std::vector<std::uint8_t>> datagrams;
+
+    std::mutex cb_mu;
+    std::function<void(const HeadCommand&)> on_command;
+    std::function<void(ControlCommand)> on_control;
+
+    ChannelStats frames{"frames"}, head_state{"head-state"}, commands{"head-commands"}, control{"control"},
+        clock{"clock"}, malformed{"malformed"};
+    detail::RateLimitedLog log;
+
+    explicit Impl(Config c) : cfg(std::move(c)), sender(io, cfg.link) {
+        if (!cfg.clock) cfg.clock = monotonic_now_ns;
+        if (cfg.jpeg_quality < 1 || cfg.jpeg_quality > 100) throw Error("robot endpoint", "jpeg quality must be 1..100");
+        const auto addr = detail::resolve_host(cfg.host);
+        asio::error_code ec;
+        const tcp::endpoint tep(addr, cfg.port);
+        acceptor.open(tep.protocol());
+        acceptor.set_option(tcp::acceptor::reuse_address(true));
+        acceptor.bind(tep, ec);
+        if (ec) throw Error("robot endpoint", "cannot listen on " + cfg.host + ":" + std::to_string(cfg.port) + ": " + ec.message());
+        acceptor.listen();
+        const std::uint16_t port = acceptor.local_endpoint().port();
+        udp_rx.open(udp::endpoint(addr, port).protocol());
+        udp_rx.bind(udp::endpoint(addr, port), ec);
+        if (ec) throw Error("robot endpoint", "cannot bind UDP port " + std::to_string(port) + ": " + ec.message());
+        detail::enlarge_receive_buffer(udp_rx);
+        cfg.description.udp_port = port;
+        sender.open(udp_rx.local_endpoint().protocol());
+        accept();
+        receive();
+        thread = std::thread([this] { io.run(); });
+    }
+
+    ~Impl() {
+        work.reset();
+        io.stop();
+        if (thread.joinable()) thread.join();
+        // The network thread is gone: nothing else touches the sockets now.
+        asio::error_code ec;
+        acceptor.close(ec);
+        udp_rx.close(ec);
+        if (conn) conn->socket.close(ec);
+        sender.close();
+    }
+
+    void accept() {
+        auto c = std::make_shared<Connection>(io);
+        acceptor.async_accept(c->socket, [this, c](const asio::error_code& ec) {
+            if (ec) {
+                if (ec != asio::error::operation_aborted) accept();
+                return;
+            }
+            if (conn) {
+                spdlog::info("robot: a new operator connects; dropping the previous one");
+                drop_connection("replaced");
+            }
+            conn = c;
+            c->socket.set_option(tcp::no_delay(true));
+            c->handshake.expires_after(std::chrono::nanoseconds(cfg.handshake_timeout_ns));
+            c->handshake.async_wait([this, c](const asio::error_code& e) {
+                if (!e && conn == c && !c->greeted) {
+                    log.warn("handshake", "robot: no hello from {} within the handshake timeout; closing",
+                             c->socket.remote_endpoint().address().to_string());
+                    drop_connection("handshake timeout");
+                }
+            });
+            read_message(c);
+            accept();
+        });
+    }
+
+    void drop_connection(const char* why) {
+        if (!conn) return;
+        asio::error_code ec;
+        conn->handshake.cancel();
+        conn->socket.close(ec);
+        conn.reset();
+        connected = false;
+        session = 0;
+        sender.set_peer(std::nullopt);
+        control.drop(why);
+    }
+
+    void read_message(const std::shared_ptr<Connection>& c) {
+        asio::async_read(c->socket, asio::buffer(c->header), [this, c](const asio::error_code& ec, std::size_t) {
+            if (conn != c) return;
+            if (ec) {
+                if (ec != asio::error::operation_aborted) {
+                    spdlog::info("robot: operator disconnected ({})", ec.message());
+                    drop_connection("disconnected");
+                }
+                return;
+            }
+            Header h;
+            const DecodeStatus st = decode_header(c->header.data(), c->header.size(), h);
+            if (st != DecodeStatus::Ok) {
+                log.warn("tcp-bad", "robot: bad control message ({}); closing the connection", decode_status_name(st));
+                drop_connection(decode_status_name(st));
+                return;
+            }
+            c->body.resize(kHeaderSize + h.length);
+            std::copy(c->header.begin(), c->header.end(), c->body.begin());
+            asio::async_read(c->socket, asio::buffer(c->body.data() + kHeaderSize, h.length),
+                             [this, c](const asio::error_code& e2, std::size_t) {
+                                 if (conn != c) return;
+                                 if (e2) {
+                                     drop_connection("disconnected");
+                                     return;
+                                 }
+                                 handle_tcp(c);
+                                 if (conn == c) read_message(c);
+                             });
+        });
+    }
+
+    void handle_tcp(const std::shared_ptr<Connection>& c) {
+        Header h;
+        Message m;
+        const DecodeStatus st = decode(c->body.data(), c->body.size(), h, m);
+        if (st != DecodeStatus::Ok) {
+            log.warn("tcp-bad", "robot: bad {} message ({}); closing", msg_type_name(h.type), decode_status_name(st));
+            drop_connection(decode_status_name(st));
+            return;
+        }
+        control.packet(c->body.size());
+        if (auto* hello = std::get_if<Hello>(&m)) {
+            if (c->greeted) return;
+            c->greeted = true;
+            c->handshake.cancel();
+            const std::uint32_t s = detail::random_session();
+            session = s;
+            command_filter.reset();
+            ping_filter.reset();
+            const auto remote = c->socket.remote_endpoint().address();
+            sender.set_peer(udp::endpoint(remote, hello->udp_port));
+            Header rh;
+            rh.session = s;
+            std::vector<std::uint8_t> out;
+            encode(rh, cfg.description, out);
+            asio::error_code ec;
+            asio::write(c->socket, asio::buffer(out), ec);  // small; ordering matters here
+            if (ec) {
+                drop_connection("disconnected");
+                return;
+            }
+            connected = true;
+            spdlog::info("robot: operator '{}' connected from {} (session {:08x}, its UDP port {})", hello->name,
+                         remote.to_string(), s, hello->udp_port);
+        } else if (auto* ctl = std::get_if<Control>(&m)) {
+            if (!c->greeted || h.session != session) {
+                control.drop("before hello");
+                return;
+            }
+            std::function<void(ControlCommand)> cb;
+            {
+                std::lock_guard<std::mutex> lk(cb_mu);
+                cb = on_control;
+            }
+            if (cb) cb(ctl->command);
+        } else {
+            control.drop("unexpected on TCP");
+        }
+    }
+
+    void receive() {
+        udp_rx.async_receive_from(asio::buffer(rx_buf), rx_from, [this](const asio::error_code& ec, std::size_t n) {
+            if (ec == asio::error::operation_aborted) return;
+            const TimeNs now = cfg.clock();
+            if (!ec) handle_datagram(n, now);
+            receive();
+        });
+    }
+
+    void handle_datagram(std::size_t n, TimeNs now) {
+        Header h;
+        Message m;
+        const DecodeStatus st = decode(rx_buf.data(), n, h, m);
+        if (st != DecodeStatus::Ok) {
+            malformed.drop(decode_status_name(st));
+            log.warn(std::string("udp-") + decode_status_name(st), "robot: dropped a datagram from {}: {}",
+                     rx_from.address().to_string(), decode_status_name(st));
+            return;
+        }
+        if (session == 0 || h.session != session) {
+            malformed.drop("wrong session");
+            return;
+        }
+        if (auto* cmd = std::get_if<HeadCommand>(&m)) {
+            commands.packet(n);
+            if (!command_filter.accept(h.seq)) {
+                commands.drop("old or duplicate");
+                return;
+            }
+            std::function<void(const HeadCommand&)> cb;
+            {
+                std::lock_guard<std::mutex> lk(cb_mu);
+                cb = on_command;
+            }
+            if (cb) cb(*cmd);
+        } else if (auto* ping = std::get_if<ClockPing>(&m)) {
+            clock.packet(n);
+            if (!ping_filter.accept(h.seq)) {
+                clock.drop("old or duplicate");
+                return;
+            }
+            Header ph;
+            ph.session = session;
+            ph.seq = ++pong_seq;
+            ClockPong pong{ping->t1, now, cfg.clock()};
+            std::vector<std::uint8_t> out;
+            encode(ph, pong, out);
+            sender.send(std::move(out));
+        } else {
+            malformed.drop("unexpected on UDP");
+        }
+    }
+};
+
+RobotEndpoint::RobotEndpoint(Config cfg) : impl_(std::make_unique<Impl>(std::move(cfg))) {}
+RobotEndpoint::~RobotEndpoint() = default;
+
+std::uint16_t RobotEndpoint::port() const { return impl_->cfg.description.udp_port; }
+bool RobotEndpoint::operator_connected() const { return impl_->connected; }
+std::uint32_t RobotEndpoint::session() const { return impl_->session; }
+
+void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
+    Impl& I = *impl_;
+    FrameMessage msg;
+    for (const StampedFrame* f : {&a, b}) {
+        if (!f) continue;
+        if (!f->image || f->image->empty()) throw Error("robot send_frame", "frame has no image");
+        if (!f->stamp.head.is_finite()) throw Error("robot send_frame", "head orientation is not finite");
+        if (f->image->width > kMaxImageSide || f->image->height > kMaxImageSide)
+            throw Error("robot send_frame", "image larger than 8192 pixels per side");
+        EncodedEye e;
+        e.stamp = f->stamp;
+        e.width = std::uint16_t(f->image->width);
+        e.height = std::uint16_t(f->image->height);
+        e.encoding = I.cfg.encoding;
+        msg.eyes.push_back(std::move(e));
+    }
+    if (b && (a.stamp.eye == b->stamp.eye || a.stamp.capture_time_ns != b->stamp.capture_time_ns))
+        throw Error("robot send_frame", "a stereo pair must be two eyes of one instant");
+    if (!I.connected) {
+        I.frames.drop("no operator");
+        return;
+    }
+    std::lock_guard<std::mutex> lk(I.codec_mu);
+    int i = 0;
+    for (const StampedFrame* f : {&a, b}) {
+        if (!f) continue;
+        EncodedEye& e = msg.eyes[i++];
+        if (e.encoding == ImageEncoding::Jpeg) {
+            I.codec.encode(*f->image, I.cfg.jpeg_quality, e.data);
+        } else {
+            if (f->image->format != PixelFormat::Bgr8) throw Error("robot send_frame", "raw frames must be BGR8");
+            e.data = f->image->pixels;
+        }
+    }
+    msg.send_time_ns = I.cfg.clock();
+    for (const auto& e : msg.eyes) I.frames.latency("capture->send", msg.send_time_ns - e.stamp.capture_time_ns);
+    encode_frame(msg, I.frame_buf);
+    Header h;
+    h.session = I.session;
+    h.seq = ++I.frame_id;
+    fragment_frame(I.frame_buf, h.seq, h, I.datagrams);
+    for (auto& d : I.datagrams) {
+        I.frames.packet(d.size());
+        I.sender.send(std::move(d));
+    }
+}
+
+void RobotEndpoint::send_head_state(TimeNs t, const YprDeg& ypr) {
+    Impl& I = *impl_;
+    if (!I.connected) return;
+    Header h;
+    h.session = I.session;
+    h.seq = ++I.state_seq;
+    std::vector<std::uint8_t> out;
+    encode(h, HeadState{t, ypr}, out);
+    I.head_state.packet(out.size());
+    I.sender.send(std::move(out));
+}
+
+void RobotEndpoint::on_head_command(std::function<void(const HeadCommand&)> cb) {
+    std::lock_guard<std::mutex> lk(impl_->cb_mu);
+    impl_->on_command = std::move(cb);
+}
+
+void RobotEndpoint::on_control(std::function<void(ControlCommand)> cb) {
+    std::lock_guard<std::mutex> lk(impl_->cb_mu);
+    impl_->on_control = std::move(cb);
+}
+
+EndpointStats RobotEndpoint::stats() const {
+    const Impl& I = *impl_;
+    return {{I.frames.snapshot(), I.head_state.snapshot(), I.commands.snapshot(), I.control.snapshot(),
+             I.clock.snapshot(), I.malformed.snapshot()},
+            I.sender.counters()};
+}
+
+}  // namespace panoview::net

@@ -1,0 +1,88 @@
+#include "panoview/net/stats.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace panoview::net {
+
+void LatencyStat::add(TimeNs v) {
+    if (ring_.size() < kWindow) {
+        ring_.push_back(v);
+    } else {
+        ring_[next_] = v;
+    }
+    next_ = (next_ + 1) % kWindow;
+    ++total_;
+}
+
+LatencyStat::Summary LatencyStat::summary() const {
+    Summary s;
+    s.count = total_;
+    if (ring_.empty()) return s;
+    std::vector<TimeNs> v = ring_;
+    std::sort(v.begin(), v.end());
+    double sum = 0;
+    for (TimeNs x : v) sum += double(x);
+    s.mean_ms = sum / double(v.size()) * 1e-6;
+    s.p50_ms = ns_to_ms(v[v.size() / 2]);
+    s.p95_ms = ns_to_ms(v[std::min(v.size() - 1, v.size() * 95 / 100)]);
+    s.max_ms = ns_to_ms(v.back());
+    return s;
+}
+
+void ChannelStats::packet(std::size_t bytes) {
+    std::lock_guard<std::mutex> lk(mu_);
+    ++packets_;
+    bytes_ += bytes;
+}
+
+void ChannelStats::drop(const std::string& reason) {
+    std::lock_guard<std::mutex> lk(mu_);
+    ++drops_[reason];
+}
+
+void ChannelStats::latency(const std::string& stage, TimeNs ns) {
+    std::lock_guard<std::mutex> lk(mu_);
+    latency_[stage].add(ns);
+}
+
+ChannelStats::Snapshot ChannelStats::snapshot() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    Snapshot s{name_, packets_, bytes_, drops_, {}};
+    for (const auto& [k, v] : latency_) s.latency[k] = v.summary();
+    return s;
+}
+
+std::uint64_t ChannelStats::Snapshot::dropped_total() const {
+    std::uint64_t n = 0;
+    for (const auto& [k, v] : drops) n += v;
+    return n;
+}
+
+std::uint64_t ChannelStats::Snapshot::dropped(const std::string& reason) const {
+    const auto it = drops.find(reason);
+    return it == drops.end() ? 0 : it->second;
+}
+
+std::string format_snapshot(const ChannelStats::Snapshot& s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s: %llu pkts %.2f MB", s.name.c_str(), (unsigned long long)s.packets,
+                  double(s.bytes) / 1e6);
+    std::string out = buf;
+    if (!s.drops.empty()) {
+        out += ", dropped " + std::to_string(s.dropped_total()) + " (";
+        bool first = true;
+        for (const auto& [k, v] : s.drops) {
+            out += (first ? "" : ", ") + k + " " + std::to_string(v);
+            first = false;
+        }
+        out += ")";
+    }
+    for (const auto& [k, v] : s.latency) {
+        std::snprintf(buf, sizeof buf, ", %s p50 %.1f p95 %.1f ms", k.c_str(), v.p50_ms, v.p95_ms);
+        out += buf;
+    }
+    return out;
+}
+
+}  // namespace panoview::net

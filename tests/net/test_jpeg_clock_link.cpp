@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+
+#include <random>
+#include <thread>
+
+#include "image_compare.hpp"
+#include "panoview/core/error.hpp"
+#include "panoview/net/clock_sync.hpp"
+#include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/link_emulator.hpp"
+#include "test_frames.hpp"
+
+using namespace panoview;
+using namespace panoview::net;
+
+TEST(Jpeg, RoundTripKeepsTheImage) {
+    JpegCodec c;
+    const Image in = test::smooth_texture(640, 480, 3);
+    std::vector<std::uint8_t> jpg;
+    c.encode(in, 90, jpg);
+    EXPECT_LT(jpg.size(), in.pixels.size() / 4);
+    const Image out = c.decode(jpg.data(), jpg.size(), 640, 480);
+    EXPECT_GT(test::psnr_db(out, in), 35.0);
+}
+
+TEST(Jpeg, CorruptOrLyingStreamsAreErrorsNotCrashes) {
+    JpegCodec c;
+    std::vector<std::uint8_t> jpg;
+    c.encode(test::smooth_texture(64, 48, 1), 80, jpg);
+    EXPECT_THROW(c.decode(jpg.data(), jpg.size(), 640, 480), Error);  // size disagrees with the packet
+    std::vector<std::uint8_t> junk(500, 0x42);
+    EXPECT_THROW(c.decode(junk.data(), junk.size(), 64, 48), Error);
+    // A truncated stream still decodes (libjpeg-turbo warns) or fails cleanly.
+    std::vector<std::uint8_t> cut(jpg.begin(), jpg.begin() + jpg.size() / 2);
+    try {
+        c.decode(cut.data(), cut.size(), 64, 48);
+    } catch (const Error&) {
+    }
+    std::mt19937 rng(2);
+    for (int i = 0; i < 200; ++i) {
+        auto b = jpg;
+        for (int k = 0; k < 5; ++k) b[rng() % b.size()] = std::uint8_t(rng());
+        try {
+            c.decode(b.data(), b.size(), 64, 48);
+        } catch (const Error&) {
+        }
+    }
+    SUCCEED();
+}
+
+TEST(ClockSync, RecoversOffsetDespiteQueueingNoise) {
+    ClockSync cs;
+    std::mt19937 rng(3);
+    std::exponential_distribution<double> queueing(1.0 / 3e6);  // mean 3 ms of extra delay
+    const TimeNs offset = 123'456'789, base = 5'000'000;
+    TimeNs t = 1'000'000'000;
+    for (int i = 0; i < 64; ++i) {
+        const TimeNs t1 = t;
+        const TimeNs t2 = t1 + base + TimeNs(queueing(rng)) + offset;
+        const TimeNs t3 = t2 + 50'000;
+        const TimeNs t4 = t3 - offset + base + TimeNs(queueing(rng));
+        EXPECT_TRUE(cs.add(t1, t2, t3, t4));
+        t += 50'000'000;
+    }
+    const auto e = cs.estimate();
+    ASSERT_TRUE(e.valid);
+    EXPECT_NEAR(double(e.offset_ns), double(offset), 1e6);
+    EXPECT_NEAR(double(e.rtt_ns), 2.0 * base, 2e6);
+    EXPECT_EQ(cs.to_operator(offset + 10), 10 + (offset - e.offset_ns));
+    EXPECT_FALSE(cs.add(100, 0, 0, 50));  // t4 before t1: refused
+}
+
+TEST(LinkEmulator, PassThroughDeliversImmediately) {
+    int n = 0;
+    LinkEmulator l(LinkConfig{}, [&](const std::vector<std::uint8_t>&) { ++n; });
+    l.submit({1, 2, 3});
+    EXPECT_EQ(n, 1);
+}
+
+TEST(LinkEmulator, DelayLossJitterAndBandwidth) {
+    std::mutex mu;
+    std::vector<std::pair<int, TimeNs>> got;
+    LinkConfig cfg;
+    cfg.delay_ms = 30;
+    cfg.jitter_ms = 10;
+    cfg.loss = 0.2;
+    cfg.seed = 9;
+    std::map<int, TimeNs> sent;
+    {
+        LinkEmulator l(cfg, [&](const std::vector<std::uint8_t>& d) {
+            std::lock_guard<std::mutex> lk(mu);
+            got.emplace_back(d[0] | (d[1] << 8), monotonic_now_ns());
+        });
+        for (int i = 0; i < 400; ++i) {
+            {
+                std::lock_guard<std::mutex> lk(mu);
+                sent[i] = monotonic_now_ns();
+            }
+            l.submit({std::uint8_t(i & 0xff), std::uint8_t(i >> 8)});
+            std::this_thread::sleep_for(std::chrono::microseconds(500));
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(150));
+        const auto c = l.counters();
+        EXPECT_EQ(c.submitted, 400u);
+        EXPECT_EQ(c.lost + c.delivered, 400u);
+    }
+    const double loss = 1.0 - double(got.size()) / 400.0;
+    EXPECT_NEAR(loss, 0.2, 0.07);
+    double sum = 0;
+    int reordered = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+        sum += ns_to_ms(got[i].second - sent[got[i].first]);
+        if (i && got[i].first < got[i - 1].first) ++reordered;
+    }
+    EXPECT_NEAR(sum / got.size(), 30.0, 4.0);
+    EXPECT_GT(reordered, 10);  // 10 ms jitter with 0.5 ms spacing reorders
+
+    // Bandwidth: 200 datagrams of 1250 bytes at 1 Mbit/s take about 2 s; in 0.5 s about 50 arrive.
+    std::atomic<int> arrived{0};
+    LinkConfig bw;
+    bw.bandwidth_mbps = 1.0;
+    LinkEmulator l2(bw, [&](const std::vector<std::uint8_t>&) { ++arrived; });
+    for (int i = 0; i < 200; ++i) l2.submit(std::vector<std::uint8_t>(1250));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    EXPECT_NEAR(arrived.load(), 50, 15);
+}
+
+TEST(LinkEmulator, BadSettingsAreRefused) {
+    LinkConfig c;
+    c.loss = 1.5;
+    EXPECT_THROW(LinkEmulator(c, [](const std::vector<std::uint8_t>&) {}), Error);
+    c = {};
+    c.delay_ms = std::nan("");
+    EXPECT_THROW(c.validate("x"), Error);
+}

@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "panoview/net/protocol.hpp"
+#include "panoview/net/wire.hpp"
+
+using namespace panoview;
+using namespace panoview::net;
+
+namespace {
+
+template <typename T>
+T round_trip(const T& msg, Header h = {}) {
+    std::vector<std::uint8_t> buf;
+    encode(h, msg, buf);
+    Header h2;
+    Message m;
+    EXPECT_EQ(decode(buf.data(), buf.size(), h2, m), DecodeStatus::Ok);
+    EXPECT_EQ(h2.session, h.session);
+    EXPECT_EQ(h2.seq, h.seq);
+    return std::get<T>(m);
+}
+
+RobotDescription description() {
+    RobotDescription d;
+    d.udp_port = 7800;
+    d.robot_name = "icubSim";
+    d.limits = HeadLimits::icub();
+    for (int e = 0; e < 2; ++e) {
+        d.cameras[e].intrinsics = CameraIntrinsics::ideal(640, 480, 60);
+        d.cameras[e].intrinsics.k1 = -0.1;
+        d.cameras[e].extrinsics.t_head_eye_m = Vec3(0.054, e ? -0.034 : 0.034, 0.082);
+    }
+    return d;
+}
+
+DecodeStatus decode_bytes(const std::vector<std::uint8_t>& b) {
+    Header h;
+    Message m;
+    return decode(b.data(), b.size(), h, m);
+}
+
+}  // namespace
+
+TEST(Protocol, HeaderIsBigEndianAndDocumented) {
+    std::vector<std::uint8_t> buf;
+    Header h;
+    h.session = 0x01020304;
+    h.seq = 0x0a0b0c0d;
+    encode(h, ClockPing{0x1122334455667788}, buf);
+    // docs/protocol.md: magic "PNVW", version 1, type, flags, length, session, seq.
+    const std::vector<std::uint8_t> expect{'P', 'N', 'V', 'W', 0, 1, 19, 0, 0, 0, 0, 8, 1, 2, 3, 4, 10, 11, 12, 13,
+                                           0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88};
+    EXPECT_EQ(buf, expect);
+}
+
+TEST(Protocol, EveryMessageRoundTrips) {
+    Header h;
+    h.session = 77;
+    h.seq = 123456;
+    EXPECT_EQ(round_trip(Hello{5000, "op"}, h).name, "op");
+    const RobotDescription d = round_trip(description(), h);
+    EXPECT_EQ(d.robot_name, "icubSim");
+    EXPECT_EQ(d.limits.pitch_max, 22);
+    EXPECT_DOUBLE_EQ(d.cameras[1].intrinsics.k1, -0.1);
+    EXPECT_DOUBLE_EQ(d.cameras[1].extrinsics.t_head_eye_m.y(), -0.034);
+    EXPECT_EQ(round_trip(Control{ControlCommand::WarmUp}, h).command, ControlCommand::WarmUp);
+    const HeadState s = round_trip(HeadState{42, {10.5, -3.25, 1}}, h);
+    EXPECT_EQ(s.time_ns, 42);
+    EXPECT_DOUBLE_EQ(s.ypr.pitch, -3.25);
+    EXPECT_DOUBLE_EQ(round_trip(HeadCommand{7, {-44.9, 21.9, 0}}, h).target.yaw, -44.9);
+    const ClockPong p = round_trip(ClockPong{1, 2, 3}, h);
+    EXPECT_EQ(p.t3, 3);
+    std::vector<std::uint8_t> data(100, 9);
+    FrameFragment f{5, 1, 3, 3000, 1356, data.data(), 100};
+    const FrameFragment g = round_trip(f, h);
+    EXPECT_EQ(g.frame_id, 5u);
+    EXPECT_EQ(g.data_size, 100);
+    EXPECT_EQ(g.data[99], 9);
+}
+
+TEST(Protocol, FrameMessageRoundTrips) {
+    FrameMessage f;
+    f.send_time_ns = 99;
+    for (int e = 0; e < 2; ++e) {
+        EncodedEye eye;
+        eye.stamp = {Eye(e), 17, 1'000'000'000, {5, -2, 0.5}};
+        eye.width = 4;
+        eye.height = 2;
+        eye.encoding = ImageEncoding::RawBgr;
+        eye.data.assign(24, std::uint8_t(e + 1));
+        f.eyes.push_back(eye);
+    }
+    std::vector<std::uint8_t> buf;
+    encode_frame(f, buf);
+    FrameMessage g;
+    ASSERT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Ok);
+    ASSERT_EQ(g.eyes.size(), 2u);
+    EXPECT_EQ(g.eyes[1].stamp.eye, Eye::Right);
+    EXPECT_EQ(g.eyes[1].data, f.eyes[1].data);
+    EXPECT_DOUBLE_EQ(g.eyes[0].stamp.head.roll, 0.5);
+}
+
+TEST(Protocol, MalformedMessagesAreRefusedWithAReason) {
+    std::vector<std::uint8_t> good;
+    encode(Header{}, HeadCommand{5, {1, 2, 3}}, good);
+    ASSERT_EQ(decode_bytes(good), DecodeStatus::Ok);
+
+    auto b = good;
+    b[0] = 'X';
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::BadMagic);
+    b = good;
+    b[5] = 2;
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::BadVersion);
+    b = good;
+    b[6] = 99;
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::UnknownType);
+    b = good;
+    b.resize(b.size() - 1);
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::Truncated);
+    b = good;
+    b.push_back(0);
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::LengthMismatch);
+    EXPECT_EQ(decode_bytes({}), DecodeStatus::Truncated);
+    b = good;
+    b[8] = 0x7f;  // length claims 2 GB
+    EXPECT_EQ(decode_bytes(b), DecodeStatus::Oversized);
+
+    for (double bad : {std::nan(""), double(INFINITY), 181.0}) {
+        std::vector<std::uint8_t> c;
+        encode(Header{}, HeadCommand{5, {bad, 0, 0}}, c);
+        EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue) << bad;
+    }
+    std::vector<std::uint8_t> c;
+    encode(Header{}, HeadState{1, {0, 95, 0}}, c);
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    encode(Header{}, Control{ControlCommand(9)}, c);
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    RobotDescription d = description();
+    d.cameras[0].intrinsics.fx = std::nan("");
+    encode(Header{}, d, c);
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    d = description();
+    d.limits.yaw_min = 50;  // min above max
+    encode(Header{}, d, c);
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+}
+
+TEST(Protocol, FragmentFieldsAreChecked) {
+    std::vector<std::uint8_t> data(10, 1), c;
+    encode(Header{}, FrameFragment{1, 3, 3, 100, 0, data.data(), 10}, c);  // index >= count
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    encode(Header{}, FrameFragment{1, 0, 1, 5, 0, data.data(), 10}, c);  // data past the frame
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    encode(Header{}, FrameFragment{1, 0, 1, 0xffffffffu, 0, data.data(), 10}, c);  // absurd total
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::Oversized);
+    encode(Header{}, FrameFragment{1, 0, 2, 100000, 0, data.data(), 10}, c);  // count cannot hold total
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+}
+
+TEST(Protocol, BadFrameMessagesAreRefused) {
+    FrameMessage f;
+    EncodedEye e;
+    e.stamp = {Eye::Left, 1, 100, {0, 0, 0}};
+    e.width = 640;
+    e.height = 480;
+    e.encoding = ImageEncoding::RawBgr;
+    e.data.assign(10, 0);  // raw data that does not match 640x480x3
+    f.eyes = {e};
+    std::vector<std::uint8_t> buf;
+    encode_frame(f, buf);
+    FrameMessage g;
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::BadValue);
+
+    e.encoding = ImageEncoding::Jpeg;
+    e.width = 60000;  // absurd image size
+    f.eyes = {e};
+    encode_frame(f, buf);
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Oversized);
+
+    e.width = 640;
+    EncodedEye r = e;
+    r.stamp.capture_time_ns = 101;  // a "stereo pair" of two instants
+    r.stamp.eye = Eye::Right;
+    f.eyes = {e, r};
+    encode_frame(f, buf);
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::BadValue);
+
+    // A length field larger than the message: refused without allocating it.
+    f.eyes = {e};
+    encode_frame(f, buf);
+    buf[buf.size() - e.data.size() - 4] = 0x7f;
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Truncated);
+}
+
+TEST(Protocol, RandomBytesNeverCrashTheDecoders) {
+    std::mt19937 rng(1);
+    std::vector<std::uint8_t> good;
+    encode(Header{}, description(), good);
+    for (int i = 0; i < 20000; ++i) {
+        auto b = good;
+        const int flips = 1 + rng() % 8;
+        for (int k = 0; k < flips; ++k) b[rng() % b.size()] = std::uint8_t(rng());
+        if (rng() % 4 == 0) b.resize(rng() % b.size());
+        Header h;
+        Message m;
+        decode(b.data(), b.size(), h, m);
+        FrameMessage f;
+        decode_frame(b.data(), b.size(), f);
+    }
+    SUCCEED();
+}
