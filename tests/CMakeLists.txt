@@ -53,3 +53,33 @@ set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .
 # No GL or EGL header outside renderer/gl (the thin-layer rule).
 add_test(NAME layering.gl_headers_only_in_gl_layer
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gl_includes.cmake)
+
+# The packet decoder under libFuzzer (clang from Debian), bounded in time, on the committed
+# seed corpus (regenerate it with: build/tests/panoview_make_fuzz_corpus tests/fuzz/corpus).
+add_executable(panoview_make_fuzz_corpus fuzz/make_corpus.cpp)
+target_link_libraries(panoview_make_fuzz_corpus PRIVATE panoview::net)
+find_program(PANOVIEW_CLANGXX NAMES clang++ clang++-14)
+set(PANOVIEW_FUZZ_SECONDS 20 CACHE STRING "Seconds the test suite fuzzes the packet decoder")
+if(PANOVIEW_CLANGXX)
+  set(_fuzz_bin "${CMAKE_CURRENT_BINARY_DIR}/fuzz/packet_decoder_fuzzer")
+  file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/fuzz")
+  set(_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_packet_decoder.cpp
+                ${CMAKE_SOURCE_DIR}/net/src/protocol.cpp ${CMAKE_SOURCE_DIR}/net/src/reassembly.cpp
+                ${CMAKE_SOURCE_DIR}/core/src/camera_model.cpp ${CMAKE_SOURCE_DIR}/core/src/orientation.cpp)
+  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  add_custom_command(OUTPUT "${_fuzz_bin}"
+    COMMAND "${PANOVIEW_CLANGXX}" -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined
+            -I${CMAKE_SOURCE_DIR}/core/include -I${CMAKE_SOURCE_DIR}/net/include -I${_eigen_inc}
+            ${_fuzz_src} -o "${_fuzz_bin}"
+    DEPENDS ${_fuzz_src}
+    COMMENT "Building the packet-decoder fuzzer with clang/libFuzzer")
+  add_custom_target(panoview_fuzzers ALL DEPENDS "${_fuzz_bin}")
+  add_test(NAME fuzz.packet_decoder
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+            sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && exec \"$0\" -max_total_time=${PANOVIEW_FUZZ_SECONDS} -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""
+            "${_fuzz_bin}" "${PANOVIEW_TEST_OUTPUT_DIR}/fuzz-corpus" "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
+  set_tests_properties(fuzz.packet_decoder PROPERTIES LABELS fuzz TIMEOUT 300)
+else()
+  message(WARNING "clang++ not found: the packet-decoder fuzz test is not built (scripts/install-deps.sh installs it)")
+endif()
