@@ -3,8 +3,9 @@ add_executable(panoview
   main.cpp
   paths.cpp
   render_command.cpp
-  demo_data.cpp)
-target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer
+  demo_data.cpp
+  link_commands.cpp)
+target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net
   CLI11::CLI11 spdlog::spdlog OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)
 target_compile_definitions(panoview PRIVATE
   PANOVIEW_DEFAULT_SHADER_DIR="${PANOVIEW_SHADER_DIR}"

@@ -1,5 +1,8 @@
 // panoview: low-latency stereoscopic VR teleoperation. Subcommands in commands.hpp.
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+
+#include <csignal>
 
 #include <CLI/CLI.hpp>
 
@@ -12,10 +15,15 @@ int main(int argc, char** argv) {
     std::string log_level = "info";
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
     app.parse_complete_callback([&] { spdlog::set_level(spdlog::level::from_str(log_level)); });
+    // Logs go to stderr (stdout stays free for data); a closed pipe or socket must not
+    // kill a network process: write errors are handled where they happen.
+    spdlog::set_default_logger(spdlog::stderr_color_mt("panoview"));
     spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+    std::signal(SIGPIPE, SIG_IGN);
     panoview::app::add_render_command(app);
     panoview::app::add_demo_data_command(app);
     panoview::app::add_info_command(app);
+    panoview::app::add_link_commands(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -48,6 +48,10 @@ set_tests_properties(cli.missing_frames_dir PROPERTIES WILL_FAIL FALSE
 add_test(NAME cli.bad_frame_directories
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
+add_test(NAME cli.robot_operator_loopback
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47811 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_link.cmake)
+set_tests_properties(cli.robot_operator_loopback PROPERTIES LABELS net RESOURCE_LOCK port47811)
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).
