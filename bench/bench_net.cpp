@@ -1,0 +1,87 @@
+// Network stages: JPEG encode and decode per eye frame (640x480 and 1920x1080), and the
+// loopback latency from capture stamp to decoded frame through both endpoints.
+// Run: build/bench/panoview_bench_net  (see docs/performance.md)
+#include <benchmark/benchmark.h>
+
+#include <thread>
+
+#include "panoview/io/image_io.hpp"
+#include "panoview/net/endpoints.hpp"
+#include "panoview/net/jpeg_codec.hpp"
+
+using namespace panoview;
+
+namespace {
+
+const std::string kAssets = PANOVIEW_BENCH_ASSET_DIR;
+
+// Real content: a demo eye frame, and a 1920x1080 crop of the demo world panorama.
+Image frame_of_size(int w) {
+    if (w == 640) return io::read_image(kAssets + "/demo/frames/left_000.jpg");
+    const Image world = io::read_image(kAssets + "/demo/world.jpg");
+    Image out(1920, 1080, PixelFormat::Bgr8);
+    for (int y = 0; y < 1080; ++y) std::copy_n(world.row(y + 400) + 3 * 1000, out.row_bytes(), out.row(y));
+    return out;
+}
+
+void BM_JpegEncode(benchmark::State& st) {
+    const Image img = frame_of_size(int(st.range(0)));
+    net::JpegCodec c;
+    std::vector<std::uint8_t> out;
+    for (auto _ : st) c.encode(img, 85, out);
+    st.counters["bytes/frame"] = double(out.size());
+    st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
+}
+BENCHMARK(BM_JpegEncode)->Arg(640)->Arg(1920)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_JpegDecode(benchmark::State& st) {
+    const Image img = frame_of_size(int(st.range(0)));
+    net::JpegCodec c;
+    std::vector<std::uint8_t> jpg;
+    c.encode(img, 85, jpg);
+    for (auto _ : st) benchmark::DoNotOptimize(c.decode(jpg.data(), jpg.size(), img.width, img.height));
+    st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
+}
+BENCHMARK(BM_JpegDecode)->Arg(640)->Arg(1920)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One stereo pair from capture stamp to both eyes decoded on the operator, over loopback.
+void BM_LoopbackCaptureToDecoded(benchmark::State& st) {
+    net::RobotEndpoint::Config rc;
+    rc.host = "127.0.0.1";
+    rc.port = 0;
+    rc.description.limits = HeadLimits::icub();
+    for (auto& c : rc.description.cameras) c.intrinsics = CameraIntrinsics::ideal(640, 480, 60);
+    net::RobotEndpoint robot(rc);
+    net::OperatorEndpoint::Config oc;
+    oc.host = "127.0.0.1";
+    oc.port = robot.port();
+    net::OperatorEndpoint op(oc);
+    if (!op.wait_connected(5'000'000'000)) {
+        st.SkipWithError("no connection");
+        return;
+    }
+    while (!robot.operator_connected()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    auto img = std::make_shared<Image>(frame_of_size(640));
+    std::uint64_t seq = 0;
+    for (auto _ : st) {
+        StampedFrame l{{Eye::Left, seq, monotonic_now_ns(), {0, 0, 0}}, img};
+        StampedFrame r{{Eye::Right, seq, l.stamp.capture_time_ns, {0, 0, 0}}, img};
+        ++seq;
+        robot.send_frame(l, &r);
+        std::size_t got = 0;
+        while (got < 2) {
+            op.wait_for_frames(100'000'000);
+            got += op.take_frames().size();
+        }
+    }
+    const auto* f = op.stats().channel("frames");
+    const auto s = f->latency.at("capture->decoded");
+    st.counters["p50_ms"] = s.p50_ms;
+    st.counters["p95_ms"] = s.p95_ms;
+}
+BENCHMARK(BM_LoopbackCaptureToDecoded)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(200);
+
+}  // namespace
+
+BENCHMARK_MAIN();
