@@ -30,10 +30,21 @@ LatencyStat::Summary LatencyStat::summary() const {
     return s;
 }
 
+namespace {
+constexpr TimeNs kRateWindowNs = 2'000'000'000;
+}
+
 void ChannelStats::packet(std::size_t bytes) {
+    const TimeNs now = monotonic_now_ns();
     std::lock_guard<std::mutex> lk(mu_);
     ++packets_;
     bytes_ += bytes;
+    recent_.emplace_back(now, bytes);
+    recent_bytes_ += bytes;
+    while (!recent_.empty() && now - recent_.front().first > kRateWindowNs) {
+        recent_bytes_ -= recent_.front().second;
+        recent_.pop_front();
+    }
 }
 
 void ChannelStats::drop(const std::string& reason) {
@@ -48,7 +59,15 @@ void ChannelStats::latency(const std::string& stage, TimeNs ns) {
 
 ChannelStats::Snapshot ChannelStats::snapshot() const {
     std::lock_guard<std::mutex> lk(mu_);
-    Snapshot s{name_, packets_, bytes_, drops_, {}};
+    Snapshot s{name_, packets_, bytes_, 0, 0, drops_, {}};
+    const TimeNs now = monotonic_now_ns();
+    std::size_t n = 0, b = 0;
+    for (auto it = recent_.rbegin(); it != recent_.rend() && now - it->first <= kRateWindowNs; ++it) {
+        ++n;
+        b += it->second;
+    }
+    s.packets_per_s = double(n) / (double(kRateWindowNs) * 1e-9);
+    s.bytes_per_s = double(b) / (double(kRateWindowNs) * 1e-9);
     for (const auto& [k, v] : latency_) s.latency[k] = v.summary();
     return s;
 }
@@ -66,8 +85,8 @@ std::uint64_t ChannelStats::Snapshot::dropped(const std::string& reason) const {
 
 std::string format_snapshot(const ChannelStats::Snapshot& s) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s: %llu pkts %.2f MB", s.name.c_str(), (unsigned long long)s.packets,
-                  double(s.bytes) / 1e6);
+    std::snprintf(buf, sizeof buf, "%s: %llu pkts %.2f MB (%.0f pkt/s, %.2f MB/s)", s.name.c_str(),
+                  (unsigned long long)s.packets, double(s.bytes) / 1e6, s.packets_per_s, s.bytes_per_s / 1e6);
     std::string out = buf;
     if (!s.drops.empty()) {
         out += ", dropped " + std::to_string(s.dropped_total()) + " (";

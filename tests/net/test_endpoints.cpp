@@ -264,3 +264,27 @@ TEST(Endpoints, HeadStateAndControlFlow) {
     EXPECT_DOUBLE_EQ(hs->ypr.yaw, 19);
     EXPECT_EQ(warmups.load(), 1);
 }
+
+TEST(Endpoints, AnOperatorThatVanishesAndReturnsIsServedAgain) {
+    RobotEndpoint robot(robot_config());
+    std::uint32_t first;
+    {
+        OperatorEndpoint op(operator_config(robot.port()));
+        ASSERT_TRUE(op.wait_connected(5 * kSecond));
+        for (int i = 0; i < 50 && !robot.operator_connected(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        first = robot.session();
+    }
+    for (int i = 0; i < 50 && robot.operator_connected(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_FALSE(robot.operator_connected());
+    StampedFrame l = make_frame(Eye::Left, 1, monotonic_now_ns(), {0, 0, 0}, 4);
+    robot.send_frame(l);  // nobody there: counted, not an error
+    EXPECT_EQ(robot.stats().channel("frames")->dropped("no operator"), 1u);
+    OperatorEndpoint op2(operator_config(robot.port()));
+    ASSERT_TRUE(op2.wait_connected(5 * kSecond));
+    for (int i = 0; i < 50 && !robot.operator_connected(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_NE(robot.session(), first);
+    l.stamp.capture_time_ns = monotonic_now_ns();
+    robot.send_frame(l);
+    EXPECT_EQ(collect(op2, 1, 3 * kSecond).size(), 1u);
+    EXPECT_GT(op2.stats().channel("frames")->packets_per_s, 0.0);
+}

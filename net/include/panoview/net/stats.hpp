@@ -2,6 +2,7 @@
 // Link statistics per channel: counts, drops by reason, rates and per-stage latency,
 // for logs and (issue #5) the operator's overlay. Thread-safe; cheap to update.
 #include <array>
+#include <deque>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -39,6 +40,7 @@ public:
     struct Snapshot {
         std::string name;
         std::uint64_t packets = 0, bytes = 0;
+        double packets_per_s = 0, bytes_per_s = 0;  ///< over the last two seconds
         std::map<std::string, std::uint64_t> drops;
         std::map<std::string, LatencyStat::Summary> latency;
         std::uint64_t dropped_total() const;
@@ -50,6 +52,8 @@ private:
     std::string name_;
     mutable std::mutex mu_;
     std::uint64_t packets_ = 0, bytes_ = 0;
+    std::deque<std::pair<TimeNs, std::size_t>> recent_;  ///< packets of the rate window
+    std::size_t recent_bytes_ = 0;
     std::map<std::string, std::uint64_t> drops_;
     std::map<std::string, LatencyStat> latency_;
 };
