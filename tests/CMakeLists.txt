@@ -30,6 +30,9 @@ panoview_test(test_core LABEL pure
 panoview_test(test_io LABEL pure
   SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp
   LIBS OpenCV::core)
+panoview_test(test_robot LABEL pure
+  SOURCES robot/test_head.cpp
+  LIBS panoview::robot)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)
