@@ -1,6 +1,5 @@
-// panoview robot / panoview operator: the two ends of a link as two processes.
-// Until the simulated robot exists (issue #3) the robot side replays a frame directory,
-// restamped on its own clock as if captured now.
+// panoview robot / panoview operator: the two ends of a link as two processes. The robot
+// side is the simulated iCub or a replayed frame directory (robot::RobotSource).
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -14,7 +13,12 @@
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/io/frame_index.hpp"
 #include "panoview/io/image_io.hpp"
+#include "panoview/gl/gl.hpp"
 #include "panoview/net/endpoints.hpp"
+#include "panoview/robot/replay_source.hpp"
+#include "panoview/robot/video_source.hpp"
+#include "panoview/sim/simulated_robot.hpp"
+#include "paths.hpp"
 
 namespace panoview::app {
 
@@ -36,32 +40,110 @@ void add_link_options(CLI::App* c, net::LinkConfig& l, const char* dir) {
 
 struct RobotOptions {
     std::string listen = "127.0.0.1:7800";
+    std::string source = "sim";
+    fs::path config;  ///< robot description (default assets/robots/icub.json)
     fs::path frames = "assets/demo";
+    fs::path scene;   ///< glTF/OBJ; default the built-in room
+    double scene_scale = 1.0;
     double fps = 30;
     double encoder_hz = 100;
     double duration_s = 0;
     int jpeg_quality = 85;
     bool raw = false;
+    bool warm_up = false;
+    fs::path dump;    ///< offline: write frames here instead of serving them
+    robot::VideoSourceConfig video;
+    fs::path left_camera, right_camera;
     net::LinkConfig link;
 };
 
+// What `panoview robot` drives: the simulated iCub (with its own headless GL context) or
+// a replayed frame directory, behind the same interface.
+struct Robot {
+    std::unique_ptr<gl::HeadlessContext> gl_context;
+    std::unique_ptr<robot::RobotSource> source;
+    robot::RobotConfig config;
+    std::optional<robot::WarmUpSweep> sweep() const {
+        if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(source.get())) {
+            auto s = robot::WarmUpSweep::corners(sim->head().guard().safe_limits(), config.warm_up_fraction);
+            s.dwell_ns = config.warm_up_dwell_ns;
+            return s;
+        }
+        return std::nullopt;
+    }
+};
+
+Robot make_robot(const RobotOptions& o, TimeNs start) {
+    Robot r;
+    r.config = robot::load_robot_config(o.config.empty() ? asset_dir() / "robots/icub.json" : o.config);
+    if (o.source == "sim") {
+        r.gl_context = std::make_unique<gl::HeadlessContext>();
+        spdlog::info("robot: GL driver ({}): {}", r.gl_context->platform(), r.gl_context->info().summary());
+        int photos = 0;
+        const robot::Scene scene = o.scene.empty() ? robot::builtin_room(robot::default_photo_dir(), &photos)
+                                                   : robot::load_scene(o.scene, o.scene_scale);
+        spdlog::info("robot: scene {} ({} meshes, {} textures{})", scene.description, scene.meshes.size(),
+                     scene.textures.size(), o.scene.empty() ? ", " + std::to_string(photos) + " photographs" : "");
+        r.config.fps = o.fps;
+        r.config.encoders.rate_hz = o.encoder_hz;
+        r.source = std::make_unique<sim::SimulatedRobot>(r.config, scene, shader_dir(), start);
+    } else if (o.source == "video") {
+        robot::VideoSourceConfig v = o.video;
+        v.cameras = {o.left_camera.empty() ? r.config.cameras[0] : io::load_camera_yaml(o.left_camera),
+                     o.right_camera.empty() ? r.config.cameras[1] : io::load_camera_yaml(o.right_camera)};
+        v.fps = o.fps;
+        r.source = std::make_unique<robot::VideoSource>(v, start);
+        r.config.cameras = v.cameras;
+    } else if (o.source == "frames") {
+        r.source = std::make_unique<robot::ReplaySource>(o.frames, o.fps, o.encoder_hz, start);
+        r.config.cameras = r.source->cameras();
+    } else {
+        throw Error("--source", "unknown source '" + o.source + "' (sim, frames or video)");
+    }
+    return r;
+}
+
+// Offline: run the robot in simulated time and write its frames as a frame directory.
+void dump_robot(const RobotOptions& o) {
+    Robot r = make_robot(o, 0);
+    fs::create_directories(o.dump / "frames");
+    std::vector<robot::StereoFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    TimeNs t = 0;
+    if (o.warm_up) {
+        const auto sweep = r.sweep();
+        if (!sweep) throw Error("--warm-up", "this source has no head to sweep");
+        frames = robot::run_warm_up(*r.source, *sweep, 0);
+        t = frames.empty() ? 0 : frames.back().eyes[0].stamp.capture_time_ns;
+        spdlog::info("robot: warm-up produced {} stereo frames; {:.1f}% of the reachable field covered", frames.size(),
+                     100 * robot::reachable_coverage(frames, r.config.cameras[0], r.source->limits()));
+    }
+    for (const TimeNs end = t + TimeNs(o.duration_s * 1e9); t < end; t += 10'000'000) r.source->advance_to(t, frames, states);
+    std::vector<io::FrameRecord> recs;
+    for (const auto& f : frames)
+        for (const auto& e : f.eyes) {
+            char name[64];
+            std::snprintf(name, sizeof name, "frames/%s_%05llu.jpg", eye_name(e.stamp.eye), (unsigned long long)e.stamp.sequence);
+            io::FrameRecord rec;
+            rec.stamp = e.stamp;
+            rec.image = o.dump / name;
+            io::write_image(rec.image, *e.image);
+            recs.push_back(rec);
+        }
+    io::write_frame_index(o.dump / "index.csv", recs);
+    io::save_camera_yaml(o.dump / "left.yaml", r.config.cameras[0]);
+    io::save_camera_yaml(o.dump / "right.yaml", r.config.cameras[1]);
+    spdlog::info("robot: wrote {} stereo frames to {} (panoview render --frames {})", frames.size(), o.dump.string(),
+                 o.dump.string());
+}
+
 void run_robot(const RobotOptions& o) {
-    const auto [host, port] = net::parse_address(o.listen);
     if (!(o.fps > 0 && o.fps <= 240)) throw Error("--fps", "must be in (0, 240]");
     if (!(o.encoder_hz > 0 && o.encoder_hz <= 1000)) throw Error("--encoder-hz", "must be in (0, 1000]");
-    // Stereo pairs of the directory, grouped by capture time.
-    std::map<TimeNs, std::array<std::optional<StampedFrame>, 2>> pairs;
-    for (const auto& rec : io::read_frame_index(o.frames / "index.csv")) {
-        StampedFrame f;
-        f.stamp = rec.stamp;
-        try {
-            f.image = std::make_shared<Image>(io::read_image(rec.image));
-        } catch (const Error& e) {
-            throw Error((o.frames / "index.csv").string() + ":" + std::to_string(rec.line), e.what());
-        }
-        pairs[rec.stamp.capture_time_ns][int(rec.stamp.eye)] = f;
-    }
-    if (pairs.empty()) throw Error("robot", "no frames in " + o.frames.string());
+    if (!o.dump.empty()) return dump_robot(o);
+    const auto [host, port] = net::parse_address(o.listen);
+    const TimeNs start = monotonic_now_ns();
+    Robot r = make_robot(o, start);
 
     net::RobotEndpoint::Config cfg;
     cfg.host = host;
@@ -69,70 +151,81 @@ void run_robot(const RobotOptions& o) {
     cfg.link = o.link;
     cfg.jpeg_quality = o.jpeg_quality;
     cfg.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
-    cfg.description.robot_name = "panoview replay of " + o.frames.string();
-    cfg.description.limits = HeadLimits::icub();
-    cfg.description.cameras = {io::load_camera_yaml(o.frames / "left.yaml"), io::load_camera_yaml(o.frames / "right.yaml")};
-    cfg.description.frame_rate_hz = o.fps;
-    cfg.description.encoder_rate_hz = o.encoder_hz;
-    net::RobotEndpoint robot(cfg);
-    spdlog::info("robot: listening on {}:{} (TCP and UDP), replaying {} stereo instants from {} at {} fps", host,
-                 robot.port(), pairs.size(), o.frames.string(), o.fps);
+    cfg.description.robot_name = r.source->name();
+    cfg.description.limits = r.source->limits();
+    cfg.description.cameras = r.source->cameras();
+    cfg.description.frame_rate_hz = r.source->frame_rate_hz();
+    cfg.description.encoder_rate_hz = r.source->encoder_rate_hz();
+    net::RobotEndpoint endpoint(cfg);
+    spdlog::info("robot: {} listening on {}:{} (TCP and UDP)", r.source->name(), host, endpoint.port());
 
-    std::atomic<std::uint64_t> commands{0};
+    // Commands arrive on the network thread; the main loop applies the newest one.
     std::mutex mu;
-    YprDeg last_command;
-    robot.on_head_command([&](const net::HeadCommand& c) {
-        ++commands;
+    std::optional<YprDeg> pending;
+    std::uint64_t commands = 0;
+    bool warm_up_requested = o.warm_up;
+    endpoint.on_head_command([&](const net::HeadCommand& c) {
         std::lock_guard<std::mutex> lk(mu);
-        last_command = c.target;
+        pending = c.target;
+        ++commands;
     });
-    robot.on_control([](net::ControlCommand c) { spdlog::info("robot: control command {}", int(c)); });
+    endpoint.on_control([&](net::ControlCommand c) {
+        spdlog::info("robot: control command {}", int(c));
+        std::lock_guard<std::mutex> lk(mu);
+        if (c == net::ControlCommand::WarmUp) warm_up_requested = true;
+        if (c == net::ControlCommand::Recenter) pending = YprDeg{0, 0, 0};
+    });
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    const TimeNs start = monotonic_now_ns();
-    const TimeNs frame_period = TimeNs(1e9 / o.fps), encoder_period = TimeNs(1e9 / o.encoder_hz);
-    TimeNs next_frame = start, next_state = start, next_report = start + 2'000'000'000;
-    auto it = pairs.begin();
-    YprDeg head = it->second[0] ? it->second[0]->stamp.head : it->second[1]->stamp.head;
-    std::uint64_t seq = 0;
+    std::vector<robot::StereoFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    std::optional<robot::WarmUpSweep> sweep;
+    std::size_t waypoint = 0;
+    TimeNs waypoint_until = 0;
+    std::vector<robot::StereoFrame> warm_frames;
+    TimeNs next_report = start + 2'000'000'000;
     while (!g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9))) {
         const TimeNs now = monotonic_now_ns();
-        if (now >= next_frame) {
-            std::array<StampedFrame, 2> out;
-            int n = 0;
-            for (auto& f : it->second) {
-                if (!f) continue;
-                out[n] = *f;
-                out[n].stamp.capture_time_ns = now;  // as if captured now, on this clock
-                out[n].stamp.sequence = seq;
-                head = out[n].stamp.head;
-                ++n;
+        {
+            std::lock_guard<std::mutex> lk(mu);
+            if (warm_up_requested && !sweep && (sweep = r.sweep())) {
+                spdlog::info("robot: warm-up sweep over {} waypoints", sweep->waypoints.size());
+                waypoint = 0;
+                waypoint_until = now + 1'600'000'000;
+                warm_frames.clear();
             }
-            ++seq;
-            robot.send_frame(out[0], n == 2 ? &out[1] : nullptr);
-            if (++it == pairs.end()) it = pairs.begin();
-            next_frame += frame_period;
+            warm_up_requested = false;
+            if (sweep) {
+                r.source->command(sweep->waypoints[waypoint], now);  // the operator waits
+                if (now >= waypoint_until && ++waypoint < sweep->waypoints.size()) waypoint_until = now + 1'600'000'000;
+                if (waypoint >= sweep->waypoints.size()) {
+                    spdlog::info("robot: warm-up done, {:.1f}% of the reachable field covered; control to the operator",
+                                 100 * robot::reachable_coverage(warm_frames, r.config.cameras[0], r.source->limits()));
+                    sweep.reset();
+                }
+            } else if (pending) {
+                r.source->command(*pending, now);
+                pending.reset();
+            }
         }
-        if (now >= next_state) {
-            robot.send_head_state(now, head);
-            next_state += encoder_period;
+        frames.clear();
+        states.clear();
+        r.source->advance_to(now, frames, states);
+        for (const auto& f : frames) {
+            endpoint.send_frame(f.eyes[0], &f.eyes[1]);
+            if (sweep) warm_frames.push_back(f);
         }
+        for (const auto& s : states) endpoint.send_head_state(s.time_ns, s.ypr);
         if (now >= next_report) {
-            YprDeg c;
-            {
-                std::lock_guard<std::mutex> lk(mu);
-                c = last_command;
-            }
-            spdlog::info("robot: operator {}, {} head commands (last {:.1f}, {:.1f}, {:.1f}){}",
-                         robot.operator_connected() ? "connected" : "not connected", commands.load(), c.yaw, c.pitch,
-                         c.roll, robot.stats().format());
+            std::lock_guard<std::mutex> lk(mu);
+            spdlog::info("robot: operator {}, {} head commands{}", endpoint.operator_connected() ? "connected" : "not connected",
+                         commands, endpoint.stats().format());
             next_report += 2'000'000'000;
         }
-        std::this_thread::sleep_until(std::chrono::steady_clock::time_point(
-            std::chrono::nanoseconds(std::min(next_frame, next_state))));
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    spdlog::info("robot: stopping{}", robot.stats().format());
+    spdlog::info("robot: stopping{}", endpoint.stats().format());
 }
 
 struct OperatorOptions {
@@ -218,7 +311,21 @@ void add_link_commands(CLI::App& app) {
     auto r = std::make_shared<RobotOptions>();
     CLI::App* rc = app.add_subcommand("robot", "Run the robot side: listen, stream stereo frames and head state");
     rc->add_option("--listen", r->listen, "HOST:PORT to listen on (TCP and UDP)")->capture_default_str();
-    rc->add_option("--frames", r->frames, "frame directory to replay (until the simulator exists)")->capture_default_str();
+    rc->add_option("--source", r->source, "sim (the simulated iCub) or frames (replay a frame directory)")->capture_default_str();
+    rc->add_option("--config", r->config, "robot description JSON (default assets/robots/icub.json)");
+    rc->add_option("--scene", r->scene, "glTF or OBJ scene for the simulator (default: the built-in room)");
+    rc->add_option("--scene-scale", r->scene_scale, "metres per scene unit")->capture_default_str();
+    rc->add_option("--frames", r->frames, "frame directory for --source frames")->capture_default_str();
+    rc->add_option("--video-left", r->video.left, "--source video: left VideoCapture URI (device index, file, image sequence)");
+    rc->add_option("--video-right", r->video.right, "--source video: right VideoCapture URI");
+    rc->add_flag("--side-by-side", r->video.side_by_side, "--source video: one stream, left and right halves");
+    rc->add_option("--orientation", r->video.orientation_csv, "--source video: CSV time_ms,yaw_deg,pitch_deg,roll_deg");
+    rc->add_flag("--live", r->video.live, "--source video: live cameras (stamp with the clock at grab)");
+    rc->add_flag("--loop", r->video.loop, "--source video: restart files at their end");
+    rc->add_option("--left-camera", r->left_camera, "calibration YAML of the left camera (default: the robot config's)");
+    rc->add_option("--right-camera", r->right_camera, "calibration YAML of the right camera");
+    rc->add_flag("--warm-up", r->warm_up, "run the warm-up sweep first (the operator can also ask for it)");
+    rc->add_option("--dump", r->dump, "offline: write --duration seconds of frames (after the warm-up) to this directory");
     rc->add_option("--fps", r->fps, "frame rate")->capture_default_str();
     rc->add_option("--encoder-hz", r->encoder_hz, "head state rate")->capture_default_str();
     rc->add_option("--duration", r->duration_s, "seconds to run (0 = until interrupted)")->capture_default_str();

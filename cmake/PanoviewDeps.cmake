@@ -5,7 +5,7 @@
 # Debian's per-module -dev packages (far smaller than libopencv-dev) ship headers and
 # libraries but no OpenCVConfig.cmake, so the modules are found directly.
 find_path(OpenCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(mod IN ITEMS core imgproc imgcodecs calib3d)
+foreach(mod IN ITEMS core imgproc imgcodecs calib3d videoio)
   find_library(OpenCV_${mod}_LIBRARY opencv_${mod} REQUIRED)
   add_library(OpenCV::${mod} UNKNOWN IMPORTED)
   set_target_properties(OpenCV::${mod} PROPERTIES

@@ -11,7 +11,9 @@ packages=(
   # maths
   libeigen3-dev
   # images, camera model and calibration files (only the OpenCV modules we use)
-  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev libopencv-videoio-dev
+  # the simulated robot's scene: real photographs (OpenCV's samples) and glTF/OBJ loading
+  opencv-doc libassimp-dev
   # shader compiler: shaderc links statically with Debian's glslang/SPIRV-Tools
   libshaderc-dev glslc glslang-dev glslang-tools spirv-tools
   # command line, configs, logs

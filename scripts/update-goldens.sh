@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD_DIR:-build}
-cmake --build "$build" --target test_renderer
+cmake --build "$build" --target test_renderer test_sim
 PANOVIEW_UPDATE_GOLDENS=1 "$build/tests/test_renderer" --gtest_filter='Golden.*'
+PANOVIEW_UPDATE_GOLDENS=1 "$build/tests/test_sim" --gtest_filter='Sim.Golden*'
 git status --short golden_images

@@ -33,6 +33,9 @@ panoview_test(test_io LABEL pure
 panoview_test(test_robot LABEL pure
   SOURCES robot/test_head.cpp
   LIBS panoview::robot)
+panoview_test(test_sim LABEL gl
+  SOURCES robot/test_sim.cpp
+  LIBS panoview::sim panoview::renderer panoview::io)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)

@@ -22,7 +22,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
-        return {{"stereo.vert.glsl", ShaderStage::Vertex, {}},
+        return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}},
                 {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
     throw Error("programs", "unknown program '" + key + "'");

@@ -1,6 +1,7 @@
 // Compiles every shader program variant to SPIR-V; fails the build with file:line
 // messages when a shader is broken. Needs no GL context.
 #include <cstdio>
+#include <filesystem>
 
 #include "panoview/core/error.hpp"
 #include "panoview/gl/shader_compiler.hpp"
@@ -14,6 +15,21 @@ int main(int argc, char** argv) {
     int failures = 0;
     try {
         panoview::gl::ShaderCompiler sc(argv[1], panoview::gl::ShaderBackend::Spirv);
+        // Every stage file as it is (other modules' programs too), then the renderer's variants.
+        for (const auto& entry : std::filesystem::directory_iterator(argv[1])) {
+            const std::string name = entry.path().filename().string();
+            panoview::gl::ShaderStage stage;
+            if (name.ends_with(".comp.glsl")) stage = panoview::gl::ShaderStage::Compute;
+            else if (name.ends_with(".vert.glsl")) stage = panoview::gl::ShaderStage::Vertex;
+            else if (name.ends_with(".frag.glsl")) stage = panoview::gl::ShaderStage::Fragment;
+            else continue;
+            try {
+                sc.compile_spirv({name, stage, {}});
+            } catch (const panoview::Error& e) {
+                std::fprintf(stderr, "%s\n", e.what());
+                ++failures;
+            }
+        }
         for (const auto& key : panoview::renderer::all_program_keys()) {
             for (const auto& src : panoview::renderer::program_sources(key)) {
                 try {

@@ -36,6 +36,8 @@ FormatInfo format_info(TexFormat f) {
         case TexFormat::Rg32ui: return {GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT};
         case TexFormat::Rgba16f: return {GL_RGBA16F, GL_RGBA, GL_HALF_FLOAT};
         case TexFormat::Rgba32f: return {GL_RGBA32F, GL_RGBA, GL_FLOAT};
+        case TexFormat::Rg32f: return {GL_RG32F, GL_RG, GL_FLOAT};
+        case TexFormat::Depth32f: return {GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT};
     }
     return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE};
 }
@@ -111,7 +113,27 @@ void Handle::reset() {
 
 // ---- Texture2D -------------------------------------------------------------------------
 
-Texture2D::Texture2D(int width, int height, TexFormat format) : w_(width), h_(height), format_(format) {
+int Texture2D::full_mip_levels(int w, int h) {
+    int levels = 1;
+    while ((std::max(w, h) >> levels) > 0) ++levels;
+    return levels;
+}
+
+void Texture2D::generate_mipmaps() {
+    glGenerateTextureMipmap(id());
+    check("Texture2D::generate_mipmaps");
+}
+
+void Texture2D::upload_floats(const std::vector<float>& data) {
+    if (format_ != TexFormat::Rg32f || data.size() != size_t(w_) * h_ * 2)
+        throw Error("gl: Texture2D::upload_floats", "needs an rg32f texture and 2 floats per texel");
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage2D(id(), 0, 0, 0, w_, h_, GL_RG, GL_FLOAT, data.data());
+    check("Texture2D::upload_floats");
+}
+
+Texture2D::Texture2D(int width, int height, TexFormat format, int levels) : w_(width), h_(height), format_(format) {
     if (width <= 0 || height <= 0) throw Error("gl: Texture2D", "size must be positive");
     GLint max_size = 0;
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
@@ -121,17 +143,17 @@ Texture2D::Texture2D(int width, int height, TexFormat format) : w_(width), h_(he
     GLuint id = 0;
     glCreateTextures(GL_TEXTURE_2D, 1, &id);
     h = Handle(id, [](unsigned i) { glDeleteTextures(1, &i); });
-    glTextureStorage2D(id, 1, format_info(format).internal, width, height);
+    glTextureStorage2D(id, std::max(1, levels), format_info(format).internal, width, height);
     set_sampling(Filter::Nearest, Wrap::ClampToEdge);
     check("Texture2D storage");
 }
 
 void Texture2D::set_sampling(Filter f, Wrap w) {
-    const GLint filter = f == Filter::Linear ? GL_LINEAR : GL_NEAREST;
-    glTextureParameteri(id(), GL_TEXTURE_MIN_FILTER, filter);
+    const GLint filter = f == Filter::Nearest ? GL_NEAREST : GL_LINEAR;
+    glTextureParameteri(id(), GL_TEXTURE_MIN_FILTER, f == Filter::Trilinear ? GL_LINEAR_MIPMAP_LINEAR : filter);
     glTextureParameteri(id(), GL_TEXTURE_MAG_FILTER, filter);
-    glTextureParameteri(id(), GL_TEXTURE_WRAP_S, w == Wrap::RepeatXClampY ? GL_REPEAT : GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_S, w == Wrap::ClampToEdge ? GL_CLAMP_TO_EDGE : GL_REPEAT);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_T, w == Wrap::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE);
 }
 
 void Texture2D::upload(const Image& img) {
@@ -323,8 +345,45 @@ Framebuffer::Framebuffer(const Texture2D& color) {
     if (status != GL_FRAMEBUFFER_COMPLETE) throw Error("gl: Framebuffer", "incomplete framebuffer");
 }
 
+Framebuffer::Framebuffer(const Texture2D& color, const Texture2D& depth) {
+    GLuint id = 0;
+    glCreateFramebuffers(1, &id);
+    h = Handle(id, [](unsigned i) { glDeleteFramebuffers(1, &i); });
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, color.id(), 0);
+    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, depth.id(), 0);
+    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw Error("gl: Framebuffer", "incomplete framebuffer (colour + depth)");
+}
+
 void Framebuffer::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, h.id()); }
 void Framebuffer::bind_default() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
+
+Mesh::Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
+           const std::vector<int>& attribute_sizes)
+    : vbo_(vertices.size() * sizeof(float), Buffer::Usage::Static, vertices.data()),
+      ibo_(indices.size() * sizeof(unsigned), Buffer::Usage::Static, indices.data()),
+      index_count_(static_cast<int>(indices.size())) {
+    GLuint vao = 0;
+    glCreateVertexArrays(1, &vao);
+    vao_ = Handle(vao, [](unsigned i) { glDeleteVertexArrays(1, &i); });
+    int stride = 0;
+    for (int s : attribute_sizes) stride += s;
+    int offset = 0;
+    for (size_t a = 0; a < attribute_sizes.size(); ++a) {
+        glEnableVertexArrayAttrib(vao, GLuint(a));
+        glVertexArrayAttribFormat(vao, GLuint(a), attribute_sizes[a], GL_FLOAT, GL_FALSE, GLuint(offset * sizeof(float)));
+        glVertexArrayAttribBinding(vao, GLuint(a), 0);
+        offset += attribute_sizes[a];
+    }
+    glVertexArrayVertexBuffer(vao, 0, vbo_.id(), 0, GLsizei(stride * sizeof(float)));
+    glVertexArrayElementBuffer(vao, ibo_.id());
+    check("Mesh");
+}
+
+void Mesh::draw() const {
+    glBindVertexArray(vao_.id());
+    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+}
 
 VertexArray::VertexArray() {
     GLuint vao = 0;
@@ -343,6 +402,19 @@ int uniform_buffer_offset_alignment() {
     return std::max(a, 16);
 }
 void viewport(int x, int y, int w, int h) { glViewport(x, y, w, h); }
+void clear_color_depth(float r, float g, float b, float a) {
+    glClearColor(r, g, b, a);
+    glClearDepthf(1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+void depth_test(bool on) {
+    if (on) {
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+    } else {
+        glDisable(GL_DEPTH_TEST);
+    }
+}
 void clear_color(float r, float g, float b, float a) {
     glClearColor(r, g, b, a);
     glClear(GL_COLOR_BUFFER_BIT);

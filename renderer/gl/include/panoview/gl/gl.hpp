@@ -68,9 +68,9 @@ private:
     void (*deleter_)(unsigned) = nullptr;
 };
 
-enum class TexFormat { Rgba8, Rg32ui, Rgba16f, Rgba32f };
-enum class Filter { Nearest, Linear };
-enum class Wrap { ClampToEdge, RepeatXClampY };
+enum class TexFormat { Rgba8, Rg32ui, Rgba16f, Rgba32f, Rg32f, Depth32f };
+enum class Filter { Nearest, Linear, Trilinear };
+enum class Wrap { ClampToEdge, RepeatXClampY, Repeat };
 enum class Access { Read, Write, ReadWrite };
 
 class Buffer;
@@ -78,7 +78,12 @@ class Buffer;
 class Texture2D {
 public:
     Texture2D() = default;
-    Texture2D(int width, int height, TexFormat format);
+    Texture2D(int width, int height, TexFormat format, int levels = 1);
+    /// Storage for a full mip chain (levels = 1 + floor(log2(max side))).
+    static int full_mip_levels(int width, int height);
+    void generate_mipmaps();
+    /// Upload raw floats (Rg32f: 2 per texel), top row first as given.
+    void upload_floats(const std::vector<float>& data);
     int width() const { return w_; }
     int height() const { return h_; }
     TexFormat format() const { return format_; }
@@ -164,11 +169,26 @@ class Framebuffer {
 public:
     Framebuffer() = default;
     explicit Framebuffer(const Texture2D& color);
+    Framebuffer(const Texture2D& color, const Texture2D& depth);
     void bind() const;
     static void bind_default();
 
 private:
     Handle h;
+};
+
+/// Interleaved float vertices + 32-bit indices; attributes given as component counts.
+class Mesh {
+public:
+    Mesh() = default;
+    Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
+         const std::vector<int>& attribute_sizes);
+    void draw() const;
+
+private:
+    Handle vao_;
+    Buffer vbo_, ibo_;
+    int index_count_ = 0;
 };
 
 /// A vertex array with no attributes, for passes whose vertex shader makes its own
@@ -186,6 +206,8 @@ private:
 int uniform_buffer_offset_alignment();
 void viewport(int x, int y, int w, int h);
 void clear_color(float r, float g, float b, float a);
+void clear_color_depth(float r, float g, float b, float a);
+void depth_test(bool on);
 void dispatch_compute(unsigned gx, unsigned gy, unsigned gz);
 /// Makes image writes visible to later image loads, texture fetches and framebuffer reads.
 void barrier_images_and_textures();

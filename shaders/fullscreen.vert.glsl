@@ -1,6 +1,6 @@
 #version 450
-// Stereo pass vertex stage: one triangle covering the eye's viewport; the fragment stage
-// evaluates the lens per pixel.
+// One triangle covering the viewport (3 vertices, no attributes): the vertex stage of every
+// per-pixel pass (the stereo pass, the simulated cameras' lens distortion).
 layout(location = 0) out vec2 v_ndc;
 
 void main() {

@@ -1,0 +1,67 @@
+#pragma once
+// A robot as the operator side sees it: stereo cameras with stamped frames, head state,
+// head commands. The simulated iCub, a replayed frame directory and a real camera rig all
+// implement it, so they are interchangeable (and a real YARP robot will, issue #8).
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "panoview/core/camera_model.hpp"
+#include "panoview/core/head_limits.hpp"
+#include "panoview/core/stamped_frame.hpp"
+#include "panoview/robot/head.hpp"
+
+namespace panoview::robot {
+
+/// Both eyes of one instant, sharing one stamp (capture time and head orientation).
+struct StereoFrame {
+    std::array<StampedFrame, 2> eyes;
+};
+
+/// A robot's description as a data file (assets/robots/*.json, docs/robot.md).
+struct RobotConfig {
+    std::string name = "icubSim";
+    GuardConfig guard;
+    MechanicsConfig mechanics = MechanicsConfig::direct();
+    EncoderConfig encoders;
+    std::array<CameraModel, 2> cameras;
+    double fps = 30;
+    bool distort = true;  ///< simulated images carry the cameras' lens distortion
+    double warm_up_fraction = 0.9;          ///< how far towards each corner of the safe range
+    TimeNs warm_up_dwell_ns = 400'000'000;  ///< pause at each waypoint
+};
+/// Throws panoview::Error naming the file and the key.
+RobotConfig load_robot_config(const std::filesystem::path& file);
+
+class RobotSource {
+public:
+    virtual ~RobotSource() = default;
+    virtual std::string name() const = 0;
+    virtual std::array<CameraModel, 2> cameras() const = 0;
+    virtual HeadLimits limits() const = 0;
+    virtual double frame_rate_hz() const = 0;
+    virtual double encoder_rate_hz() const = 0;
+    /// A head command (through the safety guard where there is a head). False if refused.
+    virtual bool command(const YprDeg& target, TimeNs now) = 0;
+    /// Run up to `now`: frames captured and encoder samples taken meanwhile are appended.
+    virtual void advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) = 0;
+};
+
+/// The paper's warm-up: centre, then four points near the corners of the joint range,
+/// then centre; `fraction` of the way to each corner (1 = the safe limits).
+struct WarmUpSweep {
+    std::vector<YprDeg> waypoints;
+    TimeNs dwell_ns = 400'000'000;  ///< time at each waypoint once reached
+    static WarmUpSweep corners(const HeadLimits& safe, double fraction = 0.9);
+};
+
+/// Runs a sweep on a source in simulated time; returns the frames it produced.
+std::vector<StereoFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start_ns,
+                                     TimeNs settle_ns = 1'200'000'000);
+
+/// Fraction of the reachable field (every direction some head pose within `limits` lets
+/// an eye see) covered by the given frames: sampled on a 0.5 deg grid, eye 0.
+double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& limits);
+
+}  // namespace panoview::robot

@@ -1,0 +1,67 @@
+#include "panoview/sim/simulated_robot.hpp"
+
+#include "panoview/core/error.hpp"
+
+namespace panoview::sim {
+
+SimulatedRobot::SimulatedRobot(const SimConfig& cfg, const robot::Scene& scene, const std::filesystem::path& dir,
+                               TimeNs start)
+    : cfg_(cfg), head_(cfg.guard, cfg.mechanics, cfg.encoders, start), renderer_(scene, cfg.cameras, dir, cfg.distort),
+      next_exposure_(start) {
+    if (!(cfg_.fps > 0 && cfg_.fps <= 240)) throw Error("simulated robot", "frame rate must be in (0, 240]");
+}
+
+bool SimulatedRobot::command(const YprDeg& target, TimeNs now) { return head_.command(target, now); }
+
+YprDeg SimulatedRobot::encoder_reading_at(TimeNs t) const {
+    const auto& s = recent_samples_;
+    if (s.empty()) return head_.actual_at(t);
+    if (t <= s.front().time_ns) return s.front().ypr;
+    for (size_t i = 1; i < s.size(); ++i) {
+        if (s[i].time_ns >= t) {
+            const double f = double(t - s[i - 1].time_ns) / double(s[i].time_ns - s[i - 1].time_ns);
+            const YprDeg& a = s[i - 1].ypr;
+            const YprDeg& b = s[i].ypr;
+            return {a.yaw + f * (b.yaw - a.yaw), a.pitch + f * (b.pitch - a.pitch), a.roll + f * (b.roll - a.roll)};
+        }
+    }
+    return s.back().ypr;
+}
+
+void SimulatedRobot::advance_to(TimeNs now, std::vector<robot::StereoFrame>& frames,
+                                std::vector<robot::EncoderSample>& states) {
+    const TimeNs period = TimeNs(1e9 / cfg_.fps);
+    // A camera whose consumer fell behind drops frames rather than queueing them: when
+    // more than one period late (rendering slower than real time), skip to the newest.
+    if (now - next_exposure_ > period) {
+        const TimeNs skip = (now - next_exposure_) / period;
+        dropped_ += std::uint64_t(skip);
+        next_exposure_ += skip * period;
+    }
+    while (next_exposure_ <= now) {
+        const TimeNs t = next_exposure_;
+        // Run the head a little past the exposure so the encoder samples around it exist.
+        head_.advance_to(t + TimeNs(2e9 / cfg_.encoders.rate_hz) + 1'000'000);
+        for (const auto& s : head_.take_encoder_samples()) {
+            states.push_back(s);
+            recent_samples_.push_back(s);
+        }
+        while (recent_samples_.size() > 256) recent_samples_.pop_front();
+        const YprDeg actual = head_.actual_at(t);
+        robot::StereoFrame f;
+        for (int e = 0; e < 2; ++e) {
+            f.eyes[e].stamp = {Eye(e), sequence_, t, encoder_reading_at(t)};
+            f.eyes[e].image = std::make_shared<Image>(renderer_.render(e, actual));
+        }
+        ++sequence_;
+        frames.push_back(std::move(f));
+        next_exposure_ += period;
+    }
+    head_.advance_to(std::max(now, head_.now_ns()));
+    for (const auto& s : head_.take_encoder_samples()) {
+        states.push_back(s);
+        recent_samples_.push_back(s);
+    }
+}
+
+}  // namespace panoview::sim

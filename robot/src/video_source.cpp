@@ -1,0 +1,121 @@
+#include "panoview/robot/video_source.hpp"
+
+#include <opencv2/videoio.hpp>
+
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "panoview/core/error.hpp"
+
+namespace panoview::robot {
+
+struct VideoSource::Impl {
+    cv::VideoCapture left, right;
+};
+
+namespace {
+
+cv::VideoCapture open_capture(const std::string& uri) {
+    cv::VideoCapture cap;
+    int index = -1;
+    auto [p, ec] = std::from_chars(uri.data(), uri.data() + uri.size(), index);
+    if (ec == std::errc() && p == uri.data() + uri.size())
+        cap.open(index);
+    else
+        cap.open(uri);
+    if (!cap.isOpened()) throw Error("video source", "cannot open '" + uri + "'");
+    return cap;
+}
+
+Image to_image(const cv::Mat& m, int x0, int w) {
+    if (m.type() != CV_8UC3) throw Error("video source", "frames must be 8-bit colour");
+    Image img(w, m.rows, PixelFormat::Bgr8);
+    for (int y = 0; y < m.rows; ++y) std::memcpy(img.row(y), m.ptr(y) + 3 * x0, img.row_bytes());
+    return img;
+}
+
+}  // namespace
+
+VideoSource::VideoSource(const VideoSourceConfig& cfg, TimeNs start) : impl_(std::make_unique<Impl>()), cfg_(cfg), start_(start), next_(start) {
+    if (!(cfg_.fps > 0 && cfg_.fps <= 240)) throw Error("video source", "frame rate must be in (0, 240]");
+    if (cfg_.left.empty()) throw Error("video source", "no left (or side-by-side) source given");
+    if (cfg_.right.empty() != cfg_.side_by_side)
+        throw Error("video source", "give a right source, or one side-by-side source");
+    if (!cfg_.fixed.is_finite()) throw Error("video source", "fixed orientation is not finite");
+    impl_->left = open_capture(cfg_.left);
+    if (!cfg_.side_by_side) impl_->right = open_capture(cfg_.right);
+    if (!cfg_.orientation_csv.empty()) {
+        const std::string file = cfg_.orientation_csv.string();
+        std::ifstream in(cfg_.orientation_csv);
+        if (!in) throw Error("orientation " + file, "cannot open");
+        std::string line;
+        for (int n = 1; std::getline(in, line); ++n) {
+            if (line.empty() || line[0] == '#' || line.rfind("time", 0) == 0) continue;
+            std::istringstream ss(line);
+            double t, y, pch, r;
+            char c1, c2, c3;
+            if (!(ss >> t >> c1 >> y >> c2 >> pch >> c3 >> r) || c1 != ',' || c2 != ',' || c3 != ',')
+                throw Error(file + ":" + std::to_string(n), "expected time_ms,yaw_deg,pitch_deg,roll_deg");
+            const YprDeg o{y, pch, r};
+            if (!o.is_finite() || !std::isfinite(t)) throw Error(file + ":" + std::to_string(n), "NaN or inf");
+            if (!track_.empty() && TimeNs(t * 1e6) <= track_.back().first)
+                throw Error(file + ":" + std::to_string(n), "times must increase");
+            track_.emplace_back(TimeNs(t * 1e6), o);
+        }
+        if (track_.empty()) throw Error("orientation " + file, "has no samples");
+    }
+}
+
+VideoSource::~VideoSource() = default;
+
+std::string VideoSource::name() const { return "video " + cfg_.left + (cfg_.side_by_side ? " (side by side)" : " + " + cfg_.right); }
+
+YprDeg VideoSource::orientation_at(TimeNs t) const {
+    if (track_.empty()) return cfg_.fixed;
+    if (t <= track_.front().first) return track_.front().second;
+    if (t >= track_.back().first) return track_.back().second;
+    const auto it = std::lower_bound(track_.begin(), track_.end(), t, [](const auto& a, TimeNs x) { return a.first < x; });
+    const auto& b = *it;
+    const auto& a = *(it - 1);
+    const double f = double(t - a.first) / double(b.first - a.first);
+    return {a.second.yaw + f * (b.second.yaw - a.second.yaw), a.second.pitch + f * (b.second.pitch - a.second.pitch),
+            a.second.roll + f * (b.second.roll - a.second.roll)};
+}
+
+void VideoSource::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) {
+    const TimeNs period = TimeNs(1e9 / cfg_.fps);
+    while (!finished_ && next_ <= now) {
+        cv::Mat l, r;
+        if (!impl_->left.read(l) || (!cfg_.side_by_side && !impl_->right.read(r))) {
+            if (cfg_.loop && !cfg_.live) {
+                impl_->left.set(cv::CAP_PROP_POS_FRAMES, 0);
+                if (!cfg_.side_by_side) impl_->right.set(cv::CAP_PROP_POS_FRAMES, 0);
+                continue;
+            }
+            finished_ = true;
+            break;
+        }
+        const TimeNs t = cfg_.live ? monotonic_now_ns() : next_;
+        const YprDeg o = orientation_at(TimeNs(sequence_) * period);
+        StereoFrame f;
+        const int w = cfg_.side_by_side ? l.cols / 2 : l.cols;
+        f.eyes[0].image = std::make_shared<Image>(to_image(l, 0, w));
+        f.eyes[1].image = std::make_shared<Image>(cfg_.side_by_side ? to_image(l, w, w) : to_image(r, 0, r.cols));
+        for (int e = 0; e < 2; ++e) {
+            f.eyes[e].stamp = {Eye(e), sequence_, t, o};
+            const auto& K = cfg_.cameras[e].intrinsics;
+            if (f.eyes[e].image->width != K.width || f.eyes[e].image->height != K.height)
+                throw Error("video source", "frames are " + std::to_string(f.eyes[e].image->width) + "x" +
+                                                std::to_string(f.eyes[e].image->height) + " but the camera calibration says " +
+                                                std::to_string(K.width) + "x" + std::to_string(K.height));
+        }
+        states.push_back({t, o});
+        frames.push_back(std::move(f));
+        ++sequence_;
+        next_ += period;
+    }
+}
+
+}  // namespace panoview::robot

@@ -1,0 +1,12 @@
+#version 450
+// The simulated camera's lens: each output (distorted) pixel looks up where its ray lands
+// in the oversized pinhole render. The lookup table is baked on the CPU by core's
+// unproject_pixel (OpenCV's model), so shader and reference cannot disagree.
+layout(location = 0) out vec4 out_color;
+layout(binding = 0) uniform sampler2D pinhole;    // linear
+layout(binding = 1) uniform sampler2D lens_lut;  // rg32f: pinhole texture coordinates
+
+void main() {
+    vec2 st = texelFetch(lens_lut, ivec2(gl_FragCoord.xy), 0).xy;
+    out_color = vec4(textureLod(pinhole, st, 0.0).rgb, 1.0);
+}

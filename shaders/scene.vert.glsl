@@ -1,0 +1,16 @@
+#version 450
+// The simulated robot's scene, seen by a pinhole camera: world (REP-103) -> OpenCV camera
+// -> clip space built from the intrinsics (robot/sim/src/scene_renderer.cpp).
+layout(location = 0) in vec3 position;  // world, metres
+layout(location = 1) in vec2 uv;
+
+layout(std140, binding = 2) uniform SceneViewBlock {
+    mat4 clip_from_world;
+} view;
+
+layout(location = 0) out vec2 v_uv;
+
+void main() {
+    v_uv = uv;
+    gl_Position = view.clip_from_world * vec4(position, 1.0);
+}
