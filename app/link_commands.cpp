@@ -219,8 +219,17 @@ void run_robot(const RobotOptions& o) {
         for (const auto& s : states) endpoint.send_head_state(s.time_ns, s.ypr);
         if (now >= next_report) {
             std::lock_guard<std::mutex> lk(mu);
-            spdlog::info("robot: operator {}, {} head commands{}", endpoint.operator_connected() ? "connected" : "not connected",
-                         commands, endpoint.stats().format());
+            std::string guard;
+            if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(r.source.get())) {
+                const auto& g = sim->head().guard();
+                const YprDeg a = sim->head().actual();
+                guard = fmt::format("; head at ({:.1f}, {:.1f}, {:.1f}), {} commands clamped", a.yaw, a.pitch, a.roll, g.clamped());
+                for (const auto& [why, n] : g.rejections()) guard += fmt::format(", {} refused ({})", n, why);
+                if (g.watchdog_engaged()) guard += ", watchdog engaged";
+                if (sim->dropped_frames()) guard += fmt::format(", {} exposures skipped (rendering behind)", sim->dropped_frames());
+            }
+            spdlog::info("robot: operator {}, {} head commands{}{}", endpoint.operator_connected() ? "connected" : "not connected",
+                         commands, guard, endpoint.stats().format());
             next_report += 2'000'000'000;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(2));

@@ -58,6 +58,10 @@ add_test(NAME cli.robot_operator_loopback
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47811 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_link.cmake)
 set_tests_properties(cli.robot_operator_loopback PROPERTIES LABELS net RESOURCE_LOCK port47811)
+add_test(NAME cli.sim_robot
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47812
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_sim.cmake)
+set_tests_properties(cli.sim_robot PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47812)
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).
