@@ -3,8 +3,9 @@ add_library(panoview_io STATIC
   src/camera_yaml.cpp
   src/hmd_profile_json.cpp
   src/image_io.cpp
-  src/frame_index.cpp)
+  src/frame_index.cpp
+  src/json_file.cpp)
 add_library(panoview::io ALIAS panoview_io)
 target_include_directories(panoview_io PUBLIC include)
-target_link_libraries(panoview_io PUBLIC panoview::core
-  PRIVATE OpenCV::core OpenCV::imgproc OpenCV::imgcodecs nlohmann_json::nlohmann_json)
+target_link_libraries(panoview_io PUBLIC panoview::core nlohmann_json::nlohmann_json
+  PRIVATE OpenCV::core OpenCV::imgproc OpenCV::imgcodecs)

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "panoview/core/error.hpp"
+#include "panoview/io/json_file.hpp"
 
 namespace panoview::io {
 
@@ -13,14 +14,7 @@ using nlohmann::json;
 
 HmdProfile load_hmd_profile(const fs::path& file) {
     const std::string where = "hmd profile " + file.string();
-    std::ifstream in(file);
-    if (!in) throw Error(where, "cannot open");
-    json j;
-    try {
-        j = json::parse(in);
-    } catch (const json::exception& e) {
-        throw Error(where, std::string("not valid JSON: ") + e.what());
-    }
+    const json j = read_json(file, "hmd profile");
     HmdProfile h;
     try {
         h.name = j.at("name").get<std::string>();

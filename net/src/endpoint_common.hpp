@@ -94,6 +94,25 @@ inline void enlarge_receive_buffer(asio::ip::udp::socket& s) {
                      got.value() / 1024);
 }
 
+/// The common gate of every received datagram: it decodes, and belongs to the current
+/// session. Anything else is counted in `malformed` by reason (and logged, rate-limited).
+inline bool accept_datagram(const std::uint8_t* p, std::size_t n, const asio::ip::udp::endpoint& from,
+                            std::uint32_t session, Header& h, Message& m, ChannelStats& malformed,
+                            RateLimitedLog& log, const char* who) {
+    const DecodeStatus st = decode(p, n, h, m);
+    if (st != DecodeStatus::Ok) {
+        malformed.drop(decode_status_name(st));
+        log.warn(std::string("udp-") + decode_status_name(st), "{}: dropped a datagram from {}: {}", who,
+                 from.address().to_string(), decode_status_name(st));
+        return false;
+    }
+    if (session == 0 || h.session != session) {
+        malformed.drop("wrong session");
+        return false;
+    }
+    return true;
+}
+
 inline asio::ip::address resolve_host(const std::string& host) {
     asio::error_code ec;
     const auto a = asio::ip::make_address(host == "localhost" ? "127.0.0.1" : host, ec);

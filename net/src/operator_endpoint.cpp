@@ -227,24 +227,14 @@ struct OperatorEndpoint::Impl {
     }
 
     void handle_datagram(std::size_t n, TimeNs now) {
-        Header h;
-        Message m;
-        const DecodeStatus st = decode(rx_buf.data(), n, h, m);
-        if (st != DecodeStatus::Ok) {
-            malformed.drop(decode_status_name(st));
-            log.warn(std::string("udp-") + decode_status_name(st), "operator: dropped a datagram from {}: {}",
-                     rx_from.address().to_string(), decode_status_name(st));
-            return;
-        }
         std::uint32_t s;
         {
             std::lock_guard<std::mutex> lk(mu);
             s = session;
         }
-        if (s == 0 || h.session != s) {
-            malformed.drop("wrong session");
-            return;
-        }
+        Header h;
+        Message m;
+        if (!detail::accept_datagram(rx_buf.data(), n, rx_from, s, h, m, malformed, log, "operator")) return;
         if (auto* f = std::get_if<FrameFragment>(&m)) {
             frames.packet(n);
             const auto before = reassembler.counters();

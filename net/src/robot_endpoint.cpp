@@ -248,17 +248,7 @@ struct RobotEndpoint::Impl {
     void handle_datagram(std::size_t n, TimeNs now) {
         Header h;
         Message m;
-        const DecodeStatus st = decode(rx_buf.data(), n, h, m);
-        if (st != DecodeStatus::Ok) {
-            malformed.drop(decode_status_name(st));
-            log.warn(std::string("udp-") + decode_status_name(st), "robot: dropped a datagram from {}: {}",
-                     rx_from.address().to_string(), decode_status_name(st));
-            return;
-        }
-        if (session == 0 || h.session != session) {
-            malformed.drop("wrong session");
-            return;
-        }
+        if (!detail::accept_datagram(rx_buf.data(), n, rx_from, session, h, m, malformed, log, "robot")) return;
         if (auto* cmd = std::get_if<HeadCommand>(&m)) {
             commands.packet(n);
             if (!command_filter.accept(h.seq)) {

@@ -4,6 +4,7 @@
 
 #include "panoview/core/error.hpp"
 #include "panoview/io/camera_yaml.hpp"
+#include "panoview/io/json_file.hpp"
 #include "panoview/robot/source.hpp"
 
 namespace panoview::robot {
@@ -17,14 +18,7 @@ YprDeg ypr(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>()
 
 RobotConfig load_robot_config(const fs::path& file) {
     const std::string where = "robot config " + file.string();
-    std::ifstream in(file);
-    if (!in) throw Error(where, "cannot open");
-    json j;
-    try {
-        j = json::parse(in);
-    } catch (const json::exception& e) {
-        throw Error(where, std::string("not valid JSON: ") + e.what());
-    }
+    const json j = io::read_json(file, "robot config");
     RobotConfig c;
     try {
         c.name = j.value("name", c.name);
