@@ -2,7 +2,7 @@
 # docs/performance.md with the machine and GL renderer, never asserted by a test.
 find_package(benchmark REQUIRED)
 add_executable(panoview_bench bench_renderer.cpp)
-target_link_libraries(panoview_bench PRIVATE panoview::renderer panoview::io benchmark::benchmark)
+target_link_libraries(panoview_bench PRIVATE panoview::renderer panoview::io panoview::sim benchmark::benchmark)
 target_compile_definitions(panoview_bench PRIVATE
   PANOVIEW_BENCH_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
   PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}")

@@ -14,6 +14,7 @@
 #include "panoview/io/hmd_profile_json.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
+#include "panoview/sim/scene_renderer.hpp"
 
 using namespace panoview;
 
@@ -126,6 +127,18 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
     }
 }
 BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The simulated robot's camera: one 640x480 eye of the built-in room (2x supersampled
+// pinhole with depth, then the lens lookup) including the read-back the robot needs.
+void BM_SimulatedEyeCamera(benchmark::State& st) {
+    context();
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets + "/robots/icub_left.yaml"),
+                                          io::load_camera_yaml(kAssets + "/robots/icub_right.yaml")};
+    sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, PANOVIEW_BENCH_SHADER_DIR, true);
+    double yaw = 0;
+    for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
+}
+BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
