@@ -329,6 +329,8 @@ void add_link_commands(CLI::App& app) {
     rc->add_option("--video-right", r->video.right, "--source video: right VideoCapture URI");
     rc->add_flag("--side-by-side", r->video.side_by_side, "--source video: one stream, left and right halves");
     rc->add_option("--orientation", r->video.orientation_csv, "--source video: CSV time_ms,yaw_deg,pitch_deg,roll_deg");
+    rc->add_option("--orientation-stream", r->video.orientation_stream,
+                   "--source video: live orientation lines yaw,pitch,roll from a FIFO or - (stdin)");
     rc->add_flag("--live", r->video.live, "--source video: live cameras (stamp with the clock at grab)");
     rc->add_flag("--loop", r->video.loop, "--source video: restart files at their end");
     rc->add_option("--left-camera", r->left_camera, "calibration YAML of the left camera (default: the robot config's)");

@@ -27,9 +27,20 @@ ViewMode parse_view_mode(const std::string& s) {
     throw Error("view mode", "unknown mode '" + s + "' (expected panoramic or direct)");
 }
 
+namespace {
+// SPIR-V where the driver takes it (ARB_gl_spirv), GLSL source otherwise.
+gl::ShaderBackend usable_backend(gl::ShaderBackend wanted) {
+    if (wanted == gl::ShaderBackend::Spirv && !gl::query_context_info().spirv) {
+        spdlog::warn("renderer: the GL driver lacks ARB_gl_spirv; handing it GLSL source instead");
+        return gl::ShaderBackend::Glsl;
+    }
+    return wanted;
+}
+}  // namespace
+
 PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
                                    const HmdProfile& hmd)
-    : cfg_(cfg), cameras_(cameras), hmd_(hmd), compiler_(cfg.shader_dir, cfg.shader_backend) {
+    : cfg_(cfg), cameras_(cameras), hmd_(hmd), compiler_(cfg.shader_dir, usable_backend(cfg.shader_backend)) {
     if (cfg_.atlas.width < 16 || cfg_.atlas.height < 8 || cfg_.atlas.width > 16384 || cfg_.atlas.height > 16384)
         throw Error("renderer", "atlas size " + std::to_string(cfg_.atlas.width) + "x" +
                                     std::to_string(cfg_.atlas.height) + " is outside 16x8..16384x16384");

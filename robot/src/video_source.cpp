@@ -1,5 +1,9 @@
 #include "panoview/robot/video_source.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include <opencv2/videoio.hpp>
 
 #include <charconv>
@@ -13,6 +17,47 @@ namespace panoview::robot {
 
 struct VideoSource::Impl {
     cv::VideoCapture left, right;
+    // The live orientation stream, read on its own thread with poll() so a silent FIFO
+    // never blocks the frame loop or shutdown; the newest valid line wins.
+    std::thread reader;
+    std::atomic<bool> stop{false};
+    std::mutex mu;
+    std::optional<YprDeg> live;
+    std::atomic<std::uint64_t> rejected{0};
+    int fd = -1;
+    bool own_fd = false;
+    ~Impl() {
+        stop = true;
+        if (reader.joinable()) reader.join();
+        if (own_fd) ::close(fd);
+    }
+    void read_loop() {
+        std::string pending;
+        char buf[512];
+        while (!stop) {
+            pollfd p{fd, POLLIN, 0};
+            if (::poll(&p, 1, 100) <= 0) continue;
+            const ssize_t n = ::read(fd, buf, sizeof buf);
+            if (n <= 0) {
+                if (n == 0 && !(p.revents & POLLHUP)) return;  // end of a regular file
+                if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // FIFO writer gone
+                continue;
+            }
+            pending.append(buf, size_t(n));
+            if (pending.size() > 4096) pending.clear();  // a line that long is garbage
+            for (size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
+                std::istringstream ss(pending.substr(0, nl));
+                double y, pch, r;
+                char c1, c2;
+                if (ss >> y >> c1 >> pch >> c2 >> r && c1 == ',' && c2 == ',' && YprDeg{y, pch, r}.is_finite()) {
+                    std::lock_guard<std::mutex> lk(mu);
+                    live = YprDeg{y, pch, r};
+                } else {
+                    ++rejected;
+                }
+            }
+        }
+    }
 };
 
 namespace {
@@ -44,6 +89,16 @@ VideoSource::VideoSource(const VideoSourceConfig& cfg, TimeNs start) : impl_(std
     if (cfg_.right.empty() != cfg_.side_by_side)
         throw Error("video source", "give a right source, or one side-by-side source");
     if (!cfg_.fixed.is_finite()) throw Error("video source", "fixed orientation is not finite");
+    if (!cfg_.orientation_stream.empty()) {
+        if (cfg_.orientation_stream == "-") {
+            impl_->fd = 0;
+        } else {
+            impl_->fd = ::open(cfg_.orientation_stream.c_str(), O_RDONLY | O_NONBLOCK);
+            impl_->own_fd = true;
+        }
+        if (impl_->fd < 0) throw Error("orientation stream " + cfg_.orientation_stream, "cannot open");
+        impl_->reader = std::thread([I = impl_.get()] { I->read_loop(); });
+    }
     impl_->left = open_capture(cfg_.left);
     if (!cfg_.side_by_side) impl_->right = open_capture(cfg_.right);
     if (!cfg_.orientation_csv.empty()) {
@@ -72,7 +127,13 @@ VideoSource::~VideoSource() = default;
 
 std::string VideoSource::name() const { return "video " + cfg_.left + (cfg_.side_by_side ? " (side by side)" : " + " + cfg_.right); }
 
+std::uint64_t VideoSource::rejected_orientation_lines() const { return impl_->rejected; }
+
 YprDeg VideoSource::orientation_at(TimeNs t) const {
+    if (impl_->fd >= 0) {
+        std::lock_guard<std::mutex> lk(impl_->mu);
+        return impl_->live.value_or(cfg_.fixed);
+    }
     if (track_.empty()) return cfg_.fixed;
     if (t <= track_.front().first) return track_.front().second;
     if (t >= track_.back().first) return track_.back().second;

@@ -11,6 +11,7 @@
 #include "panoview/sim/simulated_robot.hpp"
 
 #include <fstream>
+#include <thread>
 
 using namespace panoview;
 using test::GlTest;
@@ -259,4 +260,28 @@ TEST_F(Sim, GoldenBuiltInRoom) {
     EXPECT_TRUE(test::matches_golden(r.render(0, {0, 0, 0}), "sim_room_centre", tol));
     EXPECT_TRUE(test::matches_golden(r.render(0, {40, 18, 10}), "sim_room_left_up", tol));
     EXPECT_TRUE(test::matches_golden(r.render(1, {-40, -25, -10}), "sim_room_right_down_right_eye", tol));
+}
+
+TEST_F(Sim, VideoSourceTakesALiveOrientationStream) {
+    namespace fs = std::filesystem;
+    const fs::path dir = test::test_output_dir("sim/video_live");
+    for (int i = 0; i < 3; ++i) {
+        io::write_image(dir / ("l_" + std::to_string(i) + ".png"), test::smooth_texture(640, 480, i));
+        io::write_image(dir / ("r_" + std::to_string(i) + ".png"), test::smooth_texture(640, 480, 9 + i));
+    }
+    // A regular file stands in for the FIFO: its lines arrive at once, the last valid wins.
+    std::ofstream(dir / "live.txt") << "5,1,0\nnot,a,line\nnan,0,0\n12.5,-3,2\n";
+    robot::VideoSourceConfig v;
+    v.left = (dir / "l_%d.png").string();
+    v.right = (dir / "r_%d.png").string();
+    v.orientation_stream = (dir / "live.txt").string();
+    v.cameras = {test::icub_camera(0, false), test::icub_camera(1, false)};
+    robot::VideoSource src(v, 0);
+    for (int i = 0; i < 100 && src.rejected_orientation_lines() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::vector<robot::StereoFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    src.advance_to(1'000'000'000, frames, states);
+    ASSERT_EQ(frames.size(), 3u);
+    EXPECT_DOUBLE_EQ(frames[2].eyes[0].stamp.head.yaw, 12.5);
+    EXPECT_EQ(src.rejected_orientation_lines(), 2u);
 }

@@ -45,7 +45,7 @@ struct SceneRenderer::Impl {
     gl::VertexArray no_attributes;
 
     Impl(const robot::Scene& scene, const std::array<CameraModel, 2>& c, const std::filesystem::path& dir, bool d, int ss)
-        : cams(c), distort(d), compiler(dir, gl::ShaderBackend::Spirv) {
+        : cams(c), distort(d), compiler(dir, gl::query_context_info().spirv ? gl::ShaderBackend::Spirv : gl::ShaderBackend::Glsl) {
         if (ss < 1 || ss > 4) throw Error("scene renderer", "supersampling must be 1..4");
         scene_prog = compiler.build({{"scene.vert.glsl", gl::ShaderStage::Vertex, {}},
                                      {"scene.frag.glsl", gl::ShaderStage::Fragment, {}}});

@@ -4,8 +4,11 @@
 // the head orientation from a time-stamped CSV (time_ms,yaw_deg,pitch_deg,roll_deg,
 // interpolated; times from the first frame) or fixed. Both eyes of one grab share a stamp.
 // The rig has no head to move: commands are accepted and ignored.
+#include <atomic>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <optional>
 
 #include "panoview/robot/source.hpp"
@@ -16,6 +19,10 @@ struct VideoSourceConfig {
     std::string left, right;  ///< VideoCapture URIs; right empty + side_by_side: one stream split in halves
     bool side_by_side = false;
     std::filesystem::path orientation_csv;  ///< empty: `fixed`
+    /// A live orientation source: a FIFO (or "-" for standard input) carrying lines
+    /// "yaw_deg,pitch_deg,roll_deg", each taking effect when it arrives (e.g. from a
+    /// pan-tilt unit or an IMU on the rig). Takes precedence over orientation_csv.
+    std::string orientation_stream;
     YprDeg fixed;
     std::array<CameraModel, 2> cameras;
     double fps = 30;  ///< for files and image sequences: the recording's rate
@@ -37,6 +44,8 @@ public:
     bool finished() const { return finished_; }
     /// Orientation of the rig `t` ns after the first frame (from the CSV or fixed).
     YprDeg orientation_at(TimeNs t) const;
+    /// Lines of the live stream refused so far (malformed or non-finite).
+    std::uint64_t rejected_orientation_lines() const;
 
 private:
     struct Impl;
