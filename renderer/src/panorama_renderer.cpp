@@ -113,6 +113,29 @@ void PanoramaRenderer::reload_shaders() {
     programs_ = std::move(fresh);  // only when every program built
 }
 
+void PanoramaRenderer::enable_hot_reload() {
+    if (!watcher_) watcher_ = std::make_unique<gl::FileWatcher>();
+    watcher_->watch(shader_files());
+    spdlog::info("renderer: shader hot reload on ({} files under {})", shader_files().size(), cfg_.shader_dir.string());
+}
+
+PanoramaRenderer::ReloadResult PanoramaRenderer::poll_hot_reload() {
+    if (!watcher_) return ReloadResult::Unchanged;
+    const auto changed = watcher_->poll();
+    if (changed.empty()) return ReloadResult::Unchanged;
+    try {
+        reload_shaders();
+        watcher_->watch(shader_files());  // an edit may have added an include
+        shader_error_.clear();
+        spdlog::info("renderer: shaders reloaded ({} changed)", changed.size());
+        return ReloadResult::Reloaded;
+    } catch (const std::exception& e) {
+        shader_error_ = e.what();
+        spdlog::error("renderer: shader reload failed, keeping the last good programs: {}", shader_error_);
+        return ReloadResult::Failed;
+    }
+}
+
 std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const {
     const auto s = compiler_.files_read();
     return {s.begin(), s.end()};

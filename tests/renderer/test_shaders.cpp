@@ -5,6 +5,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
@@ -132,4 +133,43 @@ TEST_F(Shaders, BackendsAgree) {
     EXPECT_LE(d.mean, 0.5);
     EXPECT_GT(d.psnr_db, 40.0);
     RecordProperty("spirv_vs_glsl_max", std::to_string(d.max_abs));
+}
+
+// Hot reload driven by file changes (inotify): an edit shows within a second, a broken
+// edit keeps the last good output and reports file and line, the fix recovers.
+TEST_F(Shaders, HotReloadFollowsFileEdits) {
+    const fs::path dir = copy_shaders("hot_reload");
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::RendererConfig cfg = config(1024, 512);
+    cfg.shader_dir = dir;
+    renderer::PanoramaRenderer r(cfg, cams, pinhole_of(cams[0].intrinsics));
+    r.enable_hot_reload();
+    auto wait_for = [&](renderer::PanoramaRenderer::ReloadResult want) {
+        for (int i = 0; i < 100; ++i) {
+            const auto got = r.poll_hot_reload();
+            if (got == want) return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        return false;
+    };
+    r.render({});
+    const Image grid = r.read_output();
+
+    replace_in(dir / "stereo.frag.glsl", "out_color = vec4(color, 1.0);", "out_color = vec4(0.0, 1.0, 0.0, 1.0);");
+    ASSERT_TRUE(wait_for(renderer::PanoramaRenderer::ReloadResult::Reloaded));  // within a second
+    r.render({});
+    EXPECT_EQ(r.read_output().pixels[1], 255);
+
+    replace_in(dir / "include/frames.inc.glsl", "const float PI", "const float PI = broken;\nconst float PI_");
+    ASSERT_TRUE(wait_for(renderer::PanoramaRenderer::ReloadResult::Failed));
+    EXPECT_NE(r.shader_error().find("frames.inc.glsl:"), std::string::npos) << r.shader_error();
+    r.render({});
+    EXPECT_EQ(r.read_output().pixels[1], 255);  // the last good program still runs
+
+    replace_in(dir / "include/frames.inc.glsl", "const float PI = broken;\nconst float PI_", "const float PI");
+    replace_in(dir / "stereo.frag.glsl", "out_color = vec4(0.0, 1.0, 0.0, 1.0);", "out_color = vec4(color, 1.0);");
+    ASSERT_TRUE(wait_for(renderer::PanoramaRenderer::ReloadResult::Reloaded));
+    EXPECT_TRUE(r.shader_error().empty());
+    r.render({});
+    EXPECT_EQ(test::compare_rgb(r.read_output(), grid).max_abs, 0);
 }

@@ -17,6 +17,7 @@
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/core/stamped_frame.hpp"
 #include "panoview/gl/gl.hpp"
+#include "panoview/gl/file_watcher.hpp"
 #include "panoview/gl/shader_compiler.hpp"
 #include "panoview/renderer/pass_params.hpp"
 
@@ -77,6 +78,15 @@ public:
     /// Files whose change should trigger reload_shaders().
     std::vector<std::filesystem::path> shader_files() const;
 
+    /// Hot reload for tuning: watch every shader file; poll_hot_reload(), called between
+    /// frames, reloads when they changed. It never throws: a failed build keeps the last
+    /// good programs and its message (file and line) is returned and kept in
+    /// shader_error() until a build succeeds.
+    void enable_hot_reload();
+    enum class ReloadResult { Unchanged, Reloaded, Failed };
+    ReloadResult poll_hot_reload();
+    const std::string& shader_error() const { return shader_error_; }
+
     void set_hmd(const HmdProfile& hmd);
 
     const gl::Texture2D& output() const { return output_; }
@@ -123,6 +133,8 @@ private:
     gl::Framebuffer output_fb_;
     gl::VertexArray no_attributes_;
     RendererStats stats_;
+    std::unique_ptr<gl::FileWatcher> watcher_;
+    std::string shader_error_;
 };
 
 }  // namespace panoview::renderer
