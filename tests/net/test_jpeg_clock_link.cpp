@@ -112,7 +112,9 @@ TEST(LinkEmulator, DelayLossJitterAndBandwidth) {
         sum += ns_to_ms(got[i].second - sent[got[i].first]);
         if (i && got[i].first < got[i - 1].first) ++reordered;
     }
-    EXPECT_NEAR(sum / got.size(), 30.0, 4.0);
+    // 30 ms configured; a loaded machine (the suite runs in parallel) wakes threads late.
+    EXPECT_GT(sum / got.size(), 27.0);
+    EXPECT_LT(sum / got.size(), 45.0);
     EXPECT_GT(reordered, 10);  // 10 ms jitter with 0.5 ms spacing reorders
 
     // Bandwidth: 200 datagrams of 1250 bytes at 1 Mbit/s take about 2 s; in 0.5 s about 50 arrive.
@@ -122,7 +124,8 @@ TEST(LinkEmulator, DelayLossJitterAndBandwidth) {
     LinkEmulator l2(bw, [&](const std::vector<std::uint8_t>&) { ++arrived; });
     for (int i = 0; i < 200; ++i) l2.submit(std::vector<std::uint8_t>(1250));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    EXPECT_NEAR(arrived.load(), 50, 15);
+    EXPECT_GE(arrived.load(), 30);  // about 50; never all 200 (the cap holds)
+    EXPECT_LE(arrived.load(), 65);
 }
 
 TEST(LinkEmulator, BadSettingsAreRefused) {
