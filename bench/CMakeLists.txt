@@ -1,8 +1,9 @@
 # Benchmarks (Google Benchmark). Speed is measured here and written down in
 # docs/performance.md with the machine and GL renderer, never asserted by a test.
 find_package(benchmark REQUIRED)
-add_executable(panoview_bench bench_renderer.cpp)
-target_link_libraries(panoview_bench PRIVATE panoview::renderer panoview::io panoview::sim benchmark::benchmark)
+add_executable(panoview_bench bench_renderer.cpp cpu_peer.cpp)
+target_link_libraries(panoview_bench PRIVATE panoview::renderer panoview::io panoview::sim benchmark::benchmark
+  OpenCV::core OpenCV::imgproc)
 target_compile_definitions(panoview_bench PRIVATE
   PANOVIEW_BENCH_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
   PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}")

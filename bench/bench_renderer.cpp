@@ -15,6 +15,11 @@
 #include "panoview/io/image_io.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/sim/scene_renderer.hpp"
+#include "cpu_peer.hpp"
+
+#include <chrono>
+#include <cstring>
+#include <opencv2/core.hpp>
 
 using namespace panoview;
 
@@ -139,6 +144,120 @@ void BM_SimulatedEyeCamera(benchmark::State& st) {
     for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
 }
 BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// ---- The CPU peer, side by side (issue #7) -------------------------------------------
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+cv::Mat as_mat(const Image& rgba) {
+    return cv::Mat(rgba.height, rgba.width, CV_8UC4, const_cast<std::uint8_t*>(rgba.pixels.data())).clone();
+}
+
+// PSNR over the texels both atlases cover fully.
+double covered_psnr(const cv::Mat& a, const cv::Mat& b) {
+    double sq = 0;
+    long n = 0;
+    for (int y = 0; y < a.rows; ++y)
+        for (int x = 0; x < a.cols; ++x) {
+            const auto& p = a.at<cv::Vec4b>(y, x);
+            const auto& q = b.at<cv::Vec4b>(y, x);
+            if (p[3] < 255 || q[3] < 255) continue;
+            for (int k = 0; k < 3; ++k) sq += double(p[k] - q[k]) * (p[k] - q[k]);
+            n += 3;
+        }
+    return n ? 10 * std::log10(255.0 * 255.0 / std::max(sq / n, 1e-12)) : 0;
+}
+
+// One frame spliced by the shader path and by OpenCV (maps for that frame's pose, as a
+// CPU splice must compute for every new pose), after checking both give the same atlas.
+void BM_SpliceShaderVsOpenCv(benchmark::State& st) {
+    Setup s;
+    bench::CpuSplicer cpu(s.r->config().atlas, s.r->config().sphere_radius_m, s.r->config().feather_px);
+    const StampedFrame& f = s.frames[2];  // a left-eye frame (the index alternates eyes)
+    s.r->clear();
+    s.r->splice(f);
+    cpu.splice(s.cams[0], f);
+    const double psnr = covered_psnr(as_mat(s.r->read_atlas(Eye::Left)), cpu.atlas());
+    if (psnr < 35) st.SkipWithError(("shader and OpenCV atlases differ: PSNR " + std::to_string(psnr)).c_str());
+    double gpu = 0, cv_ms = 0;
+    TimeNs t = 10'000'000'000;
+    for (auto _ : st) {
+        StampedFrame g = f;
+        g.stamp.capture_time_ns = t += 1'000'000;
+        auto t0 = std::chrono::steady_clock::now();
+        s.r->splice(g);
+        gl::finish();
+        const double a = ms_since(t0);
+        t0 = std::chrono::steady_clock::now();
+        cpu.splice(s.cams[0], g);
+        const double b = ms_since(t0);
+        gpu += a;
+        cv_ms += b;
+        st.SetIterationTime(a * 1e-3);
+    }
+    st.counters["opencv_ms"] = cv_ms / double(st.iterations());
+    st.counters["shader/opencv"] = gpu / cv_ms;
+    st.counters["same_image_psnr_db"] = psnr;
+}
+BENCHMARK(BM_SpliceShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(20);
+
+void BM_StereoPassShaderVsOpenCv(benchmark::State& st) {
+    Setup s;
+    for (const auto& f : s.frames) s.r->splice(f);
+    const std::array<cv::Mat, 2> atlases{as_mat(s.r->read_atlas(Eye::Left)), as_mat(s.r->read_atlas(Eye::Right))};
+    bench::CpuStereoPass cpu(s.r->hmd(), s.cams, s.r->config().atlas, s.r->config().sphere_radius_m);
+    renderer::ViewParams v;
+    v.hmd = {5, 3, 0};
+    s.r->render(v);
+    cv::Mat out;
+    cpu.render({&atlases[0], &atlases[1]}, v.hmd, out);
+    // Compare where the view shows atlas content (the shader draws a grid elsewhere).
+    const cv::Mat gpu_out = as_mat(s.r->read_output());
+    double sq = 0;
+    long n = 0;
+    for (int y = 0; y < out.rows; ++y)
+        for (int x = 0; x < out.cols; ++x) {
+            const auto& p = out.at<cv::Vec4b>(y, x);
+            const auto& q = gpu_out.at<cv::Vec4b>(y, x);
+            if (p[3] < 255) continue;  // only fully covered pixels (the shader blends a grid elsewhere)
+            for (int k = 0; k < 3; ++k) sq += double(p[k] - q[k]) * (p[k] - q[k]);
+            n += 3;
+        }
+    const double psnr = n ? 10 * std::log10(255.0 * 255.0 / std::max(sq / n, 1e-12)) : 0;
+    if (psnr < 30) st.SkipWithError(("shader and OpenCV views differ: PSNR " + std::to_string(psnr)).c_str());
+    double gpu = 0, cv_ms = 0, yaw = 0;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 30.0), 3, 0};
+        auto t0 = std::chrono::steady_clock::now();
+        s.r->render(v);
+        gl::finish();
+        const double a = ms_since(t0);
+        t0 = std::chrono::steady_clock::now();
+        cpu.render({&atlases[0], &atlases[1]}, v.hmd, out);
+        const double b = ms_since(t0);
+        gpu += a;
+        cv_ms += b;
+        st.SetIterationTime(a * 1e-3);
+    }
+    st.counters["opencv_ms"] = cv_ms / double(st.iterations());
+    st.counters["shader/opencv"] = gpu / cv_ms;
+    st.counters["same_image_psnr_db"] = psnr;
+}
+BENCHMARK(BM_StereoPassShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(8);
+
+// The machine's copy bandwidth, measured in the same run, so the stages' bandwidths can
+// be read against it.
+void BM_MemcpyBandwidth(benchmark::State& st) {
+    std::vector<std::uint8_t> a(256u << 20, 1), b(256u << 20);
+    for (auto _ : st) {
+        std::memcpy(b.data(), a.data(), a.size());
+        benchmark::DoNotOptimize(b.data());
+    }
+    st.SetBytesProcessed(st.iterations() * int64_t(2 * a.size()));  // read + write
+}
+BENCHMARK(BM_MemcpyBandwidth)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
