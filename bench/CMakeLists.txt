@@ -6,7 +6,8 @@ target_link_libraries(panoview_bench PRIVATE panoview::renderer panoview::io pan
   OpenCV::core OpenCV::imgproc)
 target_compile_definitions(panoview_bench PRIVATE
   PANOVIEW_BENCH_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
-  PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}")
+  PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}"
+  PANOVIEW_BENCH_PROFILE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/profiles")
 
 add_executable(panoview_bench_net bench_net.cpp)
 target_link_libraries(panoview_bench_net PRIVATE panoview::net panoview::io benchmark::benchmark)

@@ -39,12 +39,14 @@ struct Setup {
     std::unique_ptr<renderer::PanoramaRenderer> r;
 
     explicit Setup(const std::string& hmd = "dk2", AtlasSize atlas = {4096, 2048}) {
+        // Headsets beyond the DK2 are benchmark stand-ins (bench/profiles/, see their "source").
+        const std::string profile = hmd == "dk2" ? kAssets + "/hmd/dk2.json" : std::string(PANOVIEW_BENCH_PROFILE_DIR) + "/" + hmd + ".json";
         context();
         renderer::RendererConfig cfg;
         cfg.atlas = atlas;
         cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
         if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
-        r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets + "/hmd/" + hmd + ".json"));
+        r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;
             f.stamp = rec.stamp;
@@ -111,6 +113,46 @@ BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One display frame in which a new stereo pair arrived (the busier case at 30 fps
 // frames / 75 Hz display): splice both eyes, then the stereo pass, then finish.
+// Splice cost against atlas size (the footprint grows with the atlas's texels per degree).
+void BM_SpliceAtlasSize(benchmark::State& st) {
+    Setup s("dk2", {int(st.range(0)), int(st.range(0) / 2)});
+    TimeNs t = 10'000'000'000;
+    size_t i = 0;
+    for (auto _ : st) {
+        StampedFrame f = s.frames[i++ % s.frames.size()];
+        f.stamp.capture_time_ns = t += 1'000'000;
+        s.r->splice(f);
+        gl::finish();
+    }
+    const double texels = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
+    st.counters["texels/frame"] = texels;
+    // At least: read the frame, read + write colour (4 B) and stamp (8 B) per footprint texel.
+    st.counters["min_bytes"] = 640.0 * 480 * 4 + texels * 24;
+    st.counters["min_bytes/s"] = benchmark::Counter(st.counters["min_bytes"], benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SpliceAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The stereo pass per headset.
+void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
+    Setup s(hmd);
+    for (const auto& f : s.frames) s.r->splice(f);
+    renderer::ViewParams v;
+    double yaw = 0;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
+        s.r->render(v);
+        gl::finish();
+    }
+    const double px = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
+    st.counters["pixels"] = px;
+    // At least: write every output pixel (4 B) and read one atlas texel per colour channel.
+    st.counters["min_bytes"] = px * (4 + 3 * 4);
+    st.counters["min_bytes/s"] = benchmark::Counter(st.counters["min_bytes"], benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK_CAPTURE(BM_StereoPassHeadset, dk2, "dk2")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoPassHeadset, valve_index, "valve_index")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoPassHeadset, meta_quest3, "meta_quest3")->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_CompositorFrameDk2(benchmark::State& st) {
     Setup s;
     for (const auto& f : s.frames) s.r->splice(f);
