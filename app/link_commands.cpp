@@ -6,6 +6,8 @@
 #include <csignal>
 #include <cmath>
 #include <map>
+#include <algorithm>
+#include <fstream>
 #include <thread>
 
 #include "commands.hpp"
@@ -14,7 +16,10 @@
 #include "panoview/io/frame_index.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/gl/gl.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
 #include "panoview/net/endpoints.hpp"
+#include "panoview/operator/compositor.hpp"
+#include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/robot/replay_source.hpp"
 #include "panoview/robot/video_source.hpp"
 #include "panoview/sim/simulated_robot.hpp"
@@ -243,10 +248,77 @@ struct OperatorOptions {
     double command_hz = 30;
     double sweep_yaw_deg = 0;
     double sweep_hz = 0.2;
+    // Headless display loop (the compositor core): render what arrives, write it.
+    fs::path render_dir;
+    std::string hmd = "dk2";
+    std::string mode = "panoramic";
+    std::string motion = "freeform";
+    double amplitude_deg = 30, period_s = 8;
+    fs::path track;
+    int record_every = 15;
+    bool hot_reload = false;
     bool warm_up = false;
     fs::path dump;
     net::LinkConfig link;
 };
+
+// The headless display loop: at the HMD's refresh, splice what arrived, sample the
+// scripted pose, render; every Nth refresh to PNG, every refresh to frames.csv.
+void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link) {
+    if (!link.wait_connected(10'000'000'000)) throw Error("operator", "no robot within 10 s");
+    const auto desc = *link.description();
+    gl::HeadlessContext ctx;
+    spdlog::info("operator: GL driver ({}): {}", ctx.platform(), ctx.info().summary());
+    renderer::RendererConfig rcfg;
+    rcfg.shader_dir = shader_dir();
+    const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
+    renderer::PanoramaRenderer r(rcfg, desc.cameras, hmd);
+    if (o.hot_reload) r.enable_hot_reload();
+    const TimeNs start = monotonic_now_ns();
+    std::unique_ptr<op::PoseSource> pose;
+    if (!o.track.empty())
+        pose = std::make_unique<op::TrackPose>(o.track, start);
+    else
+        pose = std::make_unique<op::ScriptedMotion>(op::ScriptedMotion::parse_kind(o.motion), o.amplitude_deg, o.period_s, start);
+    op::CompositorConfig ccfg;
+    ccfg.mode = renderer::parse_view_mode(o.mode);
+    ccfg.command_hz = o.command_hz;
+    op::Compositor comp(r, &link, *pose, ccfg);
+    fs::create_directories(o.render_dir);
+    std::ofstream csv(o.render_dir / "frames.csv");
+    csv << "display_ns,yaw_deg,pitch_deg,roll_deg,mode,spliced,age_left_ms,age_right_ms,frame_ms\n";
+    const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
+    std::uint64_t n = 0, missed = 0;
+    std::vector<double> ages;
+    spdlog::info("operator: display loop at {} Hz ({}), pose from {}", hmd.refresh_hz, hmd.name, pose->name());
+    for (TimeNs next = start; !g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9)); ++n) {
+        if (r.poll_hot_reload() == renderer::PanoramaRenderer::ReloadResult::Failed)
+            spdlog::error("operator: {}", r.shader_error());
+        const op::DisplayFrame d = comp.frame(monotonic_now_ns());
+        auto age = [&](int e) { return d.newest_capture_ns[e] < 0 ? -1.0 : ns_to_ms(d.display_ns - d.newest_capture_ns[e]); };
+        csv << d.display_ns << ',' << d.hmd.yaw << ',' << d.hmd.pitch << ',' << d.hmd.roll << ','
+            << renderer::view_mode_name(d.mode) << ',' << d.spliced << ',' << age(0) << ',' << age(1) << ',' << d.frame_ms << '\n';
+        if (age(0) >= 0) ages.push_back(age(0));
+        if (o.record_every > 0 && n % std::uint64_t(o.record_every) == 0) {
+            char name[64];
+            std::snprintf(name, sizeof name, "view_%06llu.png", (unsigned long long)n);
+            io::write_image(o.render_dir / name, r.read_output());  // recording only: stalls this refresh
+        }
+        next += period;
+        const TimeNs now = monotonic_now_ns();
+        if (now > next) {
+            missed += std::uint64_t((now - next) / period) + 1;
+            next = now;  // late: start again from now rather than bursting to catch up
+        } else {
+            std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
+        }
+    }
+    std::sort(ages.begin(), ages.end());
+    spdlog::info("operator: {} display frames, {} refreshes missed, {} frames spliced, {} commands sent; "
+                 "age of the newest left frame p50 {:.1f} ms{}",
+                 n, missed, r.stats().frames_spliced, comp.commands_sent(), ages.empty() ? -1.0 : ages[ages.size() / 2],
+                 link.stats().format());
+}
 
 void run_operator(const OperatorOptions& o) {
     const auto [host, port] = net::parse_address(o.connect);
@@ -259,6 +331,7 @@ void run_operator(const OperatorOptions& o) {
     spdlog::info("operator: connecting to {}:{}", host, port);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    if (!o.render_dir.empty()) return run_operator_display(o, op);
 
     std::vector<io::FrameRecord> dumped;
     if (!o.dump.empty()) fs::create_directories(o.dump / "frames");
@@ -354,6 +427,15 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--sweep-hz", o->sweep_hz, "frequency of that sine")->capture_default_str();
     oc->add_flag("--warm-up", o->warm_up, "ask the robot for its warm-up sweep at connect");
     oc->add_option("--dump", o->dump, "write received frames as a frame directory (for panoview render)");
+    oc->add_option("--render", o->render_dir, "headless display loop: render at the HMD's refresh into this directory");
+    oc->add_option("--hmd", o->hmd, "--render: HMD profile")->capture_default_str();
+    oc->add_option("--mode", o->mode, "--render: panoramic or direct")->capture_default_str();
+    oc->add_option("--motion", o->motion, "--render: still, horizontal, vertical, freeform")->capture_default_str();
+    oc->add_option("--amplitude", o->amplitude_deg, "--render: motion amplitude (degrees)")->capture_default_str();
+    oc->add_option("--period", o->period_s, "--render: motion period (seconds)")->capture_default_str();
+    oc->add_option("--track", o->track, "--render: HMD track CSV (time_ms,yaw,pitch,roll) instead of a motion");
+    oc->add_option("--record-every", o->record_every, "--render: write every Nth refresh as PNG (0 = none)")->capture_default_str();
+    oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
     add_link_options(oc, o->link, "operator -> robot");
     oc->callback([o] { run_operator(*o); });
 }

@@ -4,7 +4,8 @@ add_library(panoview_io STATIC
   src/hmd_profile_json.cpp
   src/image_io.cpp
   src/frame_index.cpp
-  src/json_file.cpp)
+  src/json_file.cpp
+  src/orientation_track.cpp)
 add_library(panoview::io ALIAS panoview_io)
 target_include_directories(panoview_io PUBLIC include)
 target_link_libraries(panoview_io PUBLIC panoview::core nlohmann_json::nlohmann_json

@@ -36,6 +36,9 @@ panoview_test(test_robot LABEL pure
 panoview_test(test_sim LABEL gl
   SOURCES robot/test_sim.cpp
   LIBS panoview::sim panoview::renderer panoview::io)
+panoview_test(test_operator LABEL gl
+  SOURCES operator/test_compositor.cpp
+  LIBS panoview::operator panoview::robot)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)
@@ -62,6 +65,10 @@ add_test(NAME cli.sim_robot
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47812
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_sim.cmake)
 set_tests_properties(cli.sim_robot PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47812)
+add_test(NAME cli.operator_display_loop
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47813 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_display.cmake)
+set_tests_properties(cli.operator_display_loop PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47813)
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

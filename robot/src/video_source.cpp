@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "panoview/core/error.hpp"
+#include "panoview/io/orientation_track.hpp"
 
 namespace panoview::robot {
 
@@ -101,26 +102,7 @@ VideoSource::VideoSource(const VideoSourceConfig& cfg, TimeNs start) : impl_(std
     }
     impl_->left = open_capture(cfg_.left);
     if (!cfg_.side_by_side) impl_->right = open_capture(cfg_.right);
-    if (!cfg_.orientation_csv.empty()) {
-        const std::string file = cfg_.orientation_csv.string();
-        std::ifstream in(cfg_.orientation_csv);
-        if (!in) throw Error("orientation " + file, "cannot open");
-        std::string line;
-        for (int n = 1; std::getline(in, line); ++n) {
-            if (line.empty() || line[0] == '#' || line.rfind("time", 0) == 0) continue;
-            std::istringstream ss(line);
-            double t, y, pch, r;
-            char c1, c2, c3;
-            if (!(ss >> t >> c1 >> y >> c2 >> pch >> c3 >> r) || c1 != ',' || c2 != ',' || c3 != ',')
-                throw Error(file + ":" + std::to_string(n), "expected time_ms,yaw_deg,pitch_deg,roll_deg");
-            const YprDeg o{y, pch, r};
-            if (!o.is_finite() || !std::isfinite(t)) throw Error(file + ":" + std::to_string(n), "NaN or inf");
-            if (!track_.empty() && TimeNs(t * 1e6) <= track_.back().first)
-                throw Error(file + ":" + std::to_string(n), "times must increase");
-            track_.emplace_back(TimeNs(t * 1e6), o);
-        }
-        if (track_.empty()) throw Error("orientation " + file, "has no samples");
-    }
+    if (!cfg_.orientation_csv.empty()) track_ = io::OrientationTrack::load(cfg_.orientation_csv);
 }
 
 VideoSource::~VideoSource() = default;
@@ -134,15 +116,7 @@ YprDeg VideoSource::orientation_at(TimeNs t) const {
         std::lock_guard<std::mutex> lk(impl_->mu);
         return impl_->live.value_or(cfg_.fixed);
     }
-    if (track_.empty()) return cfg_.fixed;
-    if (t <= track_.front().first) return track_.front().second;
-    if (t >= track_.back().first) return track_.back().second;
-    const auto it = std::lower_bound(track_.begin(), track_.end(), t, [](const auto& a, TimeNs x) { return a.first < x; });
-    const auto& b = *it;
-    const auto& a = *(it - 1);
-    const double f = double(t - a.first) / double(b.first - a.first);
-    return {a.second.yaw + f * (b.second.yaw - a.second.yaw), a.second.pitch + f * (b.second.pitch - a.second.pitch),
-            a.second.roll + f * (b.second.roll - a.second.roll)};
+    return track_.empty() ? cfg_.fixed : track_.at(t);
 }
 
 void VideoSource::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) {

@@ -11,6 +11,7 @@
 #include <thread>
 #include <optional>
 
+#include "panoview/io/orientation_track.hpp"
 #include "panoview/robot/source.hpp"
 
 namespace panoview::robot {
@@ -54,7 +55,7 @@ private:
     TimeNs start_, next_;
     std::uint64_t sequence_ = 0;
     bool finished_ = false;
-    std::vector<std::pair<TimeNs, YprDeg>> track_;
+    io::OrientationTrack track_;
 };
 
 }  // namespace panoview::robot

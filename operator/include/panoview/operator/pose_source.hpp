@@ -1,0 +1,53 @@
+#pragma once
+// Where the operator's head orientation comes from. Scripted motions reproduce the
+// paper's horizontal, vertical and freeform sweeps; a recorded track replays a CSV.
+// (OpenHMD and mouse/keyboard sources come with the windowed compositor, issue #5.)
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "panoview/core/clock.hpp"
+#include "panoview/core/orientation.hpp"
+#include "panoview/io/orientation_track.hpp"
+
+namespace panoview::op {
+
+class PoseSource {
+public:
+    virtual ~PoseSource() = default;
+    virtual std::string name() const = 0;
+    /// The HMD orientation at `now` (sampled as late as possible by the compositor).
+    virtual YprDeg sample(TimeNs now) = 0;
+};
+
+class ScriptedMotion : public PoseSource {
+public:
+    enum class Kind { Still, Horizontal, Vertical, Freeform };
+    /// Horizontal: yaw = A sin(2 pi t / T); vertical: pitch = 0.6 A sin(...); freeform:
+    /// both at incommensurate rates (diagonals included), as in the paper's Fig. 5.
+    ScriptedMotion(Kind kind, double amplitude_deg, double period_s, TimeNs start_ns);
+    static Kind parse_kind(const std::string& s);
+    std::string name() const override;
+    YprDeg sample(TimeNs now) override;
+
+private:
+    Kind kind_;
+    double amplitude_, period_;
+    TimeNs start_;
+};
+
+/// A recorded track: CSV "time_ms,yaw_deg,pitch_deg,roll_deg", linearly interpolated,
+/// times from the start of the run; held at its ends.
+class TrackPose : public PoseSource {
+public:
+    TrackPose(const std::filesystem::path& csv, TimeNs start_ns);
+    std::string name() const override { return "track " + file_; }
+    YprDeg sample(TimeNs now) override;
+
+private:
+    std::string file_;
+    TimeNs start_;
+    io::OrientationTrack track_;
+};
+
+}  // namespace panoview::op

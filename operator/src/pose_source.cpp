@@ -1,0 +1,45 @@
+#include "panoview/operator/pose_source.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "panoview/core/error.hpp"
+
+namespace panoview::op {
+
+ScriptedMotion::ScriptedMotion(Kind kind, double amplitude, double period, TimeNs start)
+    : kind_(kind), amplitude_(amplitude), period_(period), start_(start) {
+    if (!(std::isfinite(amplitude) && std::abs(amplitude) <= 90)) throw Error("scripted motion", "amplitude must be within 90 deg");
+    if (!(period > 0.05 && period < 3600)) throw Error("scripted motion", "period must be in (0.05, 3600) s");
+}
+
+ScriptedMotion::Kind ScriptedMotion::parse_kind(const std::string& s) {
+    if (s == "still") return Kind::Still;
+    if (s == "horizontal") return Kind::Horizontal;
+    if (s == "vertical") return Kind::Vertical;
+    if (s == "freeform") return Kind::Freeform;
+    throw Error("motion", "unknown motion '" + s + "' (still, horizontal, vertical, freeform)");
+}
+
+std::string ScriptedMotion::name() const {
+    const char* k[] = {"still", "horizontal", "vertical", "freeform"};
+    return std::string(k[int(kind_)]) + " sweep";
+}
+
+YprDeg ScriptedMotion::sample(TimeNs now) {
+    const double t = double(now - start_) * 1e-9, w = 2 * kPi / period_;
+    switch (kind_) {
+        case Kind::Still: return {0, 0, 0};
+        case Kind::Horizontal: return {amplitude_ * std::sin(w * t), 0, 0};
+        case Kind::Vertical: return {0, 0.6 * amplitude_ * std::sin(w * t), 0};
+        case Kind::Freeform: return {amplitude_ * std::sin(w * t), 0.6 * amplitude_ * std::sin(w * t / 1.7), 0};
+    }
+    return {};
+}
+
+TrackPose::TrackPose(const std::filesystem::path& csv, TimeNs start)
+    : file_(csv.string()), start_(start), track_(io::OrientationTrack::load(csv)) {}
+
+YprDeg TrackPose::sample(TimeNs now) { return track_.at(now - start_); }
+
+}  // namespace panoview::op

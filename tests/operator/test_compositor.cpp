@@ -1,0 +1,109 @@
+// The display loop core, end to end in one process over real loopback sockets: a
+// replayed robot streams frames, the compositor splices and renders at its refresh,
+// and streams guarded head commands back.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <thread>
+
+#include "gl_fixture.hpp"
+#include "image_compare.hpp"
+#include "panoview/operator/compositor.hpp"
+#include "panoview/robot/replay_source.hpp"
+
+using namespace panoview;
+using test::GlTest;
+
+namespace {
+constexpr TimeNs kMs = 1'000'000;
+}
+
+class Compositor : public GlTest {};
+
+TEST_F(Compositor, FramesFlowCommandsStayInsideTheLimitsAndModesSwitch) {
+    robot::ReplaySource src(std::string(PANOVIEW_TEST_ASSET_DIR) + "/demo", 30, 100, monotonic_now_ns());
+    net::RobotEndpoint::Config rc;
+    rc.host = "127.0.0.1";
+    rc.port = 0;
+    rc.description.limits = HeadLimits::icub();
+    rc.description.cameras = src.cameras();
+    net::RobotEndpoint robot(rc);
+    std::mutex mu;
+    std::vector<YprDeg> commands;
+    robot.on_head_command([&](const net::HeadCommand& c) {
+        std::lock_guard<std::mutex> lk(mu);
+        commands.push_back(c.target);
+    });
+    net::OperatorEndpoint::Config oc;
+    oc.host = "127.0.0.1";
+    oc.port = robot.port();
+    net::OperatorEndpoint link(oc);
+    ASSERT_TRUE(link.wait_connected(5'000'000'000));
+    const auto desc = link.description();
+    ASSERT_TRUE(desc);
+
+    // A reduced panel (the display loop's rate on llvmpipe is not what this checks).
+    const auto& K = desc->cameras[0].intrinsics;
+    renderer::PanoramaRenderer r(config(2048, 1024), desc->cameras, HmdProfile::pinhole(320, 240, K.fx * 0.5, 159.5, 119.5));
+    // 80 deg of yaw amplitude: far beyond the iCub's 45.
+    op::ScriptedMotion motion(op::ScriptedMotion::Kind::Freeform, 80, 1.0, monotonic_now_ns());
+    op::Compositor comp(r, &link, motion, {});
+
+    int spliced = 0, frames = 0;
+    const TimeNs end = monotonic_now_ns() + 2500 * kMs;
+    while (monotonic_now_ns() < end) {
+        const TimeNs now = monotonic_now_ns();
+        std::vector<robot::StereoFrame> out;
+        std::vector<robot::EncoderSample> states;
+        src.advance_to(now, out, states);
+        for (const auto& f : out) robot.send_frame(f.eyes[0], &f.eyes[1]);
+        const op::DisplayFrame d = comp.frame(now);
+        spliced += d.spliced;
+        ++frames;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_GT(frames, 20);
+    EXPECT_GT(spliced, 10);  // frames flowed through the network into the atlases
+    EXPECT_GT(comp.commands_sent(), 10u);
+    {
+        std::lock_guard<std::mutex> lk(mu);
+        ASSERT_GT(commands.size(), 5u);
+        const HeadLimits L = HeadLimits::icub();
+        double max_yaw = 0;
+        for (const YprDeg& c : commands) {
+            EXPECT_TRUE(L.contains(c)) << c.yaw << "," << c.pitch;
+            max_yaw = std::max(max_yaw, std::abs(c.yaw));
+        }
+        EXPECT_GT(max_yaw, 40);  // the sweep did reach the (clamped) edge
+    }
+    // Mode switching changes what is shown; recentring moves the view.
+    const TimeNs now = monotonic_now_ns();
+    comp.set_mode(renderer::ViewMode::Panoramic);
+    comp.frame(now);
+    const Image pano = r.read_output();
+    comp.set_mode(renderer::ViewMode::Direct);
+    comp.frame(now);
+    const Image direct = r.read_output();
+    EXPECT_GT(test::compare_rgb(pano, direct).mean, 5.0);
+    comp.set_mode(renderer::ViewMode::Panoramic);
+    const op::DisplayFrame before = comp.frame(now);
+    comp.recentre();
+    const op::DisplayFrame after = comp.frame(now);
+    EXPECT_NEAR(after.hmd.yaw, 0.0, 1e-9);
+    EXPECT_NEAR(before.hmd.pitch, after.hmd.pitch, 1e-9);
+    EXPECT_EQ(comp.rejected_frames(), 0u);
+}
+
+TEST_F(Compositor, ScriptedMotionsAndTracks) {
+    op::ScriptedMotion h(op::ScriptedMotion::Kind::Horizontal, 30, 4.0, 0);
+    EXPECT_NEAR(h.sample(1'000'000'000).yaw, 30, 1e-9);  // a quarter period
+    EXPECT_DOUBLE_EQ(h.sample(1'000'000'000).pitch, 0);
+    op::ScriptedMotion v(op::ScriptedMotion::Kind::Vertical, 30, 4.0, 0);
+    EXPECT_NEAR(v.sample(1'000'000'000).pitch, 18, 1e-9);
+    EXPECT_THROW(op::ScriptedMotion::parse_kind("sideways"), std::exception);
+    const auto p = test::test_output_dir("operator") / "track.csv";
+    std::ofstream(p) << "time_ms,yaw_deg,pitch_deg,roll_deg\n0,0,0,0\n1000,10,-4,0\n";
+    op::TrackPose t(p, 5'000'000'000);
+    EXPECT_NEAR(t.sample(5'500'000'000).yaw, 5, 1e-9);
+    EXPECT_NEAR(t.sample(9'000'000'000).pitch, -4, 1e-9);
+}
