@@ -16,6 +16,7 @@
 #include "panoview/io/frame_index.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/gl/gl.hpp"
+#include "panoview/gl/window.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/compositor.hpp"
@@ -257,6 +258,8 @@ struct OperatorOptions {
     fs::path track;
     int record_every = 15;
     bool hot_reload = false;
+    bool window = false;
+    int monitor = -1;
     bool warm_up = false;
     fs::path dump;
     net::LinkConfig link;
@@ -267,11 +270,25 @@ struct OperatorOptions {
 void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link) {
     if (!link.wait_connected(10'000'000'000)) throw Error("operator", "no robot within 10 s");
     const auto desc = *link.description();
-    gl::HeadlessContext ctx;
-    spdlog::info("operator: GL driver ({}): {}", ctx.platform(), ctx.info().summary());
+    const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
+    // A window (full screen on the HMD's monitor, or a desk window), or headless.
+    std::unique_ptr<gl::Window> window;
+    std::unique_ptr<gl::HeadlessContext> headless;
+    if (o.window) {
+        gl::Window::Options wo;
+        wo.width = hmd.panel_width_px();
+        wo.height = hmd.panel_height_px();
+        wo.monitor = o.monitor;
+        wo.title = "panoview operator: " + desc.robot_name;
+        window = std::make_unique<gl::Window>(wo);
+        spdlog::info("operator: GL driver (window): {}", window->info().summary());
+        spdlog::info("operator: keys: M mode, R recentre, W warm-up, F footprint, A age tint, Esc quit");
+    } else {
+        headless = std::make_unique<gl::HeadlessContext>();
+        spdlog::info("operator: GL driver ({}): {}", headless->platform(), headless->info().summary());
+    }
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
-    const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
     renderer::PanoramaRenderer r(rcfg, desc.cameras, hmd);
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
@@ -294,7 +311,23 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     for (TimeNs next = start; !g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9)); ++n) {
         if (r.poll_hot_reload() == renderer::PanoramaRenderer::ReloadResult::Failed)
             spdlog::error("operator: {}", r.shader_error());
+        if (window) {
+            if (window->should_close()) break;
+            for (int key : window->poll_events()) {
+                if (key == 'M') comp.set_mode(comp.mode() == renderer::ViewMode::Panoramic ? renderer::ViewMode::Direct
+                                                                                          : renderer::ViewMode::Panoramic);
+                if (key == 'R') comp.recentre();
+                if (key == 'W') link.send_control(net::ControlCommand::WarmUp);
+                if (key == 'F') comp.toggle_overlay(renderer::kOverlayFootprint);
+                if (key == 'A') comp.toggle_overlay(renderer::kOverlayAgeTint);
+                if (key == 256 /* GLFW_KEY_ESCAPE */) g_stop = true;
+            }
+        }
         const op::DisplayFrame d = comp.frame(monotonic_now_ns());
+        if (window) {
+            window->draw(r.output());
+            window->swap();
+        }
         auto age = [&](int e) { return d.newest_capture_ns[e] < 0 ? -1.0 : ns_to_ms(d.display_ns - d.newest_capture_ns[e]); };
         csv << d.display_ns << ',' << d.hmd.yaw << ',' << d.hmd.pitch << ',' << d.hmd.roll << ','
             << renderer::view_mode_name(d.mode) << ',' << d.spliced << ',' << age(0) << ',' << age(1) << ',' << d.frame_ms << '\n';
@@ -435,6 +468,8 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--period", o->period_s, "--render: motion period (seconds)")->capture_default_str();
     oc->add_option("--track", o->track, "--render: HMD track CSV (time_ms,yaw,pitch,roll) instead of a motion");
     oc->add_option("--record-every", o->record_every, "--render: write every Nth refresh as PNG (0 = none)")->capture_default_str();
+    oc->add_flag("--window", o->window, "--render: present in a window (needs a display; Xvfb works)");
+    oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
     add_link_options(oc, o->link, "operator -> robot");
     oc->callback([o] { run_operator(*o); });

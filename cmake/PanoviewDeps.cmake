@@ -37,3 +37,5 @@ target_link_libraries(panoview_shaderc INTERFACE
 # --- epoxy (GL + EGL loader) -----------------------------------------------------------
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+# --- GLFW (windows: an extended-mode HMD, a desk window) -------------------------------
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)

@@ -8,6 +8,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   # headless GL: Mesa's EGL (surfaceless) + llvmpipe, libepoxy as the loader
   libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
+  # windows (GLFW), and Xvfb so windowed runs are tested without a display
+  libglfw3-dev xvfb xauth
   # maths
   libeigen3-dev
   # images, camera model and calibration files (only the OpenCV modules we use)

@@ -48,6 +48,18 @@ panoview_test(test_renderer LABEL gl
           renderer/test_shaders.cpp renderer/test_golden.cpp
   LIBS panoview::renderer OpenCV::core OpenCV::imgproc OpenCV::calib3d)
 
+# A real window under Xvfb (no display needed).
+find_program(PANOVIEW_XVFB_RUN xvfb-run)
+add_executable(test_window renderer/test_window.cpp)
+target_link_libraries(test_window PRIVATE panoview_test_support panoview::renderer GTest::gtest_main)
+if(PANOVIEW_XVFB_RUN)
+  add_test(NAME window.presents_under_xvfb
+    COMMAND ${PANOVIEW_XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:test_window>)
+  set_tests_properties(window.presents_under_xvfb PROPERTIES LABELS gl)
+else()
+  message(WARNING "xvfb-run not found: the window test is not run (scripts/install-deps.sh installs it)")
+endif()
+
 # The program itself, as a user runs it: bad input must give a clear error, not a crash.
 add_test(NAME cli.render_demo COMMAND panoview render --frames ${PANOVIEW_ASSET_DIR}/demo
   --out ${PANOVIEW_TEST_OUTPUT_DIR}/cli/hmd.png --atlas-size 1024x512)

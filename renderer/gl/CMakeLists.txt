@@ -3,8 +3,9 @@ add_library(panoview_gl STATIC
   src/egl_context.cpp
   src/gl_objects.cpp
   src/shader_compiler.cpp
-  src/file_watcher.cpp)
+  src/file_watcher.cpp
+  src/window.cpp)
 add_library(panoview::gl ALIAS panoview_gl)
 target_include_directories(panoview_gl PUBLIC include)
 target_link_libraries(panoview_gl PUBLIC panoview::core
-  PRIVATE PkgConfig::EPOXY panoview::shaderc spdlog::spdlog)
+  PRIVATE PkgConfig::EPOXY PkgConfig::GLFW panoview::shaderc spdlog::spdlog)

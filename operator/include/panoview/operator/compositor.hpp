@@ -45,6 +45,8 @@ public:
     void push(const StampedFrame& f);
 
     void set_mode(renderer::ViewMode m) { cfg_.mode = m; }
+    void toggle_overlay(std::uint32_t bit) { cfg_.overlays ^= bit; }
+    std::uint32_t overlays() const { return cfg_.overlays; }
     renderer::ViewMode mode() const { return cfg_.mode; }
     /// Recentre: the current heading (yaw) becomes straight ahead.
     void recentre();

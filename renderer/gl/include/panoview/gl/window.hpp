@@ -1,0 +1,47 @@
+#pragma once
+// A window with a GL 4.5 core context through GLFW: how an extended-mode HMD such as the
+// DK2 is driven (full screen on the HMD's monitor), and a desk window for tuning. Works
+// under Xvfb. Like HeadlessContext, it makes its context current on the creating thread.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panoview/core/image.hpp"
+#include "panoview/gl/gl.hpp"
+
+namespace panoview::gl {
+
+class Window {
+public:
+    struct Options {
+        int width = 1920, height = 1080;
+        std::string title = "panoview";
+        int monitor = -1;    ///< full screen on this monitor (index); -1: a window
+        bool vsync = true;
+    };
+    explicit Window(const Options& opts);
+    ~Window();
+    Window(const Window&) = delete;
+    Window& operator=(const Window&) = delete;
+
+    const ContextInfo& info() const { return info_; }
+    int width() const;
+    int height() const;
+    bool should_close() const;
+    /// Handles window events; returns the keys pressed since the last call (GLFW key codes).
+    std::vector<int> poll_events();
+    /// Draws `image` (e.g. the stereo pass's output) to fill the window's back buffer.
+    void draw(const Texture2D& image);
+    /// The back buffer as drawn (call between draw() and swap(); tests and screenshots).
+    Image read_back_buffer() const;
+    void swap();
+    static std::vector<std::string> monitor_names();
+
+private:
+    void* window_ = nullptr;
+    ContextInfo info_;
+    std::vector<int> keys_;
+    static void key_callback(void* w, int key, int scancode, int action, int mods);
+};
+
+}  // namespace panoview::gl
