@@ -20,6 +20,7 @@
 #include "panoview/io/hmd_profile_json.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/compositor.hpp"
+#include "panoview/operator/openhmd_pose.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/robot/replay_source.hpp"
 #include "panoview/robot/video_source.hpp"
@@ -260,6 +261,8 @@ struct OperatorOptions {
     bool hot_reload = false;
     bool window = false;
     int monitor = -1;
+    bool openhmd = false;
+    int openhmd_index = -1;
     bool warm_up = false;
     fs::path dump;
     net::LinkConfig link;
@@ -293,7 +296,10 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
     std::unique_ptr<op::PoseSource> pose;
-    if (!o.track.empty())
+    if (o.openhmd) {
+        for (const auto& d : op::OpenHmdPose::list()) spdlog::info("operator: OpenHMD device {}: {} {}", d.index, d.vendor, d.product);
+        pose = std::make_unique<op::OpenHmdPose>(o.openhmd_index);
+    } else if (!o.track.empty())
         pose = std::make_unique<op::TrackPose>(o.track, start);
     else
         pose = std::make_unique<op::ScriptedMotion>(op::ScriptedMotion::parse_kind(o.motion), o.amplitude_deg, o.period_s, start);
@@ -468,6 +474,8 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--period", o->period_s, "--render: motion period (seconds)")->capture_default_str();
     oc->add_option("--track", o->track, "--render: HMD track CSV (time_ms,yaw,pitch,roll) instead of a motion");
     oc->add_option("--record-every", o->record_every, "--render: write every Nth refresh as PNG (0 = none)")->capture_default_str();
+    oc->add_flag("--openhmd", o->openhmd, "--render: head pose from OpenHMD (a real headset, or its null device)");
+    oc->add_option("--openhmd-device", o->openhmd_index, "--openhmd: device index (default: the first real headset)");
     oc->add_flag("--window", o->window, "--render: present in a window (needs a display; Xvfb works)");
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");

@@ -10,6 +10,8 @@ packages=(
   libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
   # windows (GLFW), and Xvfb so windowed runs are tested without a display
   libglfw3-dev xvfb xauth
+  # head tracking: OpenHMD (a real DK2 or its null device)
+  libopenhmd-dev
   # maths
   libeigen3-dev
   # images, camera model and calibration files (only the OpenCV modules we use)

@@ -9,6 +9,7 @@
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
 #include "panoview/operator/compositor.hpp"
+#include "panoview/operator/openhmd_pose.hpp"
 #include "panoview/robot/replay_source.hpp"
 
 using namespace panoview;
@@ -106,4 +107,34 @@ TEST_F(Compositor, ScriptedMotionsAndTracks) {
     op::TrackPose t(p, 5'000'000'000);
     EXPECT_NEAR(t.sample(5'500'000'000).yaw, 5, 1e-9);
     EXPECT_NEAR(t.sample(9'000'000'000).pitch, -4, 1e-9);
+}
+
+// OpenHMD's frame (x right, y up, z back) turned into panoview's (x forward, y left, z up).
+TEST(OpenHmd, QuaternionsBecomeYawPitchRollInPanoviewsConvention) {
+    auto q_axis = [](double ax, double ay, double az, double deg) {
+        const double h = deg_to_rad(deg) / 2;
+        return std::array<float, 4>{float(ax * std::sin(h)), float(ay * std::sin(h)), float(az * std::sin(h)), float(std::cos(h))};
+    };
+    const auto id = q_axis(0, 1, 0, 0);
+    const YprDeg z = op::ypr_from_openhmd_quat(id.data());
+    EXPECT_NEAR(z.yaw, 0, 1e-5);
+    // Turning left is a positive rotation about OpenHMD's +y (up).
+    const auto left = q_axis(0, 1, 0, 30);
+    EXPECT_NEAR(op::ypr_from_openhmd_quat(left.data()).yaw, 30, 1e-4);
+    // Looking up is a positive rotation about OpenHMD's +x (right).
+    const auto up = q_axis(1, 0, 0, 20);
+    EXPECT_NEAR(op::ypr_from_openhmd_quat(up.data()).pitch, 20, 1e-4);
+    // Rolling (left ear up) is a positive rotation about OpenHMD's -z (forward)...
+    const auto roll = q_axis(0, 0, -1, 10);
+    EXPECT_NEAR(op::ypr_from_openhmd_quat(roll.data()).roll, 10, 1e-4);
+}
+
+TEST(OpenHmd, TheNullDeviceOpensWithoutHardware) {
+    const auto devices = op::OpenHmdPose::list();
+    ASSERT_FALSE(devices.empty());
+    op::OpenHmdPose hmd;  // the null device here
+    const YprDeg p = hmd.sample(0);
+    EXPECT_TRUE(p.is_finite());
+    EXPECT_NEAR(p.yaw, 0, 1e-3);
+    EXPECT_THROW(op::OpenHmdPose(99), std::exception);
 }

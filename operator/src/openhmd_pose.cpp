@@ -1,0 +1,65 @@
+#include "panoview/operator/openhmd_pose.hpp"
+
+#include <openhmd/openhmd.h>
+
+#include "panoview/core/error.hpp"
+
+namespace panoview::op {
+
+YprDeg ypr_from_openhmd_quat(const float q[4]) {
+    const Eigen::Quaterniond Q(q[3], q[0], q[1], q[2]);  // Eigen takes w first
+    Mat3 C;  // REP-103 <- OpenHMD: x_fwd = -z, y_left = -x, z_up = y
+    C << 0, 0, -1,  //
+        -1, 0, 0,   //
+        0, 1, 0;
+    return ypr_from_rotation(C * Q.normalized().toRotationMatrix() * C.transpose());
+}
+
+std::vector<OpenHmdPose::Device> OpenHmdPose::list() {
+    ohmd_context* ctx = ohmd_ctx_create();
+    if (!ctx) throw Error("openhmd", "cannot create a context");
+    std::vector<Device> out;
+    const int n = ohmd_ctx_probe(ctx);
+    for (int i = 0; i < n; ++i)
+        out.push_back({i, ohmd_list_gets(ctx, i, OHMD_VENDOR), ohmd_list_gets(ctx, i, OHMD_PRODUCT),
+                       ohmd_list_gets(ctx, i, OHMD_PATH)});
+    ohmd_ctx_destroy(ctx);
+    return out;
+}
+
+OpenHmdPose::OpenHmdPose(int index) {
+    auto* ctx = ohmd_ctx_create();
+    if (!ctx) throw Error("openhmd", "cannot create a context");
+    ctx_ = ctx;
+    const int n = ohmd_ctx_probe(ctx);
+    if (n <= 0) throw Error("openhmd", "no device found");
+    if (index < 0) {
+        index = n - 1;  // OpenHMD lists real drivers before its null/external devices
+        for (int i = 0; i < n; ++i) {
+            const std::string p = ohmd_list_gets(ctx, i, OHMD_PRODUCT);
+            if (p.find("Null") == std::string::npos && p.find("External") == std::string::npos) {
+                index = i;
+                break;
+            }
+            if (p.find("Null") != std::string::npos) index = i;
+        }
+    }
+    if (index >= n) throw Error("openhmd", "device " + std::to_string(index) + " does not exist (" + std::to_string(n) + " found)");
+    product_ = ohmd_list_gets(ctx, index, OHMD_PRODUCT);
+    auto* dev = ohmd_list_open_device(ctx, index);
+    if (!dev) throw Error("openhmd", "cannot open " + product_ + ": " + ohmd_ctx_get_error(ctx));
+    dev_ = dev;
+}
+
+OpenHmdPose::~OpenHmdPose() {
+    if (ctx_) ohmd_ctx_destroy(static_cast<ohmd_context*>(ctx_));  // closes its devices too
+}
+
+YprDeg OpenHmdPose::sample(TimeNs) {
+    ohmd_ctx_update(static_cast<ohmd_context*>(ctx_));
+    float q[4] = {0, 0, 0, 1};
+    if (ohmd_device_getf(static_cast<ohmd_device*>(dev_), OHMD_ROTATION_QUAT, q) != OHMD_S_OK) return {};
+    return ypr_from_openhmd_quat(q);
+}
+
+}  // namespace panoview::op
