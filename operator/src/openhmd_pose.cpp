@@ -34,15 +34,18 @@ OpenHmdPose::OpenHmdPose(int index) {
     const int n = ohmd_ctx_probe(ctx);
     if (n <= 0) throw Error("openhmd", "no device found");
     if (index < 0) {
-        index = n - 1;  // OpenHMD lists real drivers before its null/external devices
-        for (int i = 0; i < n; ++i) {
-            const std::string p = ohmd_list_gets(ctx, i, OHMD_PRODUCT);
-            if (p.find("Null") == std::string::npos && p.find("External") == std::string::npos) {
-                index = i;
-                break;
-            }
-            if (p.find("Null") != std::string::npos) index = i;
-        }
+        // A real headset first; else OpenHMD's HMD null device (not its controllers).
+        auto find = [&](auto pred) {
+            for (int i = 0; i < n; ++i)
+                if (pred(std::string(ohmd_list_gets(ctx, i, OHMD_PRODUCT)))) return i;
+            return -1;
+        };
+        index = find([](const std::string& p) {
+            return p.find("Null") == std::string::npos && p.find("External") == std::string::npos &&
+                   p.find("Controller") == std::string::npos;
+        });
+        if (index < 0) index = find([](const std::string& p) { return p.find("HMD Null") != std::string::npos; });
+        if (index < 0) index = 0;
     }
     if (index >= n) throw Error("openhmd", "device " + std::to_string(index) + " does not exist (" + std::to_string(n) + " found)");
     product_ = ohmd_list_gets(ctx, index, OHMD_PRODUCT);

@@ -132,7 +132,8 @@ TEST(OpenHmd, QuaternionsBecomeYawPitchRollInPanoviewsConvention) {
 TEST(OpenHmd, TheNullDeviceOpensWithoutHardware) {
     const auto devices = op::OpenHmdPose::list();
     ASSERT_FALSE(devices.empty());
-    op::OpenHmdPose hmd;  // the null device here
+    op::OpenHmdPose hmd;  // the HMD null device here (not a controller)
+    EXPECT_NE(hmd.name().find("HMD"), std::string::npos) << hmd.name();
     const YprDeg p = hmd.sample(0);
     EXPECT_TRUE(p.is_finite());
     EXPECT_NEAR(p.yaw, 0, 1e-3);
