@@ -8,6 +8,10 @@
 #include <map>
 #include <algorithm>
 #include <fstream>
+#include <functional>
+#include <future>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <thread>
 
 #include "commands.hpp"
@@ -61,6 +65,7 @@ struct RobotOptions {
     fs::path dump;    ///< offline: write frames here instead of serving them
     robot::VideoSourceConfig video;
     fs::path left_camera, right_camera;
+    std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)
     net::LinkConfig link;
 };
 
@@ -165,6 +170,7 @@ void run_robot(const RobotOptions& o) {
     cfg.description.encoder_rate_hz = r.source->encoder_rate_hz();
     net::RobotEndpoint endpoint(cfg);
     spdlog::info("robot: {} listening on {}:{} (TCP and UDP)", r.source->name(), host, endpoint.port());
+    if (o.on_listening) o.on_listening(endpoint.port());
 
     // Commands arrive on the network thread; the main loop applies the newest one.
     std::mutex mu;
@@ -263,6 +269,7 @@ struct OperatorOptions {
     int monitor = -1;
     bool openhmd = false;
     int openhmd_index = -1;
+    fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     bool warm_up = false;
     fs::path dump;
     net::LinkConfig link;
@@ -273,6 +280,7 @@ struct OperatorOptions {
 void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link) {
     if (!link.wait_connected(10'000'000'000)) throw Error("operator", "no robot within 10 s");
     const auto desc = *link.description();
+    if (o.warm_up) link.send_control(net::ControlCommand::WarmUp);  // the robot sweeps, then hands over
     const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
     // A window (full screen on the HMD's monitor, or a desk window), or headless.
     std::unique_ptr<gl::Window> window;
@@ -308,6 +316,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     ccfg.command_hz = o.command_hz;
     op::Compositor comp(r, &link, *pose, ccfg);
     fs::create_directories(o.render_dir);
+    std::unique_ptr<cv::VideoWriter> video;
+    if (!o.video.empty()) {
+        const double fps = hmd.refresh_hz / std::max(1, o.record_every);
+        video = std::make_unique<cv::VideoWriter>(o.video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                                                  cv::Size(hmd.panel_width_px(), hmd.panel_height_px()));
+        if (!video->isOpened()) throw Error("--video", "cannot write " + o.video.string() + " (MJPG in AVI)");
+    }
     std::ofstream csv(o.render_dir / "frames.csv");
     csv << "display_ns,yaw_deg,pitch_deg,roll_deg,mode,spliced,age_left_ms,age_right_ms,frame_ms\n";
     const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
@@ -339,9 +354,16 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             << renderer::view_mode_name(d.mode) << ',' << d.spliced << ',' << age(0) << ',' << age(1) << ',' << d.frame_ms << '\n';
         if (age(0) >= 0) ages.push_back(age(0));
         if (o.record_every > 0 && n % std::uint64_t(o.record_every) == 0) {
-            char name[64];
-            std::snprintf(name, sizeof name, "view_%06llu.png", (unsigned long long)n);
-            io::write_image(o.render_dir / name, r.read_output());  // recording only: stalls this refresh
+            const Image shown = r.read_output();  // recording only: stalls this refresh
+            if (video) {
+                cv::Mat rgba(shown.height, shown.width, CV_8UC4, const_cast<std::uint8_t*>(shown.pixels.data())), bgr;
+                cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+                video->write(bgr);
+            } else {
+                char name[64];
+                std::snprintf(name, sizeof name, "view_%06llu.png", (unsigned long long)n);
+                io::write_image(o.render_dir / name, shown);
+            }
         }
         next += period;
         const TimeNs now = monotonic_now_ns();
@@ -428,7 +450,82 @@ void run_operator(const OperatorOptions& o) {
 
 }  // namespace
 
+// Robot, emulated link and operator in one process: the simulated iCub served on
+// loopback, the operator's display loop rendering it (headless, or in a window).
+struct SimOptions {
+    RobotOptions robot;
+    OperatorOptions op;
+};
+
+void run_sim(SimOptions s) {
+    s.robot.listen = "127.0.0.1:0";
+    s.robot.duration_s = 0;  // until the operator is done
+    std::promise<std::uint16_t> port;
+    s.robot.on_listening = [&port](std::uint16_t p) { port.set_value(p); };
+    std::exception_ptr robot_error;
+    std::thread robot([&] {
+        try {
+            run_robot(s.robot);
+        } catch (...) {
+            robot_error = std::current_exception();
+            try {
+                port.set_value(0);
+            } catch (...) {
+            }
+        }
+    });
+    const std::uint16_t p = port.get_future().get();
+    if (p == 0) {
+        robot.join();
+        std::rethrow_exception(robot_error);
+    }
+    s.op.connect = "127.0.0.1:" + std::to_string(p);
+    try {
+        run_operator(s.op);
+    } catch (...) {
+        g_stop = true;
+        robot.join();
+        throw;
+    }
+    g_stop = true;
+    robot.join();
+    if (robot_error) std::rethrow_exception(robot_error);
+}
+
 void add_link_commands(CLI::App& app) {
+    auto sim = std::make_shared<SimOptions>();
+    sim->robot.link.delay_ms = sim->op.link.delay_ms = 100;  // paper-like: hundreds of ms round trip
+    sim->robot.link.jitter_ms = sim->op.link.jitter_ms = 20;
+    sim->op.render_dir = "out/sim";
+    sim->op.video = "out/sim/hmd.avi";
+    sim->op.duration_s = 20;
+    sim->op.record_every = 5;
+    sim->op.warm_up = true;
+    CLI::App* sc = app.add_subcommand("sim", "Robot, emulated link and operator in one process (the simulated iCub)");
+    sc->add_option("--duration", sim->op.duration_s, "seconds")->capture_default_str();
+    sc->add_option("--out", sim->op.render_dir, "output directory (frames.csv, the video)")->capture_default_str();
+    sc->add_option("--video", sim->op.video, "video file (MJPG .avi); empty: PNGs")->capture_default_str();
+    sc->add_option("--record-every", sim->op.record_every, "record every Nth refresh")->capture_default_str();
+    sc->add_option("--hmd", sim->op.hmd, "HMD profile")->capture_default_str();
+    sc->add_option("--mode", sim->op.mode, "panoramic or direct")->capture_default_str();
+    sc->add_option("--motion", sim->op.motion, "still, horizontal, vertical, freeform")->capture_default_str();
+    sc->add_option("--amplitude", sim->op.amplitude_deg, "motion amplitude (degrees)")->capture_default_str();
+    sc->add_option("--period", sim->op.period_s, "motion period (seconds)")->capture_default_str();
+    sc->add_flag("--warm-up,!--no-warm-up", sim->op.warm_up, "the robot's warm-up sweep first")->capture_default_str();
+    sc->add_flag("--window", sim->op.window, "present in a window");
+    sc->add_flag("--hot-reload", sim->op.hot_reload, "watch shaders/ and swap edits in between frames");
+    sc->add_option("--link-delay-ms", sim->robot.link.delay_ms, "emulated one-way delay, each way")->capture_default_str();
+    sc->add_option("--link-jitter-ms", sim->robot.link.jitter_ms, "emulated jitter (SD), each way")->capture_default_str();
+    sc->add_option("--link-loss", sim->robot.link.loss, "emulated datagram loss, robot -> operator")->capture_default_str();
+    sc->add_option("--robot-config", sim->robot.config, "robot description JSON");
+    sc->callback([sim] {
+        SimOptions s = *sim;
+        s.op.link.delay_ms = s.robot.link.delay_ms;
+        s.op.link.jitter_ms = s.robot.link.jitter_ms;
+        if (!s.op.video.empty()) fs::create_directories(s.op.video.parent_path().empty() ? fs::path(".") : s.op.video.parent_path());
+        run_sim(s);
+    });
+
     auto r = std::make_shared<RobotOptions>();
     CLI::App* rc = app.add_subcommand("robot", "Run the robot side: listen, stream stereo frames and head state");
     rc->add_option("--listen", r->listen, "HOST:PORT to listen on (TCP and UDP)")->capture_default_str();
@@ -478,6 +575,7 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--openhmd-device", o->openhmd_index, "--openhmd: device index (default: the first real headset)");
     oc->add_flag("--window", o->window, "--render: present in a window (needs a display; Xvfb works)");
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
+    oc->add_option("--video", o->video, "--render: write the recorded refreshes as an MJPG .avi instead of PNGs");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
     add_link_options(oc, o->link, "operator -> robot");
     oc->callback([o] { run_operator(*o); });

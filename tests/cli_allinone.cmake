@@ -1,0 +1,15 @@
+# panoview sim: robot, emulated link and operator in one process, headless, with a video.
+set(dir "${OUT}/cli_allinone")
+file(REMOVE_RECURSE "${dir}")
+execute_process(COMMAND "${PANOVIEW}" sim --duration 4 --no-warm-up --hmd undistorted --out "${dir}" --video "${dir}/hmd.avi"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "panoview sim failed (${rc}):\n${out}${err}")
+endif()
+if(NOT "${err}" MATCHES "operator: [1-9][0-9]* display frames, [0-9]+ refreshes missed, [1-9][0-9]* frames spliced")
+  message(FATAL_ERROR "no display-loop summary in:\n${err}")
+endif()
+file(SIZE "${dir}/hmd.avi" size)
+if(size LESS 10000)
+  message(FATAL_ERROR "the video ${dir}/hmd.avi is missing or empty")
+endif()
