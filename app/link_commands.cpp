@@ -216,6 +216,7 @@ void run_robot(const RobotOptions& o) {
                     spdlog::info("robot: warm-up done, {:.1f}% of the reachable field covered; control to the operator",
                                  100 * robot::reachable_coverage(warm_frames, r.config.cameras[0], r.source->limits()));
                     sweep.reset();
+                    endpoint.send_control(net::ControlCommand::WarmUpDone);
                 }
             } else if (pending) {
                 r.source->command(*pending, now);
@@ -280,7 +281,7 @@ struct OperatorOptions {
 void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link) {
     if (!link.wait_connected(10'000'000'000)) throw Error("operator", "no robot within 10 s");
     const auto desc = *link.description();
-    if (o.warm_up) link.send_control(net::ControlCommand::WarmUp);  // the robot sweeps, then hands over
+
     const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
     // A window (full screen on the HMD's monitor, or a desk window), or headless.
     std::unique_ptr<gl::Window> window;
@@ -315,6 +316,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     ccfg.mode = renderer::parse_view_mode(o.mode);
     ccfg.command_hz = o.command_hz;
     op::Compositor comp(r, &link, *pose, ccfg);
+    if (o.warm_up) comp.request_warm_up();  // the robot sweeps, then hands over
     fs::create_directories(o.render_dir);
     std::unique_ptr<cv::VideoWriter> video;
     if (!o.video.empty()) {
@@ -338,7 +340,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
                 if (key == 'M') comp.set_mode(comp.mode() == renderer::ViewMode::Panoramic ? renderer::ViewMode::Direct
                                                                                           : renderer::ViewMode::Panoramic);
                 if (key == 'R') comp.recentre();
-                if (key == 'W') link.send_control(net::ControlCommand::WarmUp);
+                if (key == 'W') comp.request_warm_up();
                 if (key == 'F') comp.toggle_overlay(renderer::kOverlayFootprint);
                 if (key == 'A') comp.toggle_overlay(renderer::kOverlayAgeTint);
                 if (key == 256 /* GLFW_KEY_ESCAPE */) g_stop = true;

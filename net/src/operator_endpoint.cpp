@@ -39,6 +39,7 @@ struct OperatorEndpoint::Impl {
     Reassembler reassembler;  // network thread
     NewestWins state_filter, pong_filter;
     std::atomic<std::uint32_t> command_seq{0}, ping_seq{0};
+    std::atomic<std::uint64_t> warm_ups_done{0};
     ClockSync clock;
 
     // Decoding happens here, never on the network thread or the caller's.
@@ -188,6 +189,13 @@ struct OperatorEndpoint::Impl {
             cv.notify_all();
             spdlog::info("operator: connected to robot '{}' (session {:08x}; {}x{} cameras at {} Hz)", d->robot_name,
                          h.session, d->cameras[0].intrinsics.width, d->cameras[0].intrinsics.height, d->frame_rate_hz);
+        } else if (auto* c = std::get_if<Control>(&m)) {
+            if (c->command == ControlCommand::WarmUpDone && h.session == session) {
+                ++warm_ups_done;
+                spdlog::info("operator: the robot's warm-up is done; control passes to the operator");
+            } else {
+                control.drop("unexpected control");
+            }
         } else {
             control.drop("unexpected on TCP");
         }
@@ -401,6 +409,8 @@ void OperatorEndpoint::send_control(ControlCommand cmd) {
         if (ec) I.set_disconnected(ec.message());
     });
 }
+
+std::uint64_t OperatorEndpoint::warm_ups_done() const { return impl_->warm_ups_done; }
 
 std::vector<StampedFrame> OperatorEndpoint::take_frames() {
     std::vector<StampedFrame> out;

@@ -216,7 +216,7 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
             const std::uint8_t c = r.u8();
             x.command = ControlCommand(c);
             m = x;
-            return finish(c >= 1 && c <= 4);
+            return finish(c >= 1 && c <= 5);
         }
         case MsgType::FrameFragment: {
             FrameFragment x;

@@ -351,6 +351,23 @@ void RobotEndpoint::on_head_command(std::function<void(const HeadCommand&)> cb) 
     impl_->on_command = std::move(cb);
 }
 
+void RobotEndpoint::send_control(ControlCommand cmd) {
+    Impl& I = *impl_;
+    asio::post(I.io, [&I, cmd] {
+        if (!I.conn || !I.conn->greeted) {
+            I.control.drop("no operator");
+            return;
+        }
+        Header h;
+        h.session = I.session;
+        std::vector<std::uint8_t> out;
+        encode(h, Control{cmd}, out);
+        asio::error_code ec;
+        asio::write(I.conn->socket, asio::buffer(out), ec);
+        if (ec) I.drop_connection("disconnected");
+    });
+}
+
 void RobotEndpoint::on_control(std::function<void(ControlCommand)> cb) {
     std::lock_guard<std::mutex> lk(impl_->cb_mu);
     impl_->on_control = std::move(cb);

@@ -24,6 +24,13 @@ void Compositor::push(const StampedFrame& f) {
 
 void Compositor::recentre() { yaw_offset_ = last_raw_.yaw; }
 
+void Compositor::request_warm_up() {
+    if (!link_) return;
+    warm_ups_seen_ = link_->warm_ups_done();
+    warm_up_pending_ = true;
+    link_->send_control(net::ControlCommand::WarmUp);
+}
+
 DisplayFrame Compositor::frame(TimeNs now) {
     const auto t0 = std::chrono::steady_clock::now();
     DisplayFrame out;
@@ -50,7 +57,8 @@ DisplayFrame Compositor::frame(TimeNs now) {
     YprDeg view = raw;
     view.yaw = std::remainder(view.yaw - yaw_offset_, 360.0);
 
-    if (link_ && now >= next_command_) {
+    if (warm_up_pending_ && link_ && link_->warm_ups_done() > warm_ups_seen_) warm_up_pending_ = false;  // handed over
+    if (link_ && !warm_up_pending_ && now >= next_command_) {
         if (!guard_) {
             if (const auto d = link_->description()) {
                 robot::GuardConfig g;

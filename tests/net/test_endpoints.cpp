@@ -263,6 +263,11 @@ TEST(Endpoints, HeadStateAndControlFlow) {
     ASSERT_TRUE(hs);
     EXPECT_DOUBLE_EQ(hs->ypr.yaw, 19);
     EXPECT_EQ(warmups.load(), 1);
+    // ...and the robot says when its sweep is over.
+    EXPECT_EQ(op.warm_ups_done(), 0u);
+    robot.send_control(ControlCommand::WarmUpDone);
+    for (int i = 0; i < 100 && op.warm_ups_done() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_EQ(op.warm_ups_done(), 1u);
 }
 
 TEST(Endpoints, AnOperatorThatVanishesAndReturnsIsServedAgain) {

@@ -3,6 +3,7 @@
 // and streams guarded head commands back.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <fstream>
 #include <thread>
 
@@ -138,4 +139,50 @@ TEST(OpenHmd, TheNullDeviceOpensWithoutHardware) {
     EXPECT_TRUE(p.is_finite());
     EXPECT_NEAR(p.yaw, 0, 1e-3);
     EXPECT_THROW(op::OpenHmdPose(99), std::exception);
+}
+
+// The warm-up hand-over: head commands pause while the robot sweeps and resume when it
+// reports the end.
+TEST_F(Compositor, WarmUpHandsControlOverWhenTheRobotReportsTheEnd) {
+    net::RobotEndpoint::Config rc;
+    rc.host = "127.0.0.1";
+    rc.port = 0;
+    rc.description.limits = HeadLimits::icub();
+    for (int e = 0; e < 2; ++e) rc.description.cameras[e] = test::icub_camera(e, false);
+    net::RobotEndpoint robot(rc);
+    std::atomic<int> warm_ups{0};
+    std::atomic<int> commands{0};
+    robot.on_control([&](net::ControlCommand c) { warm_ups += c == net::ControlCommand::WarmUp; });
+    robot.on_head_command([&](const net::HeadCommand&) { ++commands; });
+    net::OperatorEndpoint::Config oc;
+    oc.host = "127.0.0.1";
+    oc.port = robot.port();
+    net::OperatorEndpoint link(oc);
+    ASSERT_TRUE(link.wait_connected(5'000'000'000));
+    for (int i = 0; i < 100 && !robot.operator_connected(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const auto& K = rc.description.cameras[0].intrinsics;
+    renderer::PanoramaRenderer r(config(512, 256), rc.description.cameras, HmdProfile::pinhole(64, 48, K.fx / 10, 31.5, 23.5));
+    op::ScriptedMotion still(op::ScriptedMotion::Kind::Still, 0, 1, 0);
+    op::Compositor comp(r, &link, still, {});
+    comp.request_warm_up();
+    for (int i = 0; i < 20; ++i) {
+        comp.frame(monotonic_now_ns());
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(comp.in_warm_up());
+    EXPECT_EQ(comp.commands_sent(), 0u);  // the robot sweeps; the operator waits
+    EXPECT_EQ(warm_ups.load(), 1);
+    robot.send_control(net::ControlCommand::WarmUpDone);
+    for (int i = 0; i < 100 && comp.in_warm_up(); ++i) {
+        comp.frame(monotonic_now_ns());
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_FALSE(comp.in_warm_up());
+    for (int i = 0; i < 10; ++i) {
+        comp.frame(monotonic_now_ns());
+        std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+    EXPECT_GT(comp.commands_sent(), 0u);
+    for (int i = 0; i < 50 && commands.load() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_GT(commands.load(), 0);
 }

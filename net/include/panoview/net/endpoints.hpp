@@ -61,6 +61,8 @@ public:
     /// Called on the network thread for each accepted (newest) head command.
     void on_head_command(std::function<void(const HeadCommand&)> cb);
     void on_control(std::function<void(ControlCommand)> cb);
+    /// Tell the operator (over TCP, in order), e.g. WarmUpDone. Dropped without an operator.
+    void send_control(ControlCommand c);
 
     EndpointStats stats() const;
 
@@ -92,6 +94,8 @@ public:
 
     void send_head_command(const YprDeg& target);
     void send_control(ControlCommand c);
+    /// Warm-up-done notices received from the robot so far.
+    std::uint64_t warm_ups_done() const;
 
     /// Decoded frames, oldest first, with capture times on the operator's clock.
     std::vector<StampedFrame> take_frames();

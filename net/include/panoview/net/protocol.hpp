@@ -62,7 +62,9 @@ struct RobotDescription {
     double encoder_rate_hz = 100;
 };
 
-enum class ControlCommand : std::uint8_t { Start = 1, Stop = 2, WarmUp = 3, Recenter = 4 };
+/// Operator -> robot: start, stop, warm-up, recentre. Robot -> operator: warm-up done (the
+/// sweep ended and control passes to the operator).
+enum class ControlCommand : std::uint8_t { Start = 1, Stop = 2, WarmUp = 3, Recenter = 4, WarmUpDone = 5 };
 struct Control {
     ControlCommand command = ControlCommand::Start;
 };

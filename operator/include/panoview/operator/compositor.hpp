@@ -50,6 +50,9 @@ public:
     renderer::ViewMode mode() const { return cfg_.mode; }
     /// Recentre: the current heading (yaw) becomes straight ahead.
     void recentre();
+    /// Ask the robot for its warm-up sweep; head commands pause until it reports the end.
+    void request_warm_up();
+    bool in_warm_up() const { return warm_up_pending_; }
     std::uint64_t dropped_frames() const { return dropped_; }
     std::uint64_t commands_sent() const { return commands_; }
     std::uint64_t rejected_frames() const { return rejected_; }
@@ -62,6 +65,8 @@ private:
     std::deque<StampedFrame> pending_;
     std::optional<robot::SafetyGuard> guard_;  ///< from the robot description, once known
     double yaw_offset_ = 0;
+    bool warm_up_pending_ = false;
+    std::uint64_t warm_ups_seen_ = 0;
     YprDeg last_raw_;
     TimeNs next_command_ = 0;
     std::uint64_t dropped_ = 0, commands_ = 0, rejected_ = 0;
