@@ -270,6 +270,7 @@ struct OperatorOptions {
     int monitor = -1;
     bool openhmd = false;
     int openhmd_index = -1;
+    bool desk = false;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     bool warm_up = false;
     fs::path dump;
@@ -305,7 +306,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
     std::unique_ptr<op::PoseSource> pose;
-    if (o.openhmd) {
+    op::DeskPose* desk = nullptr;
+    if (o.desk) {
+        if (!o.window) throw Error("--desk", "mouse and keyboard need --window");
+        auto d = std::make_unique<op::DeskPose>();
+        desk = d.get();
+        pose = std::move(d);
+    } else if (o.openhmd) {
         for (const auto& d : op::OpenHmdPose::list()) spdlog::info("operator: OpenHMD device {}: {} {}", d.index, d.vendor, d.product);
         pose = std::make_unique<op::OpenHmdPose>(o.openhmd_index);
     } else if (!o.track.empty())
@@ -336,7 +343,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             spdlog::error("operator: {}", r.shader_error());
         if (window) {
             if (window->should_close()) break;
-            for (int key : window->poll_events()) {
+            const auto events = window->poll_events();
+            if (desk) {
+                const auto [dx, dy] = window->take_drag();
+                desk->drag(dx, dy);
+                for (int key : events) desk->key(key);
+            }
+            for (int key : events) {
                 if (key == 'M') comp.set_mode(comp.mode() == renderer::ViewMode::Panoramic ? renderer::ViewMode::Direct
                                                                                           : renderer::ViewMode::Panoramic);
                 if (key == 'R') comp.recentre();
@@ -575,6 +588,7 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--record-every", o->record_every, "--render: write every Nth refresh as PNG (0 = none)")->capture_default_str();
     oc->add_flag("--openhmd", o->openhmd, "--render: head pose from OpenHMD (a real headset, or its null device)");
     oc->add_option("--openhmd-device", o->openhmd_index, "--openhmd: device index (default: the first real headset)");
+    oc->add_flag("--desk", o->desk, "--window: head pose from the mouse (drag) and arrow keys");
     oc->add_flag("--window", o->window, "--render: present in a window (needs a display; Xvfb works)");
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_option("--video", o->video, "--render: write the recorded refreshes as an MJPG .avi instead of PNGs");

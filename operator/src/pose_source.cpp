@@ -37,6 +37,20 @@ YprDeg ScriptedMotion::sample(TimeNs now) {
     return {};
 }
 
+void DeskPose::drag(double dx, double dy) {
+    if (!std::isfinite(dx) || !std::isfinite(dy)) return;
+    pose_.yaw = std::remainder(pose_.yaw - 0.15 * dx, 360.0);  // drag right: look right
+    pose_.pitch = std::clamp(pose_.pitch - 0.15 * dy, -89.0, 89.0);
+}
+
+void DeskPose::key(int k) {
+    // GLFW key codes: 262 right, 263 left, 264 down, 265 up.
+    if (k == 262) drag(5 / 0.15, 0);
+    if (k == 263) drag(-5 / 0.15, 0);
+    if (k == 264) drag(0, 5 / 0.15);
+    if (k == 265) drag(0, -5 / 0.15);
+}
+
 TrackPose::TrackPose(const std::filesystem::path& csv, TimeNs start)
     : file_(csv.string()), start_(start), track_(io::OrientationTrack::load(csv)) {}
 

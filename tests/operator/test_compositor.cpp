@@ -186,3 +186,15 @@ TEST_F(Compositor, WarmUpHandsControlOverWhenTheRobotReportsTheEnd) {
     for (int i = 0; i < 50 && commands.load() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     EXPECT_GT(commands.load(), 0);
 }
+
+TEST(DeskPose, DragAndArrowsTurnTheView) {
+    op::DeskPose d;
+    d.drag(100, 0);  // drag right: look right (negative yaw)
+    EXPECT_NEAR(d.sample(0).yaw, -15, 1e-9);
+    d.key(265);  // up arrow
+    EXPECT_NEAR(d.sample(0).pitch, 5, 1e-9);
+    d.drag(0, 1e6);
+    EXPECT_DOUBLE_EQ(d.sample(0).pitch, -89);  // never past straight down
+    d.drag(std::nan(""), 1);
+    EXPECT_TRUE(d.sample(0).is_finite());
+}

@@ -56,6 +56,17 @@ Window::Window(const Options& o) {
     glfwSwapInterval(o.vsync ? 1 : 0);
     glfwSetWindowUserPointer(w, this);
     glfwSetKeyCallback(w, [](GLFWwindow* win, int k, int s, int a, int m) { key_callback(win, k, s, a, m); });
+    glfwSetCursorPosCallback(w, [](GLFWwindow* win, double x, double y) {
+        auto* self = static_cast<Window*>(glfwGetWindowUserPointer(win));
+        if (!self) return;
+        if (self->have_cursor_ && glfwGetMouseButton(win, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
+            self->drag_x_ += x - self->last_x_;
+            self->drag_y_ += y - self->last_y_;
+        }
+        self->last_x_ = x;
+        self->last_y_ = y;
+        self->have_cursor_ = true;
+    });
     info_ = query_context_info();
 }
 
@@ -82,6 +93,12 @@ std::vector<int> Window::poll_events() {
     std::vector<int> k;
     k.swap(keys_);
     return k;
+}
+
+std::pair<double, double> Window::take_drag() {
+    const std::pair<double, double> d{drag_x_, drag_y_};
+    drag_x_ = drag_y_ = 0;
+    return d;
 }
 
 void Window::draw(const Texture2D& image) {

@@ -38,6 +38,19 @@ private:
 
 /// A recorded track: CSV "time_ms,yaw_deg,pitch_deg,roll_deg", linearly interpolated,
 /// times from the start of the run; held at its ends.
+/// Mouse and keyboard, for use at a desk: drag with the left button to look around
+/// (0.15 deg per pixel), arrow keys for 5 deg steps. Feed it with the window's events.
+class DeskPose : public PoseSource {
+public:
+    std::string name() const override { return "mouse and keyboard"; }
+    YprDeg sample(TimeNs) override { return pose_; }
+    void drag(double dx_px, double dy_px);
+    void key(int glfw_key);
+
+private:
+    YprDeg pose_;
+};
+
 class TrackPose : public PoseSource {
 public:
     TrackPose(const std::filesystem::path& csv, TimeNs start_ns);

@@ -4,6 +4,7 @@
 // under Xvfb. Like HeadlessContext, it makes its context current on the creating thread.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "panoview/core/image.hpp"
@@ -30,6 +31,8 @@ public:
     bool should_close() const;
     /// Handles window events; returns the keys pressed since the last call (GLFW key codes).
     std::vector<int> poll_events();
+    /// Cursor movement (pixels) since the last call, while the left button is held.
+    std::pair<double, double> take_drag();
     /// Draws `image` (e.g. the stereo pass's output) to fill the window's back buffer.
     void draw(const Texture2D& image);
     /// The back buffer as drawn (call between draw() and swap(); tests and screenshots).
@@ -41,6 +44,8 @@ private:
     void* window_ = nullptr;
     ContextInfo info_;
     std::vector<int> keys_;
+    double last_x_ = 0, last_y_ = 0, drag_x_ = 0, drag_y_ = 0;
+    bool have_cursor_ = false;
     static void key_callback(void* w, int key, int scancode, int action, int mods);
 };
 
