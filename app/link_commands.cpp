@@ -25,6 +25,7 @@
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/compositor.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
+#include "panoview/operator/status_text.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/robot/replay_source.hpp"
 #include "panoview/robot/video_source.hpp"
@@ -271,6 +272,7 @@ struct OperatorOptions {
     bool openhmd = false;
     int openhmd_index = -1;
     bool desk = false;
+    bool status = true;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     bool warm_up = false;
     fs::path dump;
@@ -295,7 +297,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         wo.title = "panoview operator: " + desc.robot_name;
         window = std::make_unique<gl::Window>(wo);
         spdlog::info("operator: GL driver (window): {}", window->info().summary());
-        spdlog::info("operator: keys: M mode, R recentre, W warm-up, F footprint, A age tint, Esc quit");
+        spdlog::info("operator: keys: M mode, R recentre, W warm-up, F footprint, A age tint, S status, Esc quit");
     } else {
         headless = std::make_unique<gl::HeadlessContext>();
         spdlog::info("operator: GL driver ({}): {}", headless->platform(), headless->info().summary());
@@ -338,6 +340,10 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     std::uint64_t n = 0, missed = 0;
     std::vector<double> ages;
     spdlog::info("operator: display loop at {} Hz ({}), pose from {}", hmd.refresh_hz, hmd.name, pose->name());
+    bool status = o.status;
+    TimeNs next_status = start, rate_t0 = start;
+    std::uint64_t rate_n0 = 0;
+    double rate_hz = 0;
     for (TimeNs next = start; !g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9)); ++n) {
         if (r.poll_hot_reload() == renderer::PanoramaRenderer::ReloadResult::Failed)
             spdlog::error("operator: {}", r.shader_error());
@@ -356,8 +362,31 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
                 if (key == 'W') comp.request_warm_up();
                 if (key == 'F') comp.toggle_overlay(renderer::kOverlayFootprint);
                 if (key == 'A') comp.toggle_overlay(renderer::kOverlayAgeTint);
+                if (key == 'S') {
+                    status = !status;
+                    if (!status) r.set_hud({});
+                }
                 if (key == 256 /* GLFW_KEY_ESCAPE */) g_stop = true;
             }
+        }
+        if (status && monotonic_now_ns() >= next_status) {
+            // The status panel: mode, rate, link latency, frame age, drops, shader errors.
+            const TimeNs now = monotonic_now_ns();
+            rate_hz = double(n - rate_n0) / std::max(1e-9, double(now - rate_t0) * 1e-9);
+            rate_t0 = now;
+            rate_n0 = n;
+            const auto st = link.stats();
+            const auto* fr = st.channel("frames");
+            const double lat = fr && fr->latency.count("capture->decoded") ? fr->latency.at("capture->decoded").p50_ms : -1;
+            std::vector<std::string> lines{
+                fmt::format("{}{} | {:.1f} Hz of {:.0f}", renderer::view_mode_name(comp.mode()),
+                            comp.in_warm_up() ? " | warm-up" : "", rate_hz, hmd.refresh_hz),
+                fmt::format("link: capture->decoded p50 {:.0f} ms, clock {:+.1f} ms", lat,
+                            ns_to_ms(link.clock_estimate().offset_ns)),
+                fmt::format("dropped: {} on the link, {} waiting", fr ? fr->dropped_total() : 0, comp.dropped_frames())};
+            if (!r.shader_error().empty()) lines.push_back("! " + r.shader_error().substr(0, 60));
+            r.set_hud(op::render_status_panel(lines));
+            next_status = now + 250'000'000;
         }
         const op::DisplayFrame d = comp.frame(monotonic_now_ns());
         if (window) {
@@ -588,6 +617,7 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--record-every", o->record_every, "--render: write every Nth refresh as PNG (0 = none)")->capture_default_str();
     oc->add_flag("--openhmd", o->openhmd, "--render: head pose from OpenHMD (a real headset, or its null device)");
     oc->add_option("--openhmd-device", o->openhmd_index, "--openhmd: device index (default: the first real headset)");
+    oc->add_flag("--status,!--no-status", o->status, "--render: the status panel (S toggles)")->capture_default_str();
     oc->add_flag("--desk", o->desk, "--window: head pose from the mouse (drag) and arrow keys");
     oc->add_flag("--window", o->window, "--render: present in a window (needs a display; Xvfb works)");
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");

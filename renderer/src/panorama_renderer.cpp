@@ -265,8 +265,42 @@ void PanoramaRenderer::render(const ViewParams& v) {
         s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
         no_attributes_.draw_triangles(3);
     }
+    if (hud_on_) {
+        // Under each lens centre, a little below it: where a glance down finds it.
+        const gl::Program& hud_prog = program("hud");
+        hud_prog.use();
+        hud_.bind_sampler(0);
+        gl::blend_alpha(true);
+        for (int e = 0; e < 2; ++e) {
+            const double px_per_m = hmd_.eye_width_px / hmd_.viewport_width_m;
+            const int w = std::min(hud_.width(), hmd_.eye_width_px), h = std::min(hud_.height(), hmd_.eye_height_px);
+            const int cx = e * hmd_.eye_width_px + int(hmd_.lens[e].centre_m.x() * px_per_m);
+            const int x = std::clamp(cx - w / 2, e * hmd_.eye_width_px, (e + 1) * hmd_.eye_width_px - w);
+            const int y = std::max(0, int(hmd_.eye_height_px * 0.30) - h / 2);  // GL rows from the bottom
+            const float rect[4] = {float(x), float(y), float(w), float(h)};
+            hud_ubo_.write(0, rect, sizeof rect);
+            hud_ubo_.bind_uniform(3);
+            gl::viewport(x, y, w, h);
+            no_attributes_.draw_triangles(3);
+        }
+        gl::blend_alpha(false);
+    }
     gl::Framebuffer::bind_default();
     gl::check("render");
+}
+
+void PanoramaRenderer::set_hud(const Image& img) {
+    if (img.empty()) {
+        hud_on_ = false;
+        return;
+    }
+    if (img.format != PixelFormat::Rgba8) throw Error("renderer", "the HUD must be an RGBA image");
+    if (hud_.width() != img.width || hud_.height() != img.height) {
+        hud_ = gl::Texture2D(img.width, img.height, gl::TexFormat::Rgba8);
+        hud_.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
+    }
+    hud_.upload(img);
+    hud_on_ = true;
 }
 
 Image PanoramaRenderer::read_output() const {

@@ -18,6 +18,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
 std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     using gl::ShaderStage;
     if (key == "splice") return {{"splice.comp.glsl", ShaderStage::Compute, {}}};
+    if (key == "hud") return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}}, {"hud.frag.glsl", ShaderStage::Fragment, {}}};
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT"})
@@ -29,7 +30,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
 }
 
 std::vector<std::string> all_program_keys() {
-    std::vector<std::string> keys{splice_program_key()};
+    std::vector<std::string> keys{splice_program_key(), "hud"};
     for (int bits = 0; bits < 16; ++bits) {
         const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8)};
         if (v.direct && v.age_tint) continue;  // the same program as without the tint

@@ -153,3 +153,30 @@ TEST_F(Stereo, NonFiniteHmdPoseIsRefused) {
     EXPECT_THROW(r.render({{0, std::nan(""), 0}}), std::exception);
     EXPECT_NO_THROW(r.render({{0, 0, 0}}));
 }
+
+TEST_F(Stereo, StatusPanelIsDrawnOverBothEyesAndRemovable) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, dk2());
+    r.render({});
+    const Image plain = r.read_output();
+    Image panel(100, 40, PixelFormat::Rgba8);
+    for (size_t i = 0; i < panel.pixels.size(); i += 4) {
+        panel.pixels[i] = 255;  // opaque red
+        panel.pixels[i + 3] = 255;
+    }
+    r.set_hud(panel);
+    r.render({});
+    const Image with = r.read_output();
+    int red_left = 0, red_right = 0;
+    for (int y = 0; y < with.height; ++y)
+        for (int x = 0; x < with.width; ++x) {
+            const std::uint8_t* p = with.row(y) + 4 * x;
+            if (p[0] == 255 && p[1] == 0 && p[2] == 0) (x < 960 ? red_left : red_right)++;
+        }
+    EXPECT_EQ(red_left, 100 * 40);
+    EXPECT_EQ(red_right, 100 * 40);
+    r.set_hud({});
+    r.render({});
+    EXPECT_EQ(test::compare_rgb(r.read_output(), plain).max_abs, 0);
+    EXPECT_THROW(r.set_hud(Image(4, 4, PixelFormat::Bgr8)), std::exception);
+}

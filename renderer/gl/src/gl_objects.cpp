@@ -407,6 +407,14 @@ void clear_color_depth(float r, float g, float b, float a) {
     glClearDepthf(1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
+void blend_alpha(bool on) {
+    if (on) {
+        glEnable(GL_BLEND);
+        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    } else {
+        glDisable(GL_BLEND);
+    }
+}
 void depth_test(bool on) {
     if (on) {
         glEnable(GL_DEPTH_TEST);

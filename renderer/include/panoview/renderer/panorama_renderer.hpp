@@ -89,6 +89,10 @@ public:
 
     void set_hmd(const HmdProfile& hmd);
 
+    /// A status panel (RGBA, straight alpha) drawn over each eye below its lens centre by
+    /// render(); an empty image removes it. Uploads only when called.
+    void set_hud(const Image& rgba);
+
     const gl::Texture2D& output() const { return output_; }
     /// Read-backs (stall the GPU: tests, export, the render command; never the display loop).
     Image read_output() const;  ///< top row first, RGBA
@@ -132,6 +136,9 @@ private:
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;
     gl::VertexArray no_attributes_;
+    gl::Texture2D hud_;
+    bool hud_on_ = false;
+    gl::Buffer hud_ubo_{sizeof(float) * 4, gl::Buffer::Usage::Dynamic};
     RendererStats stats_;
     std::unique_ptr<gl::FileWatcher> watcher_;
     std::string shader_error_;

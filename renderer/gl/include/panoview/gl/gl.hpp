@@ -208,6 +208,8 @@ void viewport(int x, int y, int w, int h);
 void clear_color(float r, float g, float b, float a);
 void clear_color_depth(float r, float g, float b, float a);
 void depth_test(bool on);
+/// Straight-alpha "over" blending for overlays.
+void blend_alpha(bool on);
 void dispatch_compute(unsigned gx, unsigned gy, unsigned gz);
 /// Makes image writes visible to later image loads, texture fetches and framebuffer reads.
 void barrier_images_and_textures();
