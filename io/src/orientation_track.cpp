@@ -1,6 +1,5 @@
 #include "panoview/io/orientation_track.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -33,15 +32,8 @@ OrientationTrack OrientationTrack::load(const std::filesystem::path& csv) {
 }
 
 YprDeg OrientationTrack::at(TimeNs t) const {
-    if (samples_.empty()) return {};
-    if (t <= samples_.front().first) return samples_.front().second;
-    if (t >= samples_.back().first) return samples_.back().second;
-    const auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const auto& a, TimeNs x) { return a.first < x; });
-    const auto& b = *it;
-    const auto& a = *(it - 1);
-    const double f = double(t - a.first) / double(b.first - a.first);
-    return {a.second.yaw + f * (b.second.yaw - a.second.yaw), a.second.pitch + f * (b.second.pitch - a.second.pitch),
-            a.second.roll + f * (b.second.roll - a.second.roll)};
+    return interpolate_at(samples_.begin(), samples_.end(), t, [](const auto& s) { return s.first; },
+                          [](const auto& s) { return s.second; });
 }
 
 }  // namespace panoview::io

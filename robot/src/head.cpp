@@ -236,15 +236,8 @@ void SimulatedHead::step() {
 }
 
 YprDeg SimulatedHead::actual_at(TimeNs t) const {
-    if (t <= history_.front().first) return history_.front().second;
-    if (t >= history_.back().first) return history_.back().second;
-    const auto it = std::lower_bound(history_.begin(), history_.end(), t,
-                                     [](const auto& h, TimeNs x) { return h.first < x; });
-    const auto& b = *it;
-    const auto& a = *(it - 1);
-    const double f = double(t - a.first) / double(b.first - a.first);
-    return {a.second.yaw + f * (b.second.yaw - a.second.yaw), a.second.pitch + f * (b.second.pitch - a.second.pitch),
-            a.second.roll + f * (b.second.roll - a.second.roll)};
+    return interpolate_at(history_.begin(), history_.end(), t, [](const auto& h) { return h.first; },
+                          [](const auto& h) { return h.second; });
 }
 
 std::vector<EncoderSample> SimulatedHead::take_encoder_samples() {

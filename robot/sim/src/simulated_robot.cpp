@@ -14,18 +14,10 @@ SimulatedRobot::SimulatedRobot(const SimConfig& cfg, const robot::Scene& scene, 
 bool SimulatedRobot::command(const YprDeg& target, TimeNs now) { return head_.command(target, now); }
 
 YprDeg SimulatedRobot::encoder_reading_at(TimeNs t) const {
-    const auto& s = recent_samples_;
-    if (s.empty()) return head_.actual_at(t);
-    if (t <= s.front().time_ns) return s.front().ypr;
-    for (size_t i = 1; i < s.size(); ++i) {
-        if (s[i].time_ns >= t) {
-            const double f = double(t - s[i - 1].time_ns) / double(s[i].time_ns - s[i - 1].time_ns);
-            const YprDeg& a = s[i - 1].ypr;
-            const YprDeg& b = s[i].ypr;
-            return {a.yaw + f * (b.yaw - a.yaw), a.pitch + f * (b.pitch - a.pitch), a.roll + f * (b.roll - a.roll)};
-        }
-    }
-    return s.back().ypr;
+    if (recent_samples_.empty()) return head_.actual_at(t);
+    return interpolate_at(recent_samples_.begin(), recent_samples_.end(), t,
+                          [](const robot::EncoderSample& s) { return s.time_ns; },
+                          [](const robot::EncoderSample& s) { return s.ypr; });
 }
 
 void SimulatedRobot::advance_to(TimeNs now, std::vector<robot::StereoFrame>& frames,

@@ -5,7 +5,9 @@
 //   yaw > 0 turns left, pitch > 0 looks up, roll about the forward axis.
 // Degrees at every interface (YprDeg), radians and matrices inside.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace panoview {
 
@@ -46,5 +48,22 @@ Vec2 lon_lat_from_direction(const Vec3& d);
 
 /// Angle between two directions in radians (robust near 0 and pi).
 double angle_between(const Vec3& a, const Vec3& b);
+
+/// Component-wise linear interpolation (for samples close in time; no wrap handling).
+inline YprDeg lerp(const YprDeg& a, const YprDeg& b, double f) {
+    return {a.yaw + f * (b.yaw - a.yaw), a.pitch + f * (b.pitch - a.pitch), a.roll + f * (b.roll - a.roll)};
+}
+
+/// The orientation at time t from time-ordered samples [first, last): linear between
+/// neighbours, held at the ends. time_of / ypr_of read a sample's time and orientation.
+template <typename It, typename TimeOf, typename YprOf>
+YprDeg interpolate_at(It first, It last, std::int64_t t, TimeOf time_of, YprOf ypr_of) {
+    if (first == last) return {};
+    if (t <= time_of(*first)) return ypr_of(*first);
+    const It b = std::lower_bound(first, last, t, [&](const auto& s, std::int64_t x) { return time_of(s) < x; });
+    if (b == last) return ypr_of(*(last - 1));
+    It a = b - 1;
+    return lerp(ypr_of(*a), ypr_of(*b), double(t - time_of(*a)) / double(time_of(*b) - time_of(*a)));
+}
 
 }  // namespace panoview
