@@ -444,6 +444,7 @@ void run_operator(const OperatorOptions& o) {
     std::uint64_t received = 0;
     const TimeNs start = monotonic_now_ns(), period = TimeNs(1e9 / o.command_hz);
     TimeNs next_command = start, next_report = start + 2'000'000'000;
+    op::ScriptedMotion sweep(op::ScriptedMotion::Kind::Horizontal, o.sweep_yaw_deg, 1.0 / o.sweep_hz, start);
     while (!g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9))) {
         op.wait_for_frames(std::min<TimeNs>(period, 20'000'000));
         const TimeNs now = monotonic_now_ns();
@@ -459,8 +460,7 @@ void run_operator(const OperatorOptions& o) {
                 wrote_cameras = true;
             }
             if (now >= next_command) {
-                const double t = double(now - start) * 1e-9;
-                op.send_head_command({o.sweep_yaw_deg * std::sin(2 * kPi * o.sweep_hz * t), 0, 0});
+                op.send_head_command(sweep.sample(now));
                 next_command += period;
             }
         }

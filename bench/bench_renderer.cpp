@@ -255,19 +255,9 @@ void BM_StereoPassShaderVsOpenCv(benchmark::State& st) {
     s.r->render(v);
     cv::Mat out;
     cpu.render({&atlases[0], &atlases[1]}, v.hmd, out);
-    // Compare where the view shows atlas content (the shader draws a grid elsewhere).
     const cv::Mat gpu_out = as_mat(s.r->read_output());
-    double sq = 0;
-    long n = 0;
-    for (int y = 0; y < out.rows; ++y)
-        for (int x = 0; x < out.cols; ++x) {
-            const auto& p = out.at<cv::Vec4b>(y, x);
-            const auto& q = gpu_out.at<cv::Vec4b>(y, x);
-            if (p[3] < 255) continue;  // only fully covered pixels (the shader blends a grid elsewhere)
-            for (int k = 0; k < 3; ++k) sq += double(p[k] - q[k]) * (p[k] - q[k]);
-            n += 3;
-        }
-    const double psnr = n ? 10 * std::log10(255.0 * 255.0 / std::max(sq / n, 1e-12)) : 0;
+    // The shader's output is opaque, so this compares where the CPU view is fully covered.
+    const double psnr = covered_psnr(out, gpu_out);
     if (psnr < 30) st.SkipWithError(("shader and OpenCV views differ: PSNR " + std::to_string(psnr)).c_str());
     double gpu = 0, cv_ms = 0, yaw = 0;
     for (auto _ : st) {

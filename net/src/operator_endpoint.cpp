@@ -91,6 +91,12 @@ struct OperatorEndpoint::Impl {
         sender.close();
     }
 
+    /// The session datagrams and control messages go out under; 0 while not connected.
+    std::uint32_t live_session() const {
+        std::lock_guard<std::mutex> lk(mu);
+        return is_connected ? session : 0;
+    }
+
     void set_disconnected(const std::string& why) {
         {
             std::lock_guard<std::mutex> lk(mu);
@@ -206,12 +212,7 @@ struct OperatorEndpoint::Impl {
         ping_timer.expires_after(std::chrono::nanoseconds(TimeNs(1e9 / cfg.ping_hz)));
         ping_timer.async_wait([this](const asio::error_code& ec) {
             if (ec) return;
-            std::uint32_t s;
-            {
-                std::lock_guard<std::mutex> lk(mu);
-                s = is_connected ? session : 0;
-            }
-            if (s) {
+            if (const std::uint32_t s = live_session()) {
                 Header h;
                 h.session = s;
                 h.seq = ++ping_seq;
@@ -370,11 +371,7 @@ std::optional<RobotDescription> OperatorEndpoint::description() const {
 void OperatorEndpoint::send_head_command(const YprDeg& target) {
     Impl& I = *impl_;
     HeadCommand c{I.cfg.clock(), target};
-    std::uint32_t s;
-    {
-        std::lock_guard<std::mutex> lk(I.mu);
-        s = I.is_connected ? I.session : 0;
-    }
+    const std::uint32_t s = I.live_session();
     if (!s) {
         I.commands.drop("not connected");
         return;
@@ -391,11 +388,7 @@ void OperatorEndpoint::send_head_command(const YprDeg& target) {
 void OperatorEndpoint::send_control(ControlCommand cmd) {
     Impl& I = *impl_;
     asio::post(I.io, [&I, cmd] {
-        std::uint32_t s;
-        {
-            std::lock_guard<std::mutex> lk(I.mu);
-            s = I.is_connected ? I.session : 0;
-        }
+        const std::uint32_t s = I.live_session();
         if (!s) {
             I.control.drop("not connected");
             return;

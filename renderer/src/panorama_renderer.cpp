@@ -305,14 +305,7 @@ void PanoramaRenderer::set_hud(const Image& img) {
 
 Image PanoramaRenderer::read_output() const {
     Image img = output_.read_rgba8();
-    // GL's framebuffer rows run bottom-up; images are top row first.
-    const std::size_t rb = img.row_bytes();
-    std::vector<std::uint8_t> tmp(rb);
-    for (int y = 0; y < img.height / 2; ++y) {
-        std::memcpy(tmp.data(), img.row(y), rb);
-        std::memcpy(img.row(y), img.row(img.height - 1 - y), rb);
-        std::memcpy(img.row(img.height - 1 - y), tmp.data(), rb);
-    }
+    flip_rows(img);  // GL's framebuffer rows run bottom-up; images are top row first
     return img;
 }
 

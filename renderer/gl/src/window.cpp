@@ -119,13 +119,7 @@ Image Window::read_back_buffer() const {
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.pixels.data());
     check("Window::read_back_buffer");
-    // GL rows run bottom-up.
-    std::vector<std::uint8_t> tmp(img.row_bytes());
-    for (int y = 0; y < h / 2; ++y) {
-        std::memcpy(tmp.data(), img.row(y), tmp.size());
-        std::memcpy(img.row(y), img.row(h - 1 - y), tmp.size());
-        std::memcpy(img.row(h - 1 - y), tmp.data(), tmp.size());
-    }
+    flip_rows(img);  // GL rows run bottom-up
     return img;
 }
 

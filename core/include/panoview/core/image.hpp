@@ -1,6 +1,7 @@
 #pragma once
 // A plain 8-bit image: the core's currency for pixels, free of any library's types.
 // Channels are in memory order B, G, R(, A) as OpenCV and most camera drivers hand them over.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -25,5 +26,15 @@ struct Image {
     std::uint8_t* row(int y) { return pixels.data() + y * row_bytes(); }
     const std::uint8_t* row(int y) const { return pixels.data() + y * row_bytes(); }
 };
+
+/// Reverses the row order in place (GL read-backs come bottom row first).
+inline void flip_rows(Image& img) {
+    std::vector<std::uint8_t> tmp(img.row_bytes());
+    for (int y = 0; y < img.height / 2; ++y) {
+        std::copy_n(img.row(y), tmp.size(), tmp.data());
+        std::copy_n(img.row(img.height - 1 - y), tmp.size(), img.row(y));
+        std::copy_n(tmp.data(), tmp.size(), img.row(img.height - 1 - y));
+    }
+}
 
 }  // namespace panoview
