@@ -147,7 +147,7 @@ std::optional<FrameStamp> PanoramaRenderer::newest(Eye e) const {
     return s.newest_stamp;
 }
 
-void PanoramaRenderer::splice(const StampedFrame& f) {
+PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     const int e = static_cast<int>(f.stamp.eye);
     const std::string where = std::string("splice: ") + (e == 0 || e == 1 ? eye_name(f.stamp.eye) : "?") +
                               " frame " + std::to_string(f.stamp.sequence);
@@ -179,6 +179,8 @@ void PanoramaRenderer::splice(const StampedFrame& f) {
     }
     std::memcpy(slot.pbo.mapped(), img.pixels.data(), img.pixels.size());
     slot.texture.upload_from(slot.pbo, 0, img.format, img.width, img.height);
+    SpliceMarks marks;
+    marks.uploaded_ns = monotonic_now_ns();
 
     const PlacedCamera pc = place_camera(cam, f.stamp.head);
     SpliceBlock block{};
@@ -204,12 +206,18 @@ void PanoramaRenderer::splice(const StampedFrame& f) {
         gl::barrier_images_and_textures();
     }
     slot.fence.insert();
+    marks.spliced_mark = timeline_.mark();
+    // Submit now: the GPU starts on the splice while the CPU prepares the next one, and a
+    // driver that batches commands until a flush (llvmpipe) stamps the mark when the
+    // splice is done rather than after the next frame's draws.
+    gl::flush();
     gl::check("splice");
     ++stats_.frames_spliced;
     if (s.newest_slot < 0 || f.stamp.capture_time_ns >= s.newest_stamp.capture_time_ns) {
         s.newest_slot = slot_index;
         s.newest_stamp = f.stamp;
     }
+    return marks;
 }
 
 void PanoramaRenderer::render(const ViewParams& v) {
@@ -307,6 +315,22 @@ Image PanoramaRenderer::read_output() const {
     Image img = output_.read_rgba8();
     flip_rows(img);  // GL's framebuffer rows run bottom-up; images are top row first
     return img;
+}
+
+bool PanoramaRenderer::start_output_readback(std::uint64_t tag) {
+    if (!readback_ || readback_->width() != output_.width() || readback_->height() != output_.height()) {
+        if (readback_ && readback_->in_flight() > 0) return false;  // the HMD changed: collect the old size first
+        readback_ = std::make_unique<gl::AsyncReadback>(output_.width(), output_.height());
+    }
+    return readback_->start(output_, tag);
+}
+
+std::optional<gl::AsyncReadback::Done> PanoramaRenderer::poll_output_readback() {
+    return readback_ ? readback_->poll() : std::nullopt;
+}
+
+std::vector<gl::AsyncReadback::Done> PanoramaRenderer::drain_output_readbacks() {
+    return readback_ ? readback_->drain() : std::vector<gl::AsyncReadback::Done>{};
 }
 
 Image PanoramaRenderer::read_atlas(Eye eye) const { return eyes_[int(eye)].atlas_color.read_rgba8(); }

@@ -217,3 +217,62 @@ TEST_F(Splice, OnlyTheFootprintIsDispatched) {
     // 60 x 47 degrees of a 360 x 180 atlas: about 4.4%; allow the lat/lon box margin.
     EXPECT_LT(r.stats().texels_dispatched, 4096ull * 2048 / 12);
 }
+
+// GPU timestamps for latency accounting: each mark resolves (without waiting) to a time
+// between the CPU's clock before its work was submitted and after the GPU finished; marks
+// resolve in submission order; a forgotten mark says so instead of inventing a time.
+TEST_F(Splice, GpuMarksFallBetweenSubmissionAndCompletion) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(2048, 1024), cams, pinhole_of(cams[0].intrinsics));
+    StampedFrame f;
+    f.image = std::make_shared<Image>(test::smooth_texture(640, 480, 3));
+    f.stamp = {Eye::Left, 1, 1000, {10, 5, 0}};
+    const TimeNs t0 = monotonic_now_ns();
+    const auto marks = r.splice(f);
+    const TimeNs t1 = monotonic_now_ns();
+    renderer::ViewParams v;
+    r.render(v);
+    const std::uint64_t rendered = r.mark_gpu();
+    EXPECT_GE(marks.uploaded_ns, t0);
+    EXPECT_LE(marks.uploaded_ns, t1);
+    r.wait_idle();
+    const TimeNs t2 = monotonic_now_ns();
+    const auto s = r.gpu_time(marks.spliced_mark), d = r.gpu_time(rendered);
+    ASSERT_TRUE(s && d);
+    // A millisecond of slack for the clock calibration's own uncertainty.
+    EXPECT_GE(*s, marks.uploaded_ns - 1'000'000);
+    EXPECT_LE(*s, *d);
+    EXPECT_LE(*d, t2 + 1'000'000);
+    RecordProperty("splice_submit_to_mark_ms", std::to_string(ns_to_ms(*s - marks.uploaded_ns)));
+    RecordProperty("splice_call_ms", std::to_string(ns_to_ms(t1 - t0)));
+    RecordProperty("render_done_after_splice_ms", std::to_string(ns_to_ms(*d - *s)));
+    EXPECT_FALSE(r.gpu_mark_pending(rendered));  // read once: no longer pending, still known
+    EXPECT_EQ(r.gpu_time(rendered), d);
+    EXPECT_FALSE(r.gpu_time(rendered + 1000));  // never issued
+    for (int i = 0; i < 300; ++i) r.mark_gpu();  // the ring (256) wraps: the old mark is gone
+    EXPECT_FALSE(r.gpu_time(rendered));
+    EXPECT_FALSE(r.gpu_mark_pending(rendered));
+}
+
+// Recording's read-back never stalls the caller and gives exactly what the stalling
+// read-back gives; with every slot busy it declines instead of waiting.
+TEST_F(Splice, AsyncReadbackMatchesTheStallingOne) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(1024, 512), cams, pinhole_of(cams[0].intrinsics));
+    StampedFrame f;
+    f.image = std::make_shared<Image>(test::smooth_texture(640, 480, 5));
+    f.stamp = {Eye::Left, 1, 1000, {0, 0, 0}};
+    r.splice(f);
+    r.render({});
+    ASSERT_TRUE(r.start_output_readback(7));
+    const Image sync = r.read_output();
+    auto done = r.drain_output_readbacks();
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_EQ(done[0].tag, 7u);
+    EXPECT_EQ(done[0].image.pixels, sync.pixels);
+    int started = 0;
+    for (int i = 0; i < 5; ++i) started += r.start_output_readback(i);
+    EXPECT_EQ(started, 3);  // three slots, none collected yet
+    EXPECT_EQ(r.drain_output_readbacks().size(), 3u);
+    EXPECT_FALSE(r.poll_output_readback());
+}

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "gl_headers.hpp"
+#include "panoview/core/clock.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/gl/gl.hpp"
 
@@ -220,10 +221,10 @@ Buffer::Buffer(std::size_t bytes, Usage usage, const void* data) : size_(bytes) 
     GLbitfield flags = 0;
     if (usage == Usage::Dynamic) flags = GL_DYNAMIC_STORAGE_BIT;
     if (usage == Usage::PersistentWrite) flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    if (usage == Usage::PersistentRead) flags = GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes), data, flags);
-    if (usage == Usage::PersistentWrite) {
-        mapped_ = static_cast<std::uint8_t*>(glMapNamedBufferRange(
-            id, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
+    if (usage == Usage::PersistentWrite || usage == Usage::PersistentRead) {
+        mapped_ = static_cast<std::uint8_t*>(glMapNamedBufferRange(id, 0, static_cast<GLsizeiptr>(bytes), flags));
         if (!mapped_) check("Buffer map");
     }
     check("Buffer storage");
@@ -267,6 +268,104 @@ bool Fence::wait(std::int64_t timeout_ns) const {
     const GLenum r = glClientWaitSync(static_cast<GLsync>(sync_), GL_SYNC_FLUSH_COMMANDS_BIT,
                                       static_cast<GLuint64>(std::max<std::int64_t>(timeout_ns, 0)));
     return r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED;
+}
+
+// ---- AsyncReadback -------------------------------------------------------------------
+
+AsyncReadback::AsyncReadback(int width, int height, int slots) : w_(width), h_(height) {
+    if (width <= 0 || height <= 0 || slots < 1) throw Error("gl: AsyncReadback", "needs a size and at least one slot");
+    for (int i = 0; i < slots; ++i)
+        slots_.push_back({Buffer(std::size_t(width) * height * 4, Buffer::Usage::PersistentRead), Fence(), 0});
+}
+
+bool AsyncReadback::start(const Texture2D& tex, std::uint64_t tag) {
+    if (tex.format() != TexFormat::Rgba8 || tex.width() != w_ || tex.height() != h_)
+        throw Error("gl: AsyncReadback", "texture is not the rgba8 size this readback was made for");
+    if (used_.size() == slots_.size()) return false;
+    int free_slot = 0;
+    while (std::find(used_.begin(), used_.end(), free_slot) != used_.end()) ++free_slot;
+    Slot& s = slots_[std::size_t(free_slot)];
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, s.pbo.id());
+    glGetTextureImage(tex.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(s.pbo.size()), nullptr);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    check("AsyncReadback::start");
+    s.fence.insert();
+    glFlush();
+    s.tag = tag;
+    used_.push_back(free_slot);
+    return true;
+}
+
+AsyncReadback::Done AsyncReadback::take(Slot& s) {
+    Done d{s.tag, Image(w_, h_, PixelFormat::Rgba8)};
+    const std::size_t row = std::size_t(w_) * 4;
+    for (int y = 0; y < h_; ++y)  // GL rows run bottom-up; images are top row first
+        std::memcpy(d.image.pixels.data() + std::size_t(y) * row, s.pbo.mapped() + std::size_t(h_ - 1 - y) * row, row);
+    return d;
+}
+
+std::optional<AsyncReadback::Done> AsyncReadback::poll() {
+    if (used_.empty() || !slots_[std::size_t(used_.front())].fence.signalled()) return std::nullopt;
+    Done d = take(slots_[std::size_t(used_.front())]);
+    used_.erase(used_.begin());
+    return d;
+}
+
+std::vector<AsyncReadback::Done> AsyncReadback::drain() {
+    std::vector<Done> out;
+    for (int i : used_) {
+        Slot& s = slots_[std::size_t(i)];
+        if (s.fence.wait(2'000'000'000)) out.push_back(take(s));
+    }
+    used_.clear();
+    return out;
+}
+
+// ---- GpuTimeline -------------------------------------------------------------------
+
+GpuTimeline::GpuTimeline(std::size_t capacity) : queries_(std::max<std::size_t>(capacity, 2)), resolved_(queries_.size(), -1) {
+    glGenQueries(GLsizei(queries_.size()), queries_.data());
+    check("GpuTimeline: glGenQueries");
+    calibrate();
+}
+
+GpuTimeline::~GpuTimeline() { glDeleteQueries(GLsizei(queries_.size()), queries_.data()); }
+
+void GpuTimeline::calibrate() {
+    // The GPU clock's origin is the driver's: read it next to the CPU clock, taking the
+    // CPU time half-way between two reads to cancel the call's own duration.
+    const std::int64_t a = monotonic_now_ns();
+    GLint64 gpu = 0;
+    glGetInteger64v(GL_TIMESTAMP, &gpu);
+    const std::int64_t b = monotonic_now_ns();
+    gpu_to_cpu_ns_ = (a + (b - a) / 2) - std::int64_t(gpu);
+    calibrated_at_ns_ = b;
+}
+
+std::uint64_t GpuTimeline::mark() {
+    if (monotonic_now_ns() - calibrated_at_ns_ > 1'000'000'000) calibrate();
+    const std::uint64_t id = next_++;
+    const std::size_t slot = id % queries_.size();
+    glQueryCounter(queries_[slot], GL_TIMESTAMP);
+    resolved_[slot] = -1;
+    return id;
+}
+
+bool GpuTimeline::pending(std::uint64_t id) const {
+    return id > 0 && id < next_ && next_ - id <= queries_.size() && resolved_[id % queries_.size()] < 0;
+}
+
+std::optional<std::int64_t> GpuTimeline::time_ns(std::uint64_t id) {
+    if (id == 0 || id >= next_ || next_ - id > queries_.size()) return std::nullopt;
+    const std::size_t slot = id % queries_.size();
+    if (resolved_[slot] >= 0) return resolved_[slot];
+    GLint available = 0;
+    glGetQueryObjectiv(queries_[slot], GL_QUERY_RESULT_AVAILABLE, &available);
+    if (!available) return std::nullopt;
+    GLuint64 gpu = 0;
+    glGetQueryObjectui64v(queries_[slot], GL_QUERY_RESULT, &gpu);
+    resolved_[slot] = std::int64_t(gpu) + gpu_to_cpu_ns_;
+    return resolved_[slot];
 }
 
 // ---- Program ---------------------------------------------------------------------------

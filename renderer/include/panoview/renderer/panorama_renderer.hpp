@@ -64,7 +64,21 @@ public:
     /// Validate, upload and splice one frame. Throws panoview::Error (and counts the
     /// rejection) for a frame that does not fit its camera or has a non-finite pose;
     /// the atlases are untouched then.
-    void splice(const StampedFrame& frame);
+    /// Returns when its pixels were staged for upload (CPU clock) and a GPU mark after the
+    /// splice (see gpu_time()).
+    struct SpliceMarks {
+        TimeNs uploaded_ns = -1;
+        std::uint64_t spliced_mark = 0;
+    };
+    SpliceMarks splice(const StampedFrame& frame);
+
+    /// A GPU timestamp after everything submitted so far, and its time (monotonic clock)
+    /// once the GPU got there; never waits. For latency accounting.
+    std::uint64_t mark_gpu() { return timeline_.mark(); }
+    std::optional<TimeNs> gpu_time(std::uint64_t mark) { return timeline_.time_ns(mark); }
+    bool gpu_mark_pending(std::uint64_t mark) const { return timeline_.pending(mark); }
+    /// Waits until the GPU finished all submitted work (end of a run; never per frame).
+    void wait_idle() const { gl::finish(); }
 
     /// Render both eyes into the output texture (panel size, both eyes side by side).
     void render(const ViewParams& view);
@@ -94,6 +108,13 @@ public:
     void set_hud(const Image& rgba);
 
     const gl::Texture2D& output() const { return output_; }
+    /// Recording from the display loop without a stall: copy the output as it is now;
+    /// collect the copies (top row first, with their tags) a refresh or two later. False
+    /// when every copy slot is busy (skip this picture).
+    bool start_output_readback(std::uint64_t tag);
+    std::optional<gl::AsyncReadback::Done> poll_output_readback();
+    std::vector<gl::AsyncReadback::Done> drain_output_readbacks();
+
     /// Read-backs (stall the GPU: tests, export, the render command; never the display loop).
     Image read_output() const;  ///< top row first, RGBA
     Image read_atlas(Eye eye) const;
@@ -140,6 +161,8 @@ private:
     bool hud_on_ = false;
     gl::Buffer hud_ubo_{sizeof(float) * 4, gl::Buffer::Usage::Dynamic};
     RendererStats stats_;
+    gl::GpuTimeline timeline_;
+    std::unique_ptr<gl::AsyncReadback> readback_;
     std::unique_ptr<gl::FileWatcher> watcher_;
     std::string shader_error_;
 };

@@ -109,13 +109,13 @@ private:
 
 class Buffer {
 public:
-    enum class Usage { Static, Dynamic, PersistentWrite };
+    enum class Usage { Static, Dynamic, PersistentWrite, PersistentRead };
     Buffer() = default;
     Buffer(std::size_t bytes, Usage usage, const void* data = nullptr);
     unsigned id() const { return h.id(); }
     std::size_t size() const { return size_; }
     void write(std::size_t offset, const void* data, std::size_t bytes);
-    /// Persistent, coherent write mapping (Usage::PersistentWrite only).
+    /// Persistent, coherent mapping (Usage::PersistentWrite and PersistentRead only).
     std::uint8_t* mapped() const { return mapped_; }
     void bind_uniform(int binding) const;
     void bind_uniform_range(int binding, std::size_t offset, std::size_t bytes) const;
@@ -193,6 +193,63 @@ private:
 
 /// A vertex array with no attributes, for passes whose vertex shader makes its own
 /// positions from gl_VertexID (core profile still requires a bound VAO).
+/// Reads RGBA8 textures back without stalling the caller on the GPU: start() has the GPU
+/// copy the texture into a persistently mapped pixel buffer, poll() hands out finished
+/// copies oldest first (top row first). With every slot busy, start() declines and the
+/// caller skips that picture: recording never holds up the display loop.
+class AsyncReadback {
+public:
+    AsyncReadback(int width, int height, int slots = 3);
+    bool start(const Texture2D& rgba8, std::uint64_t tag);
+    struct Done {
+        std::uint64_t tag;
+        Image image;
+    };
+    std::optional<Done> poll();
+    /// Waits (bounded) for every copy in flight and returns them (end of a run).
+    std::vector<Done> drain();
+    int in_flight() const { return int(used_.size()); }
+    int width() const { return w_; }
+    int height() const { return h_; }
+
+private:
+    struct Slot {
+        Buffer pbo;
+        Fence fence;
+        std::uint64_t tag = 0;
+    };
+    Done take(Slot& s);
+    int w_, h_;
+    std::vector<Slot> slots_;
+    std::vector<int> used_;  ///< slot indices in flight, oldest first
+};
+
+/// When the GPU got to points in its command stream, on the CPU's monotonic clock
+/// (GL_TIMESTAMP queries; the GPU clock is mapped by a calibration refreshed every second).
+/// Marks never wait: a mark's time is known once the GPU passed it, a few frames later.
+/// The ring holds `capacity` marks; a mark older than that is forgotten (nullopt).
+class GpuTimeline {
+public:
+    explicit GpuTimeline(std::size_t capacity = 256);
+    ~GpuTimeline();
+    GpuTimeline(const GpuTimeline&) = delete;
+    GpuTimeline& operator=(const GpuTimeline&) = delete;
+    /// A mark after everything submitted so far. Ids count up from 1.
+    std::uint64_t mark();
+    /// The mark's time, once the GPU passed it; nullopt while pending or when forgotten.
+    std::optional<std::int64_t> time_ns(std::uint64_t id);
+    /// Whether the mark may still resolve (not forgotten, not yet read).
+    bool pending(std::uint64_t id) const;
+
+private:
+    void calibrate();
+    std::vector<unsigned> queries_;
+    std::vector<std::int64_t> resolved_;  ///< per slot, -1 until read
+    std::uint64_t next_ = 1;
+    std::int64_t gpu_to_cpu_ns_ = 0;
+    std::int64_t calibrated_at_ns_ = -1;
+};
+
 class VertexArray {
 public:
     VertexArray();
