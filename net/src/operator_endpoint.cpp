@@ -34,10 +34,11 @@ struct OperatorEndpoint::Impl {
     std::uint32_t session = 0;
     bool is_connected = false;
     std::optional<HeadState> head_state;
+    std::deque<OperatorEndpoint::CommandRoundTrip> echoes;
     std::array<std::deque<StampedFrame>, 2> ready;
 
     Reassembler reassembler;  // network thread
-    NewestWins state_filter, pong_filter;
+    NewestWins state_filter, pong_filter, echo_filter;
     std::atomic<std::uint32_t> command_seq{0}, ping_seq{0};
     std::atomic<std::uint64_t> warm_ups_done{0};
     ClockSync clock;
@@ -183,6 +184,7 @@ struct OperatorEndpoint::Impl {
             reassembler = Reassembler(lim);
             state_filter.reset();
             pong_filter.reset();
+            echo_filter.reset();
             clock.reset();
             sender.set_peer(udp::endpoint(robot_addr, d->udp_port));
             {
@@ -281,6 +283,23 @@ struct OperatorEndpoint::Impl {
             head_state_stats.latency("sample->receive", now - mapped.time_ns);
             std::lock_guard<std::mutex> lk(mu);
             head_state = mapped;
+        } else if (auto* echo = std::get_if<CommandEcho>(&m)) {
+            commands.packet(n);
+            if (!echo_filter.accept(h.seq)) {
+                commands.drop("old or duplicate echo");
+                return;
+            }
+            if (!clock.estimate().valid) {
+                commands.drop("echo before clock sync");
+                return;
+            }
+            const OperatorEndpoint::CommandRoundTrip rt{echo->operator_time_ns, clock.to_operator(echo->applied_ns),
+                                                        clock.to_operator(echo->reached_ns)};
+            commands.latency("sample->applied", rt.applied_ns - rt.sampled_ns);
+            commands.latency("sample->reached", rt.reached_ns - rt.sampled_ns);
+            std::lock_guard<std::mutex> lk(mu);
+            echoes.push_back(rt);
+            while (echoes.size() > 256) echoes.pop_front();
         } else if (auto* pong = std::get_if<ClockPong>(&m)) {
             clock_stats.packet(n);
             if (!pong_filter.accept(h.seq)) {
@@ -324,6 +343,7 @@ struct OperatorEndpoint::Impl {
                 const TimeNs capture = clock.to_operator(e.stamp.capture_time_ns);
                 const TimeNs sent = clock.to_operator(fm.send_time_ns);
                 f.stamp.capture_time_ns = capture;
+                f.times = {sent, received, decoded};
                 if (clock.estimate().valid && decoded - capture > cfg.max_frame_age_ns) {
                     frames.drop("late");
                     continue;
@@ -368,9 +388,9 @@ std::optional<RobotDescription> OperatorEndpoint::description() const {
     return impl_->desc;
 }
 
-void OperatorEndpoint::send_head_command(const YprDeg& target) {
+void OperatorEndpoint::send_head_command(const YprDeg& target, TimeNs sampled_ns) {
     Impl& I = *impl_;
-    HeadCommand c{I.cfg.clock(), target};
+    HeadCommand c{sampled_ns >= 0 ? sampled_ns : I.cfg.clock(), target};
     const std::uint32_t s = I.live_session();
     if (!s) {
         I.commands.drop("not connected");
@@ -422,6 +442,13 @@ bool OperatorEndpoint::wait_for_frames(TimeNs timeout) const {
     std::unique_lock<std::mutex> lk(impl_->mu);
     return impl_->cv.wait_for(lk, std::chrono::nanoseconds(timeout),
                               [this] { return !impl_->ready[0].empty() || !impl_->ready[1].empty(); });
+}
+
+std::vector<OperatorEndpoint::CommandRoundTrip> OperatorEndpoint::take_command_echoes() {
+    std::lock_guard<std::mutex> lk(impl_->mu);
+    std::vector<CommandRoundTrip> out(impl_->echoes.begin(), impl_->echoes.end());
+    impl_->echoes.clear();
+    return out;
 }
 
 std::optional<HeadState> OperatorEndpoint::latest_head_state() const {

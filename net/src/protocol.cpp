@@ -97,12 +97,17 @@ struct PayloadWriter {
         w.i64(m.t2);
         w.i64(m.t3);
     }
+    void operator()(const CommandEcho& m) {
+        w.i64(m.operator_time_ns);
+        w.i64(m.applied_ns);
+        w.i64(m.reached_ns);
+    }
 };
 
 MsgType type_of(const Message& m) {
     static constexpr MsgType kTypes[] = {MsgType::Hello,         MsgType::RobotDescription, MsgType::Control,
                                          MsgType::FrameFragment, MsgType::HeadState,        MsgType::HeadCommand,
-                                         MsgType::ClockPing,     MsgType::ClockPong};
+                                         MsgType::ClockPing,     MsgType::ClockPong,        MsgType::CommandEcho};
     return kTypes[m.index()];
 }
 
@@ -118,6 +123,7 @@ const char* msg_type_name(MsgType t) {
         case MsgType::HeadCommand: return "head-command";
         case MsgType::ClockPing: return "clock-ping";
         case MsgType::ClockPong: return "clock-pong";
+        case MsgType::CommandEcho: return "command-echo";
     }
     return "unknown";
 }
@@ -165,7 +171,8 @@ DecodeStatus decode_header(const std::uint8_t* p, std::size_t n, Header& h) {
         case MsgType::HeadState:
         case MsgType::HeadCommand:
         case MsgType::ClockPing:
-        case MsgType::ClockPong: break;
+        case MsgType::ClockPong:
+        case MsgType::CommandEcho: break;
         default: return DecodeStatus::UnknownType;
     }
     h.type = MsgType(t);
@@ -261,6 +268,14 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
             x.t3 = r.i64();
             m = x;
             return finish(x.t3 >= x.t2);
+        }
+        case MsgType::CommandEcho: {
+            CommandEcho x;
+            x.operator_time_ns = r.i64();
+            x.applied_ns = r.i64();
+            x.reached_ns = r.i64();
+            m = x;
+            return finish(x.operator_time_ns >= 0 && x.applied_ns >= 0 && x.reached_ns >= x.applied_ns);
         }
     }
     return DecodeStatus::UnknownType;

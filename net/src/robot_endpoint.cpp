@@ -68,7 +68,7 @@ struct RobotEndpoint::Impl {
     udp::endpoint rx_from;
     NewestWins command_filter, ping_filter;
 
-    std::atomic<std::uint32_t> frame_id{0}, state_seq{0}, pong_seq{0};
+    std::atomic<std::uint32_t> frame_id{0}, state_seq{0}, pong_seq{0}, echo_seq{0};
     std::mutex codec_mu;
     JpegCodec codec;
     std::vector<std::uint8_t> frame_buf;
@@ -342,6 +342,18 @@ void RobotEndpoint::send_head_state(TimeNs t, const YprDeg& ypr) {
     h.seq = ++I.state_seq;
     std::vector<std::uint8_t> out;
     encode(h, HeadState{t, ypr}, out);
+    I.head_state.packet(out.size());
+    I.sender.send(std::move(out));
+}
+
+void RobotEndpoint::send_command_echo(const CommandEcho& e) {
+    Impl& I = *impl_;
+    if (!I.connected) return;
+    Header h;
+    h.session = I.session;
+    h.seq = ++I.echo_seq;
+    std::vector<std::uint8_t> out;
+    encode(h, e, out);
     I.head_state.packet(out.size());
     I.sender.send(std::move(out));
 }

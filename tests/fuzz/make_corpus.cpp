@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
     write(dir, "ping.bin", b);
     encode(h, ClockPong{1, 2, 3}, b);
     write(dir, "pong.bin", b);
+    encode(h, CommandEcho{1000, 2000, 2500}, b);
+    write(dir, "command_echo.bin", b);
     FrameMessage f;
     f.send_time_ns = 5;
     for (int e = 0; e < 2; ++e) {

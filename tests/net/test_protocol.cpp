@@ -72,6 +72,9 @@ TEST(Protocol, EveryMessageRoundTrips) {
     EXPECT_DOUBLE_EQ(round_trip(HeadCommand{7, {-44.9, 21.9, 0}}, h).target.yaw, -44.9);
     const ClockPong p = round_trip(ClockPong{1, 2, 3}, h);
     EXPECT_EQ(p.t3, 3);
+    const CommandEcho c = round_trip(CommandEcho{10, 20, 35}, h);
+    EXPECT_EQ(c.operator_time_ns, 10);
+    EXPECT_EQ(c.reached_ns, 35);
     std::vector<std::uint8_t> data(100, 9);
     FrameFragment f{5, 1, 3, 3000, 1356, data.data(), 100};
     const FrameFragment g = round_trip(f, h);
@@ -136,6 +139,8 @@ TEST(Protocol, MalformedMessagesAreRefusedWithAReason) {
     encode(Header{}, HeadState{1, {0, 95, 0}}, c);
     EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
     encode(Header{}, Control{ControlCommand(9)}, c);
+    EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
+    encode(Header{}, CommandEcho{5, 100, 90}, c);  // reached before it was applied
     EXPECT_EQ(decode_bytes(c), DecodeStatus::BadValue);
     RobotDescription d = description();
     d.cameras[0].intrinsics.fx = std::nan("");

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
+#include "panoview/robot/command_tracker.hpp"
 #include "panoview/robot/head.hpp"
 
 using namespace panoview;
@@ -163,4 +166,64 @@ TEST(Encoders, RateNoiseQuantisationAndOffset) {
     const auto s2 = h2.take_encoder_samples();
     for (const auto& x : s2) sq += x.ypr.pitch * x.ypr.pitch;
     EXPECT_NEAR(std::sqrt(sq / s2.size()), 0.5, 0.06);
+}
+
+// Δt1 on the robot: a step is reached when the head gets within the tolerance of it (later
+// with the stock controller than the direct one); a target outside the limits counts as
+// reached at the limit; a continuous sweep is tracked with a steady lag; commands the
+// head went past are superseded, not echoed late.
+TEST(CommandTracker, EchoesWhenTheHeadReachesEachCommand) {
+    auto reach_ms = [](const MechanicsConfig& m, YprDeg step) {
+        GuardConfig g;
+        g.watchdog_ns = 100'000 * kMs;
+        SimulatedHead head(g, m, EncoderConfig{}, 0);
+        CommandTracker tracker(head.guard().safe_limits());
+        EXPECT_TRUE(head.command(step, 0));
+        tracker.applied(-5 * kMs, step, 0);  // sampled 5 ms before (operator clock)
+        for (TimeNs t = 0; t < 5000 * kMs; t += 10 * kMs) {
+            head.advance_to(t);
+            for (const auto& s : head.take_encoder_samples())
+                for (const auto& r : tracker.sample(s.time_ns, s.ypr)) {
+                    EXPECT_EQ(r.operator_time_ns, -5 * kMs);
+                    EXPECT_EQ(r.applied_ns, 0);
+                    return ns_to_ms(r.reached_ns);
+                }
+        }
+        return 1e9;
+    };
+    const double stock = reach_ms(MechanicsConfig::stock(), {0, 12, 0});
+    const double direct = reach_ms(MechanicsConfig::direct(), {0, 12, 0});
+    EXPECT_GT(stock, 400);
+    EXPECT_LT(stock, 900);
+    EXPECT_LT(direct, 0.7 * stock);
+    EXPECT_LT(reach_ms(MechanicsConfig::direct(), {90, 0, 0}), 1500);  // clamped: reached at the limit
+    RecordProperty("stock_nod_reached_ms", std::to_string(stock));
+    RecordProperty("direct_nod_reached_ms", std::to_string(direct));
+
+    // A yaw sine commanded at 30 Hz: each echo's lag stays near the mechanics' lag.
+    GuardConfig g;
+    SimulatedHead head(g, MechanicsConfig::direct(), EncoderConfig{}, 0);
+    CommandTracker tracker(head.guard().safe_limits());
+    std::vector<double> lags;
+    for (TimeNs t = 0; t < 6000 * kMs; t += 33 * kMs) {
+        const YprDeg target{20 * std::sin(2 * M_PI * ns_to_ms(t) / 4000.0), 0, 0};
+        head.command(target, t);
+        tracker.applied(t, target, t);
+        head.advance_to(t + 33 * kMs);
+        for (const auto& s : head.take_encoder_samples())
+            for (const auto& r : tracker.sample(s.time_ns, s.ypr))
+                if (t > 1000 * kMs) lags.push_back(ns_to_ms(r.reached_ns - r.operator_time_ns));
+    }
+    ASSERT_GT(lags.size(), 50u);
+    std::sort(lags.begin(), lags.end());
+    EXPECT_GT(lags[lags.size() / 2], 10);
+    EXPECT_LT(lags[lags.size() / 2], 300);
+    EXPECT_LT(tracker.outstanding(), 20u);
+
+    CommandTracker t2(HeadLimits::icub());
+    t2.applied(0, {10, 0, 0}, 0);
+    EXPECT_TRUE(t2.sample(10 * kMs, {0, 0, 0}).empty());
+    EXPECT_TRUE(t2.sample(20 * kMs, {std::nan(""), 0, 0}).empty());  // a broken sample completes nothing
+    EXPECT_TRUE(t2.sample(6000 * kMs, {10, 0, 0}).empty());          // expired meanwhile
+    EXPECT_EQ(t2.expired(), 1u);
 }

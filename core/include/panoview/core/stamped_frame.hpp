@@ -17,9 +17,19 @@ struct FrameStamp {
     YprDeg head;                 ///< head orientation at capture (encoder, interpolated)
 };
 
+/// When a frame passed the network stages, on the operator's clock; -1 where it did not
+/// (a frame from a file or an in-process robot has none). The later stages (upload,
+/// splice, display) are the operator's own bookkeeping.
+struct FrameTimes {
+    TimeNs send_ns = -1;     ///< robot sent it (mapped through the clock sync)
+    TimeNs receive_ns = -1;  ///< its last fragment arrived
+    TimeNs decoded_ns = -1;  ///< its pixels were decoded
+};
+
 struct StampedFrame {
     FrameStamp stamp;
     std::shared_ptr<const Image> image;  ///< shared: queues and recorders hold it without copies
+    FrameTimes times;
 };
 
 }  // namespace panoview

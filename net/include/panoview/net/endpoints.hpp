@@ -57,6 +57,8 @@ public:
     /// Without a connected operator the frame is counted as dropped ("no operator").
     void send_frame(const StampedFrame& a, const StampedFrame* b = nullptr);
     void send_head_state(TimeNs time_ns, const YprDeg& ypr);
+    /// A head command's echo (robot::CommandTracker makes them), for the operator's Δt1.
+    void send_command_echo(const CommandEcho& e);
 
     /// Called on the network thread for each accepted (newest) head command.
     void on_head_command(std::function<void(const HeadCommand&)> cb);
@@ -92,7 +94,9 @@ public:
     std::uint16_t udp_port() const;  ///< where this end receives datagrams
     std::optional<RobotDescription> description() const;
 
-    void send_head_command(const YprDeg& target);
+    /// `sampled_ns`: when the operator's pose behind it was sampled (operator clock; default
+    /// now). The robot echoes it back (take_command_echoes) for Δt1.
+    void send_head_command(const YprDeg& target, TimeNs sampled_ns = -1);
     void send_control(ControlCommand c);
     /// Warm-up-done notices received from the robot so far.
     std::uint64_t warm_ups_done() const;
@@ -100,6 +104,14 @@ public:
     /// Decoded frames, oldest first, with capture times on the operator's clock.
     std::vector<StampedFrame> take_frames();
     bool wait_for_frames(TimeNs timeout_ns) const;
+    /// A head command's round trip, every time on the operator's clock.
+    struct CommandRoundTrip {
+        TimeNs sampled_ns = 0;  ///< the operator's pose sample the command carried
+        TimeNs applied_ns = 0;  ///< the robot applied it
+        TimeNs reached_ns = 0;  ///< the head stood at its target (Δt1 = reached - sampled)
+    };
+    /// Echoes received since the last call, oldest first (bounded: the newest 256).
+    std::vector<CommandRoundTrip> take_command_echoes();
     /// Newest head state, its time on the operator's clock.
     std::optional<HeadState> latest_head_state() const;
     ClockSync::Estimate clock_estimate() const;

@@ -37,6 +37,7 @@ enum class MsgType : std::uint8_t {
     HeadCommand = 18,      // UDP, operator -> robot
     ClockPing = 19,        // UDP, operator -> robot
     ClockPong = 20,        // UDP, robot -> operator
+    CommandEcho = 21,      // UDP, robot -> operator
 };
 const char* msg_type_name(MsgType t);
 
@@ -95,8 +96,17 @@ struct ClockPong {
     TimeNs t1 = 0, t2 = 0, t3 = 0;  ///< echoed; robot clock at receive; robot clock at send
 };
 
+/// The robot's answer to a head command, for Δt1 (command to head motion): the command's
+/// own operator time echoed, when the robot applied it and when its head first stood
+/// within the tolerance of the (guarded) target, both on the robot's clock.
+struct CommandEcho {
+    TimeNs operator_time_ns = 0;  ///< HeadCommand::operator_time_ns, echoed
+    TimeNs applied_ns = 0;        ///< robot clock: the command went to the head
+    TimeNs reached_ns = 0;        ///< robot clock: the head's encoders reached its target
+};
+
 using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,
-                             ClockPong>;
+                             ClockPong, CommandEcho>;
 
 enum class DecodeStatus {
     Ok,

@@ -40,6 +40,8 @@ public:
     virtual std::string name() const = 0;
     virtual std::array<CameraModel, 2> cameras() const = 0;
     virtual HeadLimits limits() const = 0;
+    /// Where a command's target ends up after the guard's clamping (limits less margins).
+    virtual HeadLimits commanded_limits() const { return limits(); }
     virtual double frame_rate_hz() const = 0;
     virtual double encoder_rate_hz() const = 0;
     /// A head command (through the safety guard where there is a head). False if refused.

@@ -19,6 +19,7 @@ public:
     std::string name() const override { return cfg_.name; }
     std::array<CameraModel, 2> cameras() const override { return cfg_.cameras; }
     HeadLimits limits() const override { return cfg_.guard.limits; }
+    HeadLimits commanded_limits() const override { return head().guard().safe_limits(); }
     double frame_rate_hz() const override { return cfg_.fps; }
     double encoder_rate_hz() const override { return cfg_.encoders.rate_hz; }
     bool command(const YprDeg& target, TimeNs now) override;
