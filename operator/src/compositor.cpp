@@ -3,21 +3,41 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "panoview/core/error.hpp"
 
 namespace panoview::op {
 
-Compositor::Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* link, PoseSource& pose, CompositorConfig cfg)
-    : r_(r), link_(link), pose_(pose), cfg_(cfg) {
+namespace {
+double elapsed_ms(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+Compositor::Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* link, PoseSource& pose, CompositorConfig cfg,
+                       std::ostream* eye_csv, std::ostream* display_csv)
+    : r_(r), link_(link), pose_(pose), cfg_(cfg), log_(eye_csv, display_csv) {
     if (!(cfg_.command_hz > 0 && cfg_.command_hz <= 1000)) throw Error("compositor", "command rate must be in (0, 1000] Hz");
+    if (!(cfg_.refresh_hz > 0 && cfg_.refresh_hz <= 1000)) throw Error("compositor", "refresh rate must be in (0, 1000] Hz");
     if (cfg_.max_splices_per_frame < 1) throw Error("compositor", "splice budget must be at least one frame");
+    if (cfg_.max_pending < 1) throw Error("compositor", "at least one frame per eye must be able to wait");
+    if (!(cfg_.splice_budget_ms < 0 || std::isfinite(cfg_.splice_budget_ms)))
+        throw Error("compositor", "splice time box must be finite");
+    if (cfg_.splice_budget_ms < 0) cfg_.splice_budget_ms = 1000.0 / cfg_.refresh_hz / 3;
 }
 
 void Compositor::push(const StampedFrame& f) {
-    pending_.push_back(f);
-    while (pending_.size() > cfg_.max_pending) {
-        pending_.pop_front();
+    const int e = int(f.stamp.eye);
+    if (e != 0 && e != 1) {
+        ++rejected_;
+        spdlog::warn("compositor: a frame with eye {} ignored", e);
+        return;
+    }
+    auto& q = pending_[e];
+    q.push_back(f);
+    while (q.size() > cfg_.max_pending) {
+        q.pop_front();
         ++dropped_;
     }
 }
@@ -31,26 +51,68 @@ void Compositor::request_warm_up() {
     link_->send_control(net::ControlCommand::WarmUp);
 }
 
-DisplayFrame Compositor::frame(TimeNs now) {
+int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
     const auto t0 = std::chrono::steady_clock::now();
-    DisplayFrame out;
-    if (link_)
-        for (auto& f : link_->take_frames()) push(f);
-    for (int n = 0; n < cfg_.max_splices_per_frame && !pending_.empty(); ++n) {
-        const StampedFrame f = std::move(pending_.front());
-        pending_.pop_front();
+    int n = 0;
+    int eye = first_eye_;
+    first_eye_ ^= 1;  // neither eye always goes first
+    while (n < cfg_.max_splices_per_frame && (!pending_[0].empty() || !pending_[1].empty())) {
+        if (pending_[eye].empty()) eye ^= 1;
+        // The time box: the first splice always runs, later ones only if they fit.
+        if (n > 0 && elapsed_ms(t0) + splice_cost_ms_ > cfg_.splice_budget_ms) break;
+        // Newest first: newest-wins stamps in the atlas keep older frames from covering it,
+        // and the operator sees the freshest view of wherever the robot looks.
+        StampedFrame f = std::move(pending_[eye].back());
+        pending_[eye].pop_back();
+        const auto s0 = std::chrono::steady_clock::now();
         try {
-            r_.splice(f);
-            ++out.spliced;
-            const int e = int(f.stamp.eye);
-            newest_[e] = std::max(newest_[e], f.stamp.capture_time_ns);
+            const auto marks = r_.splice(f);
+            ++n;
+            newest_[eye] = std::max(newest_[eye], f.stamp.capture_time_ns);
+            InflightEye x;
+            x.rec.eye = f.stamp.eye;
+            x.rec.sequence = f.stamp.sequence;
+            x.rec.capture_ns = f.stamp.capture_time_ns;
+            x.rec.send_ns = f.times.send_ns;
+            x.rec.receive_ns = f.times.receive_ns;
+            x.rec.decoded_ns = f.times.decoded_ns;
+            x.rec.uploaded_ns = marks.uploaded_ns;
+            x.spliced_mark = marks.spliced_mark;
+            spliced.push_back(x);
         } catch (const Error& e) {
             ++rejected_;  // counted by the renderer too; the loop goes on
             spdlog::warn("compositor: {}", e.what());
         }
+        const double cost = elapsed_ms(s0);
+        splice_cost_ms_ = splice_cost_ms_ == 0 ? cost : 0.8 * splice_cost_ms_ + 0.2 * cost;
+        eye ^= 1;
     }
+    return n;
+}
+
+DisplayFrame Compositor::frame(TimeNs now_hint) {
+    const auto t0 = std::chrono::steady_clock::now();
+    resolve();
+    DisplayFrame out;
+    out.index = index_++;
+    if (link_) {
+        for (auto& f : link_->take_frames()) push(f);
+        for (const auto& c : link_->take_command_echoes()) log_.command(c.sampled_ns, c.applied_ns, c.reached_ns);
+    }
+    // Frames that waited too long (newer ones kept overtaking them) are history by now.
+    const TimeNs now0 = now_hint;
+    for (auto& q : pending_)
+        while (!q.empty() && now0 - q.front().stamp.capture_time_ns > cfg_.max_pending_age_ns) {
+            q.pop_front();
+            ++dropped_;
+        }
+    spliced_now_.clear();
+    out.spliced = splice_pending(spliced_now_);
+    out.waiting = pending_[0].size() + pending_[1].size();
 
     // The pose, sampled after the splices so it is as fresh as possible for the render.
+    // `now_hint` is the refresh's start; the splices took part of it.
+    const TimeNs now = now_hint + (cfg_.sample_pose_late ? TimeNs(elapsed_ms(t0) * 1e6) : 0);
     YprDeg raw = pose_.sample(now);
     if (!raw.is_finite()) raw = last_raw_;  // a broken pose source never reaches the renderer
     last_raw_ = raw;
@@ -70,7 +132,7 @@ DisplayFrame Compositor::frame(TimeNs now) {
             // Clamped to the robot's limits here too: the robot never gets a command
             // outside them, whatever the operator's head does.
             if (guard_->command(view, now)) {
-                link_->send_head_command(guard_->target());
+                link_->send_head_command(guard_->target(), now);
                 ++commands_;
             }
         }
@@ -83,13 +145,65 @@ DisplayFrame Compositor::frame(TimeNs now) {
     v.overlays = cfg_.overlays;
     v.display_time_ns = now;
     r_.render(v);
+
+    Inflight inf;
+    inf.rec.index = out.index;
+    inf.rec.direct = cfg_.mode == renderer::ViewMode::Direct;
+    inf.rec.pose_ns = now;
+    inf.rec.newest_capture_ns = {newest_[0], newest_[1]};
+    inf.rec.dt1_ms = log_.recent("dt1");
+    inf.render_mark = r_.mark_gpu();
+    inf.eyes = std::move(spliced_now_);
+    for (auto& e : inf.eyes) e.rec.display_index = out.index;
+    inflight_.push_back(std::move(inf));
+    while (inflight_.size() > 64) {  // a GPU that stopped answering must not grow this
+        inflight_.pop_front();
+        log_.lost("GPU timestamps not answered");
+    }
+
     out.display_ns = now;
     out.hmd = view;
     out.mode = cfg_.mode;
     out.newest_capture_ns[0] = newest_[0];
     out.newest_capture_ns[1] = newest_[1];
-    out.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.frame_ms = elapsed_ms(t0);
     return out;
+}
+
+void Compositor::presented() {
+    if (!inflight_.empty() && inflight_.back().present_mark == 0) inflight_.back().present_mark = r_.mark_gpu();
+}
+
+void Compositor::resolve() {
+    while (!inflight_.empty()) {
+        Inflight& f = inflight_.front();
+        const std::uint64_t last = f.present_mark ? f.present_mark : f.render_mark;
+        const auto presented = r_.gpu_time(last);
+        if (!presented) {
+            if (r_.gpu_mark_pending(last)) return;  // the GPU is not there yet: later
+            log_.lost("GPU timestamp forgotten");
+            inflight_.pop_front();
+            continue;
+        }
+        const auto rendered = r_.gpu_time(f.render_mark);
+        f.rec.rendered_ns = rendered ? *rendered : -1;
+        f.rec.presented_ns = *presented;
+        for (auto& e : f.eyes) {
+            const auto s = r_.gpu_time(e.spliced_mark);
+            e.rec.spliced_ns = s ? *s : -1;
+            e.rec.displayed_ns = *presented;
+            log_.eye_frame(e.rec);
+        }
+        log_.display(f.rec);
+        inflight_.pop_front();
+    }
+}
+
+void Compositor::finish() {
+    r_.wait_idle();
+    resolve();
+    if (!inflight_.empty()) log_.lost("unresolved at the end");
+    inflight_.clear();
 }
 
 }  // namespace panoview::op

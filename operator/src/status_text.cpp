@@ -2,9 +2,29 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <fmt/format.h>
+
 #include <cstring>
 
 namespace panoview::op {
+
+std::vector<std::string> status_lines(const StatusInputs& in) {
+    auto ms = [&](const char* name) {
+        const double v = in.latency ? in.latency->recent(name) : -1;
+        return v < 0 ? std::string("-") : fmt::format("{:.0f}", v);
+    };
+    const bool direct = in.mode == "direct";
+    std::vector<std::string> lines{
+        fmt::format("{}{} | {:.1f} Hz of {:.0f}", in.mode, in.warm_up ? " | warm-up" : "", in.rate_hz, in.refresh_hz),
+        // Hershey fonts have no Greek: dt for the paper's delta-t.
+        fmt::format("dt1 {} dt2 {} dt3 {} ms | perceived {} ms", ms("dt1"), ms("dt2"), ms("dt3"),
+                    ms(direct ? "perceived direct" : "perceived panoramic")),
+        fmt::format("frame age L {} R {} ms | clock {:+.1f} ms", ms("content age left"), ms("content age right"),
+                    in.clock_offset_ms),
+        fmt::format("dropped: {} on the link, {} waiting", in.dropped_link, in.dropped_waiting)};
+    if (!in.shader_error.empty()) lines.push_back("! " + in.shader_error.substr(0, 60));
+    return lines;
+}
 
 Image render_status_panel(const std::vector<std::string>& lines, int width) {
     const int line_h = 22, pad = 8;

@@ -3,14 +3,19 @@
 // and streams guarded head commands back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
+#include "panoview/core/error.hpp"
 #include "panoview/operator/compositor.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
+#include "panoview/operator/view_recorder.hpp"
 #include "panoview/robot/replay_source.hpp"
 
 using namespace panoview;
@@ -49,7 +54,9 @@ TEST_F(Compositor, FramesFlowCommandsStayInsideTheLimitsAndModesSwitch) {
     renderer::PanoramaRenderer r(config(2048, 1024), desc->cameras, HmdProfile::pinhole(320, 240, K.fx * 0.5, 159.5, 119.5));
     // 80 deg of yaw amplitude: far beyond the iCub's 45.
     op::ScriptedMotion motion(op::ScriptedMotion::Kind::Freeform, 80, 1.0, monotonic_now_ns());
-    op::Compositor comp(r, &link, motion, {});
+    op::CompositorConfig cfg;
+    cfg.sample_pose_late = false;  // the pose at exactly the given time, for the recentring check
+    op::Compositor comp(r, &link, motion, cfg);
 
     int spliced = 0, frames = 0;
     const TimeNs end = monotonic_now_ns() + 2500 * kMs;
@@ -94,6 +101,157 @@ TEST_F(Compositor, FramesFlowCommandsStayInsideTheLimitsAndModesSwitch) {
     EXPECT_NEAR(after.hmd.yaw, 0.0, 1e-9);
     EXPECT_NEAR(before.hmd.pitch, after.hmd.pitch, 1e-9);
     EXPECT_EQ(comp.rejected_frames(), 0u);
+}
+
+// Latency at every stage over real sockets with emulated delays each way: every eye
+// frame's stage times are in pipeline order on the operator's clock, Δt2 includes the
+// robot->operator delay, Δt1 the operator->robot delay plus the robot's reach time (here
+// an echo 30 ms after arrival), and direct mode's perceived latency adds Δt1 to the
+// content's age while panoramic mode's is the render's own.
+TEST_F(Compositor, LatencyIsMeasuredAtEveryStage) {
+    robot::ReplaySource src(std::string(PANOVIEW_TEST_ASSET_DIR) + "/demo", 30, 100, monotonic_now_ns());
+    net::RobotEndpoint::Config rc;
+    rc.host = "127.0.0.1";
+    rc.port = 0;
+    rc.description.limits = HeadLimits::icub();
+    rc.description.cameras = src.cameras();
+    rc.link.delay_ms = 35;  // symmetric: a clock sync cannot see an asymmetric path
+    net::RobotEndpoint robot(rc);
+    robot.on_head_command([&](const net::HeadCommand& c) {
+        const TimeNs now = monotonic_now_ns();
+        robot.send_command_echo({c.operator_time_ns, now, now + 30 * kMs});
+    });
+    net::OperatorEndpoint::Config oc;
+    oc.host = "127.0.0.1";
+    oc.port = robot.port();
+    oc.link.delay_ms = 35;
+    net::OperatorEndpoint link(oc);
+    ASSERT_TRUE(link.wait_connected(5'000'000'000));
+    const auto& K = src.cameras()[0].intrinsics;
+    renderer::PanoramaRenderer r(config(1024, 512), src.cameras(), HmdProfile::pinhole(160, 120, K.fx * 0.25, 79.5, 59.5));
+    op::ScriptedMotion motion(op::ScriptedMotion::Kind::Horizontal, 20, 2.0, monotonic_now_ns());
+    std::ostringstream eye_csv, display_csv;
+    op::Compositor comp(r, &link, motion, {}, &eye_csv, &display_csv);
+    const TimeNs start = monotonic_now_ns();
+    while (monotonic_now_ns() - start < 3000 * kMs) {
+        const TimeNs now = monotonic_now_ns();
+        comp.set_mode(now - start < 1500 * kMs ? renderer::ViewMode::Panoramic : renderer::ViewMode::Direct);
+        std::vector<robot::StereoFrame> out;
+        std::vector<robot::EncoderSample> states;
+        src.advance_to(now, out, states);
+        for (const auto& f : out) robot.send_frame(f.eyes[0], &f.eyes[1]);
+        comp.frame(now);
+        comp.presented();
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    comp.finish();
+    const auto& S = comp.latency().series();
+    for (const char* k : {"dt1", "dt2", "dt3", "motion-to-photon", "perceived panoramic", "perceived direct",
+                          "content age left", "capture->displayed"})
+        ASSERT_TRUE(S.count(k) && S.at(k).summary().count > 3) << k;
+    const double dt1 = S.at("dt1").summary().p50, dt2 = S.at("dt2").summary().p50;
+    EXPECT_GE(dt1, 35 + 30 - 3);
+    EXPECT_LT(dt1, 35 + 30 + 300);
+    EXPECT_GE(S.at("dt1 applied").summary().p50, 35 - 3);
+    EXPECT_GE(dt2, 35 - 3);
+    EXPECT_LT(dt2, 35 + 300);
+    EXPECT_GE(S.at("dt3").summary().p50, 0);
+    EXPECT_GE(S.at("perceived direct").summary().p50, dt1 + dt2 - 5);
+    EXPECT_LT(S.at("perceived panoramic").summary().p50, S.at("perceived direct").summary().p50);
+    RecordProperty("dt1_p50_ms", std::to_string(dt1));
+    RecordProperty("dt2_p50_ms", std::to_string(dt2));
+    RecordProperty("dt3_p50_ms", std::to_string(S.at("dt3").summary().p50));
+
+    // The per-frame CSV: stage times in pipeline order (1 ms slack for the GPU clock's
+    // calibration).
+    std::istringstream in(eye_csv.str());
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("eye,sequence,capture_ns,send_ns,receive_ns,decoded_ns,uploaded_ns,spliced_ns,displayed_ns", 0), 0u);
+    int rows = 0;
+    while (std::getline(in, line)) {
+        std::vector<long long> v;
+        std::istringstream f(line.substr(line.find(',') + 1));
+        for (std::string x; std::getline(f, x, ',');) v.push_back(std::atoll(x.c_str()));
+        ASSERT_GE(v.size(), 8u) << line;
+        for (int i = 1; i < 7; ++i) EXPECT_LE(v[i], v[i + 1] + 1'000'000) << "stage " << i << " in " << line;
+        ++rows;
+    }
+    EXPECT_EQ(rows, int(S.at("capture->displayed").summary().count));
+    const std::string shown = display_csv.str();
+    EXPECT_GT(std::count(shown.begin(), shown.end(), '\n'), 20);
+}
+
+// The splice time box: the newest frame first, at least one per refresh however small
+// the box; the oldest dropped when too many wait or when they waited too long.
+TEST_F(Compositor, SplicesNewestFirstWithinTheTimeBox) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, HmdProfile::pinhole(64, 48, cams[0].intrinsics.fx / 10, 31.5, 23.5));
+    op::ScriptedMotion still(op::ScriptedMotion::Kind::Still, 0, 1, 0);
+    op::CompositorConfig cfg;
+    cfg.splice_budget_ms = 1e-6;
+    cfg.max_pending = 8;
+    op::Compositor comp(r, nullptr, still, cfg);
+    const TimeNs now = monotonic_now_ns();
+    const auto img = std::make_shared<Image>(test::smooth_texture(640, 480, 1));
+    for (int i = 0; i < 12; ++i) comp.push(frame(Eye::Left, now - (12 - i) * 10 * kMs, {0, 0, 0}, *img, i));
+    EXPECT_EQ(comp.dropped_frames(), 4u);  // 8 may wait
+    op::DisplayFrame d = comp.frame(now);
+    EXPECT_EQ(d.spliced, 1);
+    EXPECT_EQ(d.waiting, 7u);
+    EXPECT_EQ(r.newest(Eye::Left)->sequence, 11u);
+    EXPECT_EQ(comp.frame(now).spliced, 1);
+    EXPECT_EQ(r.stats().frames_spliced, 2u);
+    // Too old to be worth it: dropped before splicing.
+    comp.push(frame(Eye::Right, now - 5000 * kMs, {0, 0, 0}, *img, 99));
+    d = comp.frame(now + 100 * kMs);
+    EXPECT_EQ(comp.dropped_frames(), 5u);
+    EXPECT_FALSE(r.newest(Eye::Right));
+
+    op::CompositorConfig wide;
+    wide.splice_budget_ms = 1000;
+    op::Compositor all(r, nullptr, still, wide);
+    for (int i = 0; i < 6; ++i) all.push(frame(Eye(i % 2), now + i * kMs, {0, 0, 0}, *img, 100 + i));
+    EXPECT_EQ(all.frame(now).spliced, 6);
+    EXPECT_TRUE(r.newest(Eye::Right));
+    op::CompositorConfig bad;
+    bad.splice_budget_ms = std::nan("");
+    EXPECT_THROW(op::Compositor(r, nullptr, still, bad), Error);
+}
+
+// The recorder writes on its own thread; an unwritable place is a clear error up front,
+// a write failing later stops the recording without stopping anything else.
+TEST(ViewRecorder, WritesOffThreadAndSurvivesFailures) {
+    const auto dir = test::test_output_dir("operator") / "recorder";
+    std::filesystem::remove_all(dir);
+    op::ViewRecorder::Options o;
+    o.png_dir = dir;
+    o.width = 32;
+    o.height = 16;
+    {
+        op::ViewRecorder rec(o);
+        for (int i = 0; i < 3; ++i) rec.add(i, Image(32, 16, PixelFormat::Rgba8));
+        rec.add(9, Image(8, 8, PixelFormat::Rgba8));  // the wrong size: dropped, counted
+        EXPECT_EQ(rec.dropped(), 1u);
+    }
+    EXPECT_TRUE(std::filesystem::exists(dir / "view_000002.png"));
+    o.video = "/nonexistent/dir/hmd.avi";
+    try {
+        op::ViewRecorder bad(o);
+        ADD_FAILURE() << "an unwritable video opened";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/hmd.avi"), std::string::npos) << e.what();
+    }
+    o.video.clear();
+    o.png_dir = dir / "gone";
+    op::ViewRecorder rec(o);
+    std::filesystem::remove_all(o.png_dir);  // the disk goes away mid-run
+    std::filesystem::path blocker = o.png_dir;
+    std::ofstream(blocker) << "a file where the directory was";
+    rec.add(0, Image(32, 16, PixelFormat::Rgba8));
+    for (int i = 0; i < 200 && rec.error().empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_NE(rec.error().find("cannot write"), std::string::npos) << rec.error();
+    rec.add(1, Image(32, 16, PixelFormat::Rgba8));  // ignored now, no crash
 }
 
 TEST_F(Compositor, ScriptedMotionsAndTracks) {

@@ -1,17 +1,20 @@
 #pragma once
-// The operator's display loop core (headless for now; the window, OpenHMD and overlays'
-// text come with the rest of issue #5). One call per display refresh:
+// The operator's display loop core, the same for a window and headless. Per refresh:
 //   1. take the decoded frames the network delivered (never waits) and splice them,
-//      oldest first, up to a per-frame budget (the rest wait for the next refresh);
-//   2. stream the head command if due: the operator's pose through the same safety
-//      guard as the robot's, built from the robot's own description;
-//   3. sample the HMD pose as late as possible and render.
-// It records, per display frame, what was shown and how old it was.
+//      newest first, alternating eyes, within a time box (older ones wait, and the
+//      oldest are dropped when too many wait: fresh content beats complete history);
+//   2. sample the HMD pose as late as possible; stream the head command if due (the
+//      operator's pose, with its sample time, through the same safety guard as the
+//      robot's, built from the robot's own description);
+//   3. render; presented() after the picture went out marks the present.
+// Every stage's time goes to the LatencyLog once the GPU got there (GPU timestamps,
+// never a wait in the loop).
 #include <deque>
 #include <memory>
 #include <optional>
 
 #include "panoview/net/endpoints.hpp"
+#include "panoview/operator/latency.hpp"
 #include "panoview/operator/pose_source.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/robot/head.hpp"
@@ -22,25 +25,43 @@ struct CompositorConfig {
     renderer::ViewMode mode = renderer::ViewMode::Panoramic;
     std::uint32_t overlays = renderer::kOverlayFootprint;
     double command_hz = 30;
-    int max_splices_per_frame = 4;  ///< upload/splice budget per refresh
-    std::size_t max_pending = 16;   ///< frames waiting beyond this are dropped, oldest first
+    double refresh_hz = 75;
+    /// Time box for uploads and splices per refresh (CPU time; at least one splice runs
+    /// when any waits). Negative: a third of the refresh period.
+    double splice_budget_ms = -1;
+    int max_splices_per_frame = 16;  ///< hard cap (a GPU's splices cost the CPU little)
+    std::size_t max_pending = 8;     ///< per eye; beyond it the oldest are dropped
+    TimeNs max_pending_age_ns = 2'000'000'000;  ///< older waiting frames are dropped too
+    /// Sample the pose at frame()'s time plus the splices' duration (as late as possible,
+    /// for a live run); false: exactly at frame()'s time (replays in virtual time, tests).
+    bool sample_pose_late = true;
 };
 
 struct DisplayFrame {
+    std::uint64_t index = 0;
     TimeNs display_ns = 0;       ///< when the pose was sampled (operator clock)
     YprDeg hmd;                  ///< pose rendered (after recentring)
     renderer::ViewMode mode{};
     int spliced = 0;
+    std::size_t waiting = 0;     ///< frames left for later refreshes
     TimeNs newest_capture_ns[2] = {-1, -1};  ///< per eye; -1 before any frame
     double frame_ms = 0;         ///< CPU time of the whole refresh
 };
 
 class Compositor {
 public:
-    /// `link` may be null (a renderer fed by push()).
-    Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* link, PoseSource& pose, CompositorConfig cfg);
+    /// `link` may be null (a renderer fed by push()). The CSV streams (eye_frames.csv,
+    /// frames.csv; may be null) receive one line per completed record.
+    Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* link, PoseSource& pose, CompositorConfig cfg,
+               std::ostream* eye_csv = nullptr, std::ostream* display_csv = nullptr);
 
     DisplayFrame frame(TimeNs now);
+    /// The picture of the last frame() went out (after the window's swap; headless right
+    /// after frame()). Without it, a frame's present is its render.
+    void presented();
+    /// End of the run: waits for the GPU once and completes every record it can.
+    void finish();
+    const LatencyLog& latency() const { return log_; }
     /// Frames from elsewhere (in-process robots, replays).
     void push(const StampedFrame& f);
 
@@ -62,7 +83,25 @@ private:
     net::OperatorEndpoint* link_;
     PoseSource& pose_;
     CompositorConfig cfg_;
-    std::deque<StampedFrame> pending_;
+    struct InflightEye {
+        EyeFrameLatency rec;
+        std::uint64_t spliced_mark = 0;
+    };
+    struct Inflight {
+        DisplayLatency rec;
+        std::uint64_t render_mark = 0, present_mark = 0;
+        std::vector<InflightEye> eyes;
+    };
+    void resolve();
+    int splice_pending(std::vector<InflightEye>& spliced);
+
+    std::array<std::deque<StampedFrame>, 2> pending_;
+    std::deque<Inflight> inflight_;
+    std::vector<InflightEye> spliced_now_;
+    LatencyLog log_;
+    std::uint64_t index_ = 0;
+    int first_eye_ = 0;
+    double splice_cost_ms_ = 0;  ///< running estimate for the time box
     std::optional<robot::SafetyGuard> guard_;  ///< from the robot description, once known
     double yaw_offset_ = 0;
     bool warm_up_pending_ = false;

@@ -5,8 +5,22 @@
 #include <vector>
 
 #include "panoview/core/image.hpp"
+#include "panoview/operator/latency.hpp"
 
 namespace panoview::op {
+
+/// What the status panel says; filled by the display loop from the compositor and link.
+struct StatusInputs {
+    std::string mode;               ///< "panoramic" or "direct"
+    bool warm_up = false;
+    double rate_hz = 0, refresh_hz = 0;
+    double clock_offset_ms = 0;
+    std::uint64_t dropped_link = 0, dropped_waiting = 0;
+    const LatencyLog* latency = nullptr;
+    std::string shader_error;       ///< shown in red when not empty
+};
+/// Mode and rate; Δt1/Δt2/Δt3 and the perceived latency; frame age; drops; errors.
+std::vector<std::string> status_lines(const StatusInputs& in);
 
 Image render_status_panel(const std::vector<std::string>& lines, int width_px = 480);
 

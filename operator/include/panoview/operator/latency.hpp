@@ -1,0 +1,104 @@
+#pragma once
+// Latency at every stage, on the operator's clock (docs/latency.md).
+//
+// Per eye frame: capture -> send -> receive -> decode -> upload -> splice -> displayed
+// (the present of the first display frame rendered after its splice). The paper's
+//   Δt2 = receive - capture       (robot capture and the network)
+//   Δt3 = displayed - receive     (decode, queue, upload, splice, render, present)
+// Per display frame: pose sampled -> rendered -> presented, and the perceived latency of
+// what is on screen:
+//   panoramic: presented - pose sample (the view turns with the head; only unseen
+//              regions wait for the network, which the content age says),
+//   direct:    presented - capture + Δt1 (the head-locked image shows where the operator
+//              looked Δt1 before the robot captured it).
+// Per head command (the robot's echo): Δt1 = head reached the target - pose sample.
+//
+// Pure bookkeeping: records come in complete; the compositor resolves GPU times first.
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "panoview/core/clock.hpp"
+#include "panoview/core/stamped_frame.hpp"
+
+namespace panoview::op {
+
+struct EyeFrameLatency {
+    Eye eye = Eye::Left;
+    std::uint64_t sequence = 0;
+    TimeNs capture_ns = -1, send_ns = -1, receive_ns = -1, decoded_ns = -1;
+    TimeNs uploaded_ns = -1, spliced_ns = -1, displayed_ns = -1;
+    std::uint64_t display_index = 0;  ///< the display frame that first showed it
+};
+
+struct DisplayLatency {
+    std::uint64_t index = 0;
+    bool direct = false;
+    TimeNs pose_ns = -1, rendered_ns = -1, presented_ns = -1;
+    std::array<TimeNs, 2> newest_capture_ns{-1, -1};  ///< per eye, in the atlas at render
+    double dt1_ms = -1;                                 ///< the Δt1 estimate in use (-1: none yet)
+    double motion_to_photon_ms() const { return ns_to_ms(presented_ns - pose_ns); }
+    double content_age_ms(Eye e) const {
+        const TimeNs c = newest_capture_ns[int(e)];
+        return c < 0 ? -1 : ns_to_ms(presented_ns - c);
+    }
+    /// -1 when it cannot be known yet (direct mode before any frame or Δt1).
+    double perceived_ms() const;
+};
+
+/// Count, mean, median, 95th percentile and maximum of one quantity (bounded memory:
+/// the percentiles come from the newest 20000 values).
+class Series {
+public:
+    void add(double v);
+    struct Summary {
+        std::uint64_t count = 0;
+        double mean = 0, p50 = -1, p95 = -1, max = -1;
+    };
+    Summary summary() const;
+    /// Median of the newest `n` values (the live overlay's figure); -1 if none.
+    double recent_median(std::size_t n = 64) const;
+
+private:
+    std::deque<double> values_;
+    std::uint64_t count_ = 0;
+    double sum_ = 0, max_ = -1;
+};
+
+class LatencyLog {
+public:
+    /// CSV streams may be null. Each gets its header line now.
+    LatencyLog(std::ostream* eye_csv = nullptr, std::ostream* display_csv = nullptr);
+
+    void eye_frame(const EyeFrameLatency& f);
+    void display(const DisplayLatency& d);
+    void command(TimeNs sampled_ns, TimeNs applied_ns, TimeNs reached_ns);
+    /// Records that could not be completed (a GPU mark forgotten, a frame never shown).
+    void lost(const std::string& why) { ++lost_[why]; }
+
+    /// Named series: "dt1", "dt1 applied", "dt2", "dt3", "capture->send", "send->receive",
+    /// "receive->decoded", "decoded->uploaded", "uploaded->spliced", "spliced->displayed",
+    /// "capture->displayed", "motion-to-photon", "pose->rendered", "rendered->presented",
+    /// "perceived panoramic", "perceived direct", "content age left", "content age right".
+    const std::map<std::string, Series>& series() const { return series_; }
+    double recent(const std::string& name) const;
+    const std::map<std::string, std::uint64_t>& lost() const { return lost_; }
+
+    /// A human summary, one line per series.
+    std::string format_summary() const;
+    /// The same as JSON (summary.json: tests and the evaluation read it).
+    std::string summary_json() const;
+
+private:
+    void add(const std::string& name, TimeNs from, TimeNs to);
+    std::ostream* eye_csv_;
+    std::ostream* display_csv_;
+    std::map<std::string, Series> series_;
+    std::map<std::string, std::uint64_t> lost_;
+};
+
+}  // namespace panoview::op
