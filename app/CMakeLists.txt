@@ -6,7 +6,7 @@ add_executable(panoview
   demo_data.cpp
   link_commands.cpp)
 target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net panoview::robot panoview::sim panoview::operator
-  CLI11::CLI11 spdlog::spdlog OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
+  CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 target_compile_definitions(panoview PRIVATE
   PANOVIEW_DEFAULT_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
   PANOVIEW_DEFAULT_ASSET_DIR="${PANOVIEW_ASSET_DIR}"

@@ -12,6 +12,7 @@
 #include <future>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "commands.hpp"
@@ -26,7 +27,9 @@
 #include "panoview/operator/compositor.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
 #include "panoview/operator/status_text.hpp"
+#include "panoview/operator/view_recorder.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
+#include "panoview/robot/command_tracker.hpp"
 #include "panoview/robot/replay_source.hpp"
 #include "panoview/robot/video_source.hpp"
 #include "panoview/sim/simulated_robot.hpp"
@@ -175,19 +178,19 @@ void run_robot(const RobotOptions& o) {
 
     // Commands arrive on the network thread; the main loop applies the newest one.
     std::mutex mu;
-    std::optional<YprDeg> pending;
+    std::optional<net::HeadCommand> pending;
     std::uint64_t commands = 0;
     bool warm_up_requested = o.warm_up;
     endpoint.on_head_command([&](const net::HeadCommand& c) {
         std::lock_guard<std::mutex> lk(mu);
-        pending = c.target;
+        pending = c;
         ++commands;
     });
     endpoint.on_control([&](net::ControlCommand c) {
         spdlog::info("robot: control command {}", int(c));
         std::lock_guard<std::mutex> lk(mu);
         if (c == net::ControlCommand::WarmUp) warm_up_requested = true;
-        if (c == net::ControlCommand::Recenter) pending = YprDeg{0, 0, 0};
+        if (c == net::ControlCommand::Recenter) pending = net::HeadCommand{-1, YprDeg{0, 0, 0}};
     });
 
     std::signal(SIGINT, on_signal);
@@ -198,6 +201,7 @@ void run_robot(const RobotOptions& o) {
     std::size_t waypoint = 0;
     TimeNs waypoint_until = 0;
     std::vector<robot::StereoFrame> warm_frames;
+    robot::CommandTracker tracker(r.source->commanded_limits());
     TimeNs next_report = start + 2'000'000'000;
     while (!g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9))) {
         const TimeNs now = monotonic_now_ns();
@@ -220,7 +224,9 @@ void run_robot(const RobotOptions& o) {
                     endpoint.send_control(net::ControlCommand::WarmUpDone);
                 }
             } else if (pending) {
-                r.source->command(*pending, now);
+                // Remembered for Δt1 (not the recentre, which carries no operator time).
+                if (r.source->command(pending->target, now) && pending->operator_time_ns >= 0)
+                    tracker.applied(pending->operator_time_ns, pending->target, now);
                 pending.reset();
             }
         }
@@ -231,7 +237,11 @@ void run_robot(const RobotOptions& o) {
             endpoint.send_frame(f.eyes[0], &f.eyes[1]);
             if (sweep) warm_frames.push_back(f);
         }
-        for (const auto& s : states) endpoint.send_head_state(s.time_ns, s.ypr);
+        for (const auto& s : states) {
+            endpoint.send_head_state(s.time_ns, s.ypr);
+            for (const auto& e : tracker.sample(s.time_ns, s.ypr))
+                endpoint.send_command_echo({e.operator_time_ns, e.applied_ns, e.reached_ns});
+        }
         if (now >= next_report) {
             std::lock_guard<std::mutex> lk(mu);
             std::string guard;
@@ -274,6 +284,9 @@ struct OperatorOptions {
     bool desk = false;
     bool status = true;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
+    double splice_budget_ms = -1;
+    std::string atlas_size = "4096x2048";
+    std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     bool warm_up = false;
     fs::path dump;
     net::LinkConfig link;
@@ -304,6 +317,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     }
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
+    rcfg.atlas = parse_atlas_size(o.atlas_size);
     renderer::PanoramaRenderer r(rcfg, desc.cameras, hmd);
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
@@ -324,22 +338,29 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     op::CompositorConfig ccfg;
     ccfg.mode = renderer::parse_view_mode(o.mode);
     ccfg.command_hz = o.command_hz;
-    op::Compositor comp(r, &link, *pose, ccfg);
-    if (o.warm_up) comp.request_warm_up();  // the robot sweeps, then hands over
+    ccfg.refresh_hz = hmd.refresh_hz;
+    ccfg.splice_budget_ms = o.splice_budget_ms;
     fs::create_directories(o.render_dir);
-    std::unique_ptr<cv::VideoWriter> video;
-    if (!o.video.empty()) {
-        const double fps = hmd.refresh_hz / std::max(1, o.record_every);
-        video = std::make_unique<cv::VideoWriter>(o.video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                                                  cv::Size(hmd.panel_width_px(), hmd.panel_height_px()));
-        if (!video->isOpened()) throw Error("--video", "cannot write " + o.video.string() + " (MJPG in AVI)");
+    std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
+    if (!csv || !eye_csv) throw Error("--render", "cannot write CSV files in " + o.render_dir.string());
+    op::Compositor comp(r, &link, *pose, ccfg, &eye_csv, &csv);
+    if (o.warm_up) comp.request_warm_up();  // the robot sweeps, then hands over
+    // Recording: copied back asynchronously and encoded on the recorder's thread.
+    std::unique_ptr<op::ViewRecorder> recorder;
+    if (o.record_every > 0) {
+        op::ViewRecorder::Options ro;
+        ro.video = o.video;
+        ro.png_dir = o.render_dir;
+        ro.fps = hmd.refresh_hz / o.record_every;
+        ro.width = hmd.panel_width_px();
+        ro.height = hmd.panel_height_px();
+        recorder = std::make_unique<op::ViewRecorder>(ro);
     }
-    std::ofstream csv(o.render_dir / "frames.csv");
-    csv << "display_ns,yaw_deg,pitch_deg,roll_deg,mode,spliced,age_left_ms,age_right_ms,frame_ms\n";
+    std::uint64_t recording_skipped = 0;
     const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
     std::uint64_t n = 0, missed = 0;
-    std::vector<double> ages;
-    spdlog::info("operator: display loop at {} Hz ({}), pose from {}", hmd.refresh_hz, hmd.name, pose->name());
+    spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms", hmd.refresh_hz,
+                 hmd.name, pose->name(), ccfg.splice_budget_ms < 0 ? 1000.0 / hmd.refresh_hz / 3 : ccfg.splice_budget_ms);
     bool status = o.status;
     TimeNs next_status = start, rate_t0 = start;
     std::uint64_t rate_n0 = 0;
@@ -370,44 +391,34 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             }
         }
         if (status && monotonic_now_ns() >= next_status) {
-            // The status panel: mode, rate, link latency, frame age, drops, shader errors.
             const TimeNs now = monotonic_now_ns();
             rate_hz = double(n - rate_n0) / std::max(1e-9, double(now - rate_t0) * 1e-9);
             rate_t0 = now;
             rate_n0 = n;
             const auto st = link.stats();
             const auto* fr = st.channel("frames");
-            const double lat = fr && fr->latency.count("capture->decoded") ? fr->latency.at("capture->decoded").p50_ms : -1;
-            std::vector<std::string> lines{
-                fmt::format("{}{} | {:.1f} Hz of {:.0f}", renderer::view_mode_name(comp.mode()),
-                            comp.in_warm_up() ? " | warm-up" : "", rate_hz, hmd.refresh_hz),
-                fmt::format("link: capture->decoded p50 {:.0f} ms, clock {:+.1f} ms", lat,
-                            ns_to_ms(link.clock_estimate().offset_ns)),
-                fmt::format("dropped: {} on the link, {} waiting", fr ? fr->dropped_total() : 0, comp.dropped_frames())};
-            if (!r.shader_error().empty()) lines.push_back("! " + r.shader_error().substr(0, 60));
-            r.set_hud(op::render_status_panel(lines));
+            op::StatusInputs in;
+            in.mode = renderer::view_mode_name(comp.mode());
+            in.warm_up = comp.in_warm_up();
+            in.rate_hz = rate_hz;
+            in.refresh_hz = hmd.refresh_hz;
+            in.clock_offset_ms = ns_to_ms(link.clock_estimate().offset_ns);
+            in.dropped_link = fr ? fr->dropped_total() : 0;
+            in.dropped_waiting = comp.dropped_frames();
+            in.latency = &comp.latency();
+            in.shader_error = r.shader_error();
+            r.set_hud(op::render_status_panel(op::status_lines(in)));
             next_status = now + 250'000'000;
         }
-        const op::DisplayFrame d = comp.frame(monotonic_now_ns());
+        comp.frame(monotonic_now_ns());
         if (window) {
             window->draw(r.output());
             window->swap();
         }
-        auto age = [&](int e) { return d.newest_capture_ns[e] < 0 ? -1.0 : ns_to_ms(d.display_ns - d.newest_capture_ns[e]); };
-        csv << d.display_ns << ',' << d.hmd.yaw << ',' << d.hmd.pitch << ',' << d.hmd.roll << ','
-            << renderer::view_mode_name(d.mode) << ',' << d.spliced << ',' << age(0) << ',' << age(1) << ',' << d.frame_ms << '\n';
-        if (age(0) >= 0) ages.push_back(age(0));
-        if (o.record_every > 0 && n % std::uint64_t(o.record_every) == 0) {
-            const Image shown = r.read_output();  // recording only: stalls this refresh
-            if (video) {
-                cv::Mat rgba(shown.height, shown.width, CV_8UC4, const_cast<std::uint8_t*>(shown.pixels.data())), bgr;
-                cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-                video->write(bgr);
-            } else {
-                char name[64];
-                std::snprintf(name, sizeof name, "view_%06llu.png", (unsigned long long)n);
-                io::write_image(o.render_dir / name, shown);
-            }
+        comp.presented();
+        if (recorder) {
+            while (auto done = r.poll_output_readback()) recorder->add(done->tag, std::move(done->image));
+            if (n % std::uint64_t(o.record_every) == 0 && !r.start_output_readback(n)) ++recording_skipped;
         }
         next += period;
         const TimeNs now = monotonic_now_ns();
@@ -418,11 +429,45 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             std::this_thread::sleep_for(std::chrono::nanoseconds(next - now));
         }
     }
-    std::sort(ages.begin(), ages.end());
-    spdlog::info("operator: {} display frames, {} refreshes missed, {} frames spliced, {} commands sent; "
-                 "age of the newest left frame p50 {:.1f} ms{}",
-                 n, missed, r.stats().frames_spliced, comp.commands_sent(), ages.empty() ? -1.0 : ages[ages.size() / 2],
+    comp.finish();
+    if (recorder) {
+        for (auto& done : r.drain_output_readbacks()) recorder->add(done.tag, std::move(done.image));
+        const std::uint64_t dropped = recorder->dropped();
+        recorder.reset();  // writes what is queued
+        if (dropped + recording_skipped)
+            spdlog::warn("operator: recording kept up with all but {} pictures ({} copy slots busy, {} writer behind)",
+                         dropped + recording_skipped, recording_skipped, dropped);
+    }
+    const double seconds = double(monotonic_now_ns() - start) * 1e-9;
+    const auto& lat = comp.latency();
+    auto p50 = [&](const char* k) {
+        const auto it = lat.series().find(k);
+        return it == lat.series().end() ? -1.0 : it->second.summary().p50;
+    };
+    spdlog::info("operator: {} display frames ({:.1f} Hz of {:.0f}), {} refreshes missed, {} frames spliced, "
+                 "{} dropped waiting, {} commands sent; p50 dt1 {:.0f} ms, dt2 {:.0f} ms, dt3 {:.0f} ms, "
+                 "content age {:.0f} ms, perceived {:.0f} ms{}",
+                 n, double(n) / seconds, hmd.refresh_hz, missed, r.stats().frames_spliced, comp.dropped_frames(),
+                 comp.commands_sent(), p50("dt1"), p50("dt2"), p50("dt3"), p50("content age left"),
+                 p50(ccfg.mode == renderer::ViewMode::Direct ? "perceived direct" : "perceived panoramic"),
                  link.stats().format());
+    spdlog::info("operator: latency summary (ms, operator clock):\n{}", lat.format_summary());
+    // summary.json: the run's configuration and figures, for tests and the evaluation.
+    nlohmann::json j = nlohmann::json::parse(lat.summary_json());
+    j["display"] = {{"frames", n},
+                    {"seconds", seconds},
+                    {"rate_hz", double(n) / seconds},
+                    {"refresh_hz", hmd.refresh_hz},
+                    {"missed", missed},
+                    {"hmd", hmd.name},
+                    {"mode", o.mode},
+                    {"frames_spliced", r.stats().frames_spliced},
+                    {"frames_rejected", r.stats().frames_rejected},
+                    {"dropped_waiting", comp.dropped_frames()},
+                    {"commands_sent", comp.commands_sent()}};
+    j["link"] = {{"operator_to_robot_delay_ms", o.link.delay_ms}, {"jitter_ms", o.link.jitter_ms}, {"loss", o.link.loss}};
+    if (o.robot_link) j["link"]["robot_to_operator_delay_ms"] = o.robot_link->delay_ms;
+    std::ofstream(o.render_dir / "summary.json") << j.dump(2) << '\n';
 }
 
 void run_operator(const OperatorOptions& o) {
@@ -558,6 +603,11 @@ void add_link_commands(CLI::App& app) {
     sc->add_flag("--warm-up,!--no-warm-up", sim->op.warm_up, "the robot's warm-up sweep first")->capture_default_str();
     sc->add_flag("--window", sim->op.window, "present in a window");
     sc->add_flag("--hot-reload", sim->op.hot_reload, "watch shaders/ and swap edits in between frames");
+    sc->add_option("--atlas-size", sim->op.atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
+    sc->add_option("--splice-budget-ms", sim->op.splice_budget_ms,
+                   "time box for splices per refresh (default a third of the refresh period)");
+    sc->add_option("--fps", sim->robot.fps, "the simulated cameras' frame rate")->capture_default_str();
+    sc->add_flag("--status,!--no-status", sim->op.status, "the status panel")->capture_default_str();
     sc->add_option("--link-delay-ms", sim->robot.link.delay_ms, "emulated one-way delay, each way")->capture_default_str();
     sc->add_option("--link-jitter-ms", sim->robot.link.jitter_ms, "emulated jitter (SD), each way")->capture_default_str();
     sc->add_option("--link-loss", sim->robot.link.loss, "emulated datagram loss, robot -> operator")->capture_default_str();
@@ -566,6 +616,7 @@ void add_link_commands(CLI::App& app) {
         SimOptions s = *sim;
         s.op.link.delay_ms = s.robot.link.delay_ms;
         s.op.link.jitter_ms = s.robot.link.jitter_ms;
+        s.op.robot_link = s.robot.link;
         if (!s.op.video.empty()) fs::create_directories(s.op.video.parent_path().empty() ? fs::path(".") : s.op.video.parent_path());
         run_sim(s);
     });
@@ -623,6 +674,9 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_option("--video", o->video, "--render: write the recorded refreshes as an MJPG .avi instead of PNGs");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
+    oc->add_option("--atlas-size", o->atlas_size, "--render: panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
+    oc->add_option("--splice-budget-ms", o->splice_budget_ms,
+                   "--render: time box for splices per refresh (default a third of the refresh period)");
     add_link_options(oc, o->link, "operator -> robot");
     oc->callback([o] { run_operator(*o); });
 }

@@ -1,7 +1,10 @@
 #include "paths.hpp"
 
 #include <cstdlib>
+#include <sstream>
 #include <string>
+
+#include "panoview/core/error.hpp"
 
 namespace panoview::app {
 
@@ -20,6 +23,16 @@ fs::path hmd_profile_path(const std::string& s) {
     std::error_code ec;
     if (p.has_extension() || fs::exists(p, ec)) return p;
     return asset_dir() / "hmd" / (s + ".json");
+}
+
+AtlasSize parse_atlas_size(const std::string& s) {
+    AtlasSize a;
+    char x = 0;
+    std::istringstream in(s);
+    if (!(in >> a.width >> x >> a.height) || x != 'x' || !in.eof() || a.width < 16 || a.height < 8 ||
+        a.width > 16384 || a.height > 16384)
+        throw Error("--atlas-size", "'" + s + "' is not WIDTHxHEIGHT (16x8 .. 16384x16384)");
+    return a;
 }
 
 }  // namespace panoview::app

@@ -1,5 +1,8 @@
 #pragma once
 #include <filesystem>
+#include <string>
+
+#include "panoview/core/panorama_geometry.hpp"
 
 namespace panoview::app {
 
@@ -9,5 +12,7 @@ std::filesystem::path shader_dir();
 std::filesystem::path asset_dir();
 /// An HMD profile by name (assets/hmd/NAME.json) or by path.
 std::filesystem::path hmd_profile_path(const std::string& name_or_path);
+/// "WIDTHxHEIGHT" (the --atlas-size options); throws panoview::Error naming the text.
+AtlasSize parse_atlas_size(const std::string& s);
 
 }  // namespace panoview::app

@@ -36,15 +36,6 @@ struct RenderOptions {
     bool gl_debug = false;
 };
 
-AtlasSize parse_size(const std::string& s) {
-    AtlasSize a;
-    char x = 0;
-    std::istringstream in(s);
-    if (!(in >> a.width >> x >> a.height) || x != 'x' || !in.eof())
-        throw Error("--atlas-size", "'" + s + "' is not WIDTHxHEIGHT");
-    return a;
-}
-
 void run_render(const RenderOptions& o) {
     const fs::path index = o.index.empty() ? o.frames_dir / "index.csv" : o.index;
     const fs::path lcam = o.left_camera.empty() ? o.frames_dir / "left.yaml" : o.left_camera;
@@ -61,7 +52,7 @@ void run_render(const RenderOptions& o) {
     spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
 
     renderer::RendererConfig cfg;
-    cfg.atlas = parse_size(o.atlas_size);
+    cfg.atlas = parse_atlas_size(o.atlas_size);
     cfg.sphere_radius_m = o.radius;
     cfg.shader_dir = shader_dir();
     cfg.shader_backend = gl::parse_backend(o.backend);

@@ -81,10 +81,13 @@ add_test(NAME cli.operator_display_loop
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47813 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_display.cmake)
 set_tests_properties(cli.operator_display_loop PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47813)
-add_test(NAME cli.sim_all_in_one
-  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_allinone.cmake)
-set_tests_properties(cli.sim_all_in_one PROPERTIES LABELS "gl;net")
+# RUN_SERIAL: these check that the display loop keeps its rate, which needs the machine.
+foreach(mode panoramic direct)
+  add_test(NAME cli.sim_all_in_one_${mode}
+    COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DMODE=${mode}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_allinone.cmake)
+  set_tests_properties(cli.sim_all_in_one_${mode} PROPERTIES LABELS "gl;net" RUN_SERIAL TRUE)
+endforeach()
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

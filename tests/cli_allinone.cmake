@@ -1,15 +1,64 @@
-# panoview sim: robot, emulated link and operator in one process, headless, with a video.
-set(dir "${OUT}/cli_allinone")
+# panoview sim: robot, emulated link and operator in one process, headless, in one mode
+# (MODE): frames flow, the display loop keeps its rate at a reduced resolution (the DK2
+# at quarter resolution, 30 Hz, a 2048x1024 atlas), and the summary's latencies are
+# plausible and consistent with the configured 60 ms each way.
+set(dir "${OUT}/cli_allinone_${MODE}")
 file(REMOVE_RECURSE "${dir}")
-execute_process(COMMAND "${PANOVIEW}" sim --duration 4 --no-warm-up --hmd undistorted --out "${dir}" --video "${dir}/hmd.avi"
+set(delay 60)
+execute_process(COMMAND "${PANOVIEW}" sim --duration 6 --no-warm-up --mode ${MODE} --hmd dk2-quarter
+  --atlas-size 2048x1024 --fps 15 --link-delay-ms ${delay} --link-jitter-ms 5 --record-every 10
+  --out "${dir}" --video "${dir}/hmd.avi"
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "panoview sim failed (${rc}):\n${out}${err}")
 endif()
-if(NOT "${err}" MATCHES "operator: [1-9][0-9]* display frames, [0-9]+ refreshes missed, [1-9][0-9]* frames spliced")
+if(NOT "${err}" MATCHES "operator: [1-9][0-9]* display frames \\([0-9.]+ Hz of 30\\), [0-9]+ refreshes missed, [1-9][0-9]* frames spliced")
   message(FATAL_ERROR "no display-loop summary in:\n${err}")
 endif()
 file(SIZE "${dir}/hmd.avi" size)
 if(size LESS 10000)
   message(FATAL_ERROR "the video ${dir}/hmd.avi is missing or empty")
+endif()
+foreach(f frames.csv eye_frames.csv summary.json)
+  if(NOT EXISTS "${dir}/${f}")
+    message(FATAL_ERROR "${dir}/${f} missing")
+  endif()
+endforeach()
+
+file(READ "${dir}/summary.json" j)
+function(p50 var key)
+  string(JSON v ERROR_VARIABLE e GET "${j}" latency_ms "${key}" p50)
+  if(e)
+    message(FATAL_ERROR "summary.json has no p50 of '${key}': ${e}\n${j}")
+  endif()
+  set(${var} ${v} PARENT_SCOPE)
+endfunction()
+function(check what value lo hi)
+  if(value LESS lo OR value GREATER hi)
+    message(FATAL_ERROR "${what} = ${value}, expected within [${lo}, ${hi}]\n${j}\n${err}")
+  endif()
+  message(STATUS "${what} = ${value} (expected [${lo}, ${hi}])")
+endfunction()
+
+string(JSON rate GET "${j}" display rate_hz)
+string(JSON spliced GET "${j}" display frames_spliced)
+# Decoupled from the network: 30 Hz less what llvmpipe's scheduling noise costs.
+check("display rate (Hz)" ${rate} 24 31)
+check("frames spliced" ${spliced} 40 100000)
+p50(dt1 "dt1")
+p50(dt2 "dt2")
+p50(dt3 "dt3")
+# Δt1: the operator->robot delay plus the head's travel; Δt2: capture, encode and the
+# robot->operator delay; Δt3: decode to display, a few refreshes at most.
+check("dt1 p50 (ms)" ${dt1} ${delay} 1500)
+check("dt2 p50 (ms)" ${dt2} ${delay} 600)
+check("dt3 p50 (ms)" ${dt3} 0 400)
+if(MODE STREQUAL "panoramic")
+  p50(perceived "perceived panoramic")
+  # The view follows the head at render speed, whatever the link.
+  check("perceived panoramic p50 (ms)" ${perceived} 0 150)
+else()
+  p50(perceived "perceived direct")
+  math(EXPR lo "2 * ${delay}")
+  check("perceived direct p50 (ms)" ${perceived} ${lo} 3000)
 endif()
