@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <algorithm>
@@ -278,6 +279,7 @@ struct OperatorOptions {
     int record_every = 15;
     bool hot_reload = false;
     bool window = false;
+    bool window_fallback = false;  ///< a window was not asked for: headless if none opens
     int monitor = -1;
     bool openhmd = false;
     int openhmd_index = -1;
@@ -285,6 +287,7 @@ struct OperatorOptions {
     bool status = true;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     double splice_budget_ms = -1;
+    std::vector<std::string> overlays{"footprint"};
     std::string atlas_size = "4096x2048";
     std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     bool warm_up = false;
@@ -308,10 +311,16 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         wo.height = hmd.panel_height_px();
         wo.monitor = o.monitor;
         wo.title = "panoview operator: " + desc.robot_name;
-        window = std::make_unique<gl::Window>(wo);
-        spdlog::info("operator: GL driver (window): {}", window->info().summary());
-        spdlog::info("operator: keys: M mode, R recentre, W warm-up, F footprint, A age tint, S status, Esc quit");
-    } else {
+        try {
+            window = std::make_unique<gl::Window>(wo);
+            spdlog::info("operator: GL driver (window): {}", window->info().summary());
+            spdlog::info("operator: keys: M mode, R recentre, W warm-up, F footprint, A age tint, S status, Esc quit");
+        } catch (const Error& e) {
+            if (!o.window_fallback) throw;
+            spdlog::warn("operator: no window ({}); running headless", e.what());
+        }
+    }
+    if (!window) {
         headless = std::make_unique<gl::HeadlessContext>();
         spdlog::info("operator: GL driver ({}): {}", headless->platform(), headless->info().summary());
     }
@@ -324,7 +333,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     std::unique_ptr<op::PoseSource> pose;
     op::DeskPose* desk = nullptr;
     if (o.desk) {
-        if (!o.window) throw Error("--desk", "mouse and keyboard need --window");
+        if (!window) throw Error("--desk", "mouse and keyboard need a window (--window)");
         auto d = std::make_unique<op::DeskPose>();
         desk = d.get();
         pose = std::move(d);
@@ -339,6 +348,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     ccfg.mode = renderer::parse_view_mode(o.mode);
     ccfg.command_hz = o.command_hz;
     ccfg.refresh_hz = hmd.refresh_hz;
+    ccfg.overlays = renderer::parse_overlays(o.overlays);
     ccfg.splice_budget_ms = o.splice_budget_ms;
     fs::create_directories(o.render_dir);
     std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
@@ -544,6 +554,7 @@ void run_operator(const OperatorOptions& o) {
 struct SimOptions {
     RobotOptions robot;
     OperatorOptions op;
+    bool headless = false;
 };
 
 void run_sim(SimOptions s) {
@@ -601,8 +612,10 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--amplitude", sim->op.amplitude_deg, "motion amplitude (degrees)")->capture_default_str();
     sc->add_option("--period", sim->op.period_s, "motion period (seconds)")->capture_default_str();
     sc->add_flag("--warm-up,!--no-warm-up", sim->op.warm_up, "the robot's warm-up sweep first")->capture_default_str();
-    sc->add_flag("--window", sim->op.window, "present in a window");
+    sc->add_flag("--window", sim->op.window, "present in a window (the default when $DISPLAY is set)");
+    sc->add_flag("--headless", sim->headless, "no window even with a display");
     sc->add_flag("--hot-reload", sim->op.hot_reload, "watch shaders/ and swap edits in between frames");
+    sc->add_option("--overlay", sim->op.overlays, "footprint, age, none (F and A toggle)")->delimiter(',')->capture_default_str();
     sc->add_option("--atlas-size", sim->op.atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     sc->add_option("--splice-budget-ms", sim->op.splice_budget_ms,
                    "time box for splices per refresh (default a third of the refresh period)");
@@ -617,6 +630,10 @@ void add_link_commands(CLI::App& app) {
         s.op.link.delay_ms = s.robot.link.delay_ms;
         s.op.link.jitter_ms = s.robot.link.jitter_ms;
         s.op.robot_link = s.robot.link;
+        // Windowed when there is a display, headless when there is none.
+        const char* display = std::getenv("DISPLAY");
+        if (s.headless) s.op.window = false;
+        else if (!s.op.window && display && *display) s.op.window = s.op.window_fallback = true;
         if (!s.op.video.empty()) fs::create_directories(s.op.video.parent_path().empty() ? fs::path(".") : s.op.video.parent_path());
         run_sim(s);
     });
@@ -674,6 +691,9 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_option("--video", o->video, "--render: write the recorded refreshes as an MJPG .avi instead of PNGs");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
+    oc->add_option("--overlay", o->overlays, "--render: footprint, age, none (F and A toggle)")
+        ->delimiter(',')
+        ->capture_default_str();
     oc->add_option("--atlas-size", o->atlas_size, "--render: panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     oc->add_option("--splice-budget-ms", o->splice_budget_ms,
                    "--render: time box for splices per refresh (default a third of the refresh period)");

@@ -75,14 +75,7 @@ void run_render(const RenderOptions& o) {
     vp.hmd = view;
     vp.mode = renderer::parse_view_mode(o.mode);
     vp.display_time_ns = o.display_time_ns >= 0 ? o.display_time_ns : newest;
-    for (const auto& ov : o.overlays) {
-        if (ov == "footprint")
-            vp.overlays |= renderer::kOverlayFootprint;
-        else if (ov == "age")
-            vp.overlays |= renderer::kOverlayAgeTint;
-        else if (ov != "none")
-            throw Error("--overlay", "unknown overlay '" + ov + "' (footprint, age, none)");
-    }
+    vp.overlays = renderer::parse_overlays(o.overlays);
     r.render(vp);
     gl::finish();
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -88,6 +88,12 @@ foreach(mode panoramic direct)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_allinone.cmake)
   set_tests_properties(cli.sim_all_in_one_${mode} PROPERTIES LABELS "gl;net" RUN_SERIAL TRUE)
 endforeach()
+if(PANOVIEW_XVFB_RUN)
+  add_test(NAME cli.sim_window_under_xvfb
+    COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DMODE=panoramic
+            -DXVFB_RUN=${PANOVIEW_XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_allinone.cmake)
+  set_tests_properties(cli.sim_window_under_xvfb PROPERTIES LABELS "gl;net")
+endif()
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

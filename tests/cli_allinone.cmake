@@ -2,10 +2,23 @@
 # (MODE): frames flow, the display loop keeps its rate at a reduced resolution (the DK2
 # at quarter resolution, 30 Hz, a 2048x1024 atlas), and the summary's latencies are
 # plausible and consistent with the configured 60 ms each way.
-set(dir "${OUT}/cli_allinone_${MODE}")
+# With XVFB_RUN the same run goes to a window under Xvfb (what `panoview sim` does when
+# $DISPLAY is set); rendering into a window and blitting costs llvmpipe more, so the rate
+# checked there is only that frames keep being presented.
+set(name "${MODE}")
+set(launch "")
+set(window --headless)
+set(min_rate 24)
+if(XVFB_RUN)
+  set(name "${MODE}_window")
+  set(launch ${XVFB_RUN} -a -s "-screen 0 1280x720x24")
+  set(window "")
+  set(min_rate 5)
+endif()
+set(dir "${OUT}/cli_allinone_${name}")
 file(REMOVE_RECURSE "${dir}")
 set(delay 60)
-execute_process(COMMAND "${PANOVIEW}" sim --duration 6 --no-warm-up --mode ${MODE} --hmd dk2-quarter
+execute_process(COMMAND ${launch} "${PANOVIEW}" sim --duration 6 --no-warm-up --mode ${MODE} ${window} --hmd dk2-quarter
   --atlas-size 2048x1024 --fps 15 --link-delay-ms ${delay} --link-jitter-ms 5 --record-every 10
   --out "${dir}" --video "${dir}/hmd.avi"
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -14,6 +27,9 @@ if(NOT rc EQUAL 0)
 endif()
 if(NOT "${err}" MATCHES "operator: [1-9][0-9]* display frames \\([0-9.]+ Hz of 30\\), [0-9]+ refreshes missed, [1-9][0-9]* frames spliced")
   message(FATAL_ERROR "no display-loop summary in:\n${err}")
+endif()
+if(XVFB_RUN AND NOT "${err}" MATCHES "operator: GL driver \\(window\\)")
+  message(FATAL_ERROR "expected a window under Xvfb:\n${err}")
 endif()
 file(SIZE "${dir}/hmd.avi" size)
 if(size LESS 10000)
@@ -43,7 +59,7 @@ endfunction()
 string(JSON rate GET "${j}" display rate_hz)
 string(JSON spliced GET "${j}" display frames_spliced)
 # Decoupled from the network: 30 Hz less what llvmpipe's scheduling noise costs.
-check("display rate (Hz)" ${rate} 24 31)
+check("display rate (Hz)" ${rate} ${min_rate} 31)
 check("frames spliced" ${spliced} 40 100000)
 p50(dt1 "dt1")
 p50(dt2 "dt2")

@@ -27,6 +27,19 @@ ViewMode parse_view_mode(const std::string& s) {
     throw Error("view mode", "unknown mode '" + s + "' (expected panoramic or direct)");
 }
 
+std::uint32_t parse_overlays(const std::vector<std::string>& names) {
+    std::uint32_t bits = kOverlayNone;
+    for (const auto& ov : names) {
+        if (ov == "footprint")
+            bits |= kOverlayFootprint;
+        else if (ov == "age")
+            bits |= kOverlayAgeTint;
+        else if (ov != "none")
+            throw Error("--overlay", "unknown overlay '" + ov + "' (footprint, age, none)");
+    }
+    return bits;
+}
+
 namespace {
 // SPIR-V where the driver takes it (ARB_gl_spirv), GLSL source otherwise.
 gl::ShaderBackend usable_backend(gl::ShaderBackend wanted) {

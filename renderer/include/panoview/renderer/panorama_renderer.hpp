@@ -26,6 +26,8 @@ namespace panoview::renderer {
 enum class ViewMode { Panoramic, Direct };
 const char* view_mode_name(ViewMode m);
 ViewMode parse_view_mode(const std::string& s);
+/// "footprint", "age", "none" -> overlay bits (pass_params.hpp); throws naming a bad one.
+std::uint32_t parse_overlays(const std::vector<std::string>& names);
 
 struct RendererConfig {
     AtlasSize atlas{4096, 2048};
