@@ -24,6 +24,7 @@
 #include "panoview/gl/gl.hpp"
 #include "panoview/gl/window.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
+#include "panoview/io/recording.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/compositor.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
@@ -288,6 +289,7 @@ struct OperatorOptions {
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     double splice_budget_ms = -1;
     std::vector<std::string> overlays{"footprint"};
+    fs::path record;  ///< --render: record the run here (docs/recording.md)
     std::string atlas_size = "4096x2048";
     std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     bool warm_up = false;
@@ -354,6 +356,26 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
     if (!csv || !eye_csv) throw Error("--render", "cannot write CSV files in " + o.render_dir.string());
     op::Compositor comp(r, &link, *pose, ccfg, &eye_csv, &csv);
+    std::unique_ptr<io::RecordingWriter> recording;
+    if (!o.record.empty()) {
+        io::RecordingWriter::Options wo;
+        wo.dir = o.record;
+        wo.cameras = desc.cameras;
+        wo.hmd_profile_file = hmd_profile_path(o.hmd);
+        nlohmann::json run;
+        run["robot"] = {{"name", desc.robot_name},
+                        {"limits_deg", {desc.limits.yaw_min, desc.limits.yaw_max, desc.limits.pitch_min,
+                                        desc.limits.pitch_max, desc.limits.roll_min, desc.limits.roll_max}},
+                        {"frame_rate_hz", desc.frame_rate_hz},
+                        {"encoder_rate_hz", desc.encoder_rate_hz}};
+        run["operator"] = {{"hmd", hmd.name},   {"mode", o.mode},           {"pose", pose->name()},
+                           {"command_hz", o.command_hz}, {"atlas", o.atlas_size}, {"link_delay_ms", o.link.delay_ms},
+                           {"link_jitter_ms", o.link.jitter_ms}, {"link_loss", o.link.loss}};
+        wo.meta_json = run.dump();
+        recording = std::make_unique<io::RecordingWriter>(wo);
+        comp.set_recorder(recording.get());
+        spdlog::info("operator: recording to {}", o.record.string());
+    }
     if (o.warm_up) comp.request_warm_up();  // the robot sweeps, then hands over
     // Recording: copied back asynchronously and encoded on the recorder's thread.
     std::unique_ptr<op::ViewRecorder> recorder;
@@ -440,6 +462,14 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         }
     }
     comp.finish();
+    if (recording) {
+        comp.set_recorder(nullptr);
+        recording->flush();
+        spdlog::info("operator: recorded {} frames to {}{}{}", recording->frames_written(), o.record.string(),
+                     recording->frames_dropped() ? fmt::format(" ({} dropped: the disk was behind)", recording->frames_dropped()) : "",
+                     recording->error().empty() ? "" : " until: " + recording->error());
+        recording.reset();
+    }
     if (recorder) {
         for (auto& done : r.drain_output_readbacks()) recorder->add(done.tag, std::move(done.image));
         const std::uint64_t dropped = recorder->dropped();
@@ -615,6 +645,7 @@ void add_link_commands(CLI::App& app) {
     sc->add_flag("--window", sim->op.window, "present in a window (the default when $DISPLAY is set)");
     sc->add_flag("--headless", sim->headless, "no window even with a display");
     sc->add_flag("--hot-reload", sim->op.hot_reload, "watch shaders/ and swap edits in between frames");
+    sc->add_option("--record", sim->op.record, "record the run into this directory (panoview replay reads it)");
     sc->add_option("--overlay", sim->op.overlays, "footprint, age, none (F and A toggle)")->delimiter(',')->capture_default_str();
     sc->add_option("--atlas-size", sim->op.atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     sc->add_option("--splice-budget-ms", sim->op.splice_budget_ms,
@@ -691,6 +722,7 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--monitor", o->monitor, "--window: full screen on this monitor (the HMD's, in extended mode)");
     oc->add_option("--video", o->video, "--render: write the recorded refreshes as an MJPG .avi instead of PNGs");
     oc->add_flag("--hot-reload", o->hot_reload, "--render: watch shaders/ and swap edits in between frames");
+    oc->add_option("--record", o->record, "--render: record the run into this directory (panoview replay reads it)");
     oc->add_option("--overlay", o->overlays, "--render: footprint, age, none (F and A toggle)")
         ->delimiter(',')
         ->capture_default_str();

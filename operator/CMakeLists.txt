@@ -2,7 +2,7 @@
 # operator's pose sources. Depends on renderer, net and robot (for the safety guard).
 pkg_check_modules(OPENHMD REQUIRED IMPORTED_TARGET openhmd)
 add_library(panoview_operator STATIC src/compositor.cpp src/pose_source.cpp src/openhmd_pose.cpp src/status_text.cpp
-  src/latency.cpp src/view_recorder.cpp)
+  src/latency.cpp src/view_recorder.cpp src/replay.cpp)
 add_library(panoview::operator ALIAS panoview_operator)
 target_include_directories(panoview_operator PUBLIC include)
 target_link_libraries(panoview_operator PUBLIC panoview::renderer panoview::net panoview::robot panoview::io

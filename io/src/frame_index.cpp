@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "panoview/core/error.hpp"
@@ -34,7 +35,8 @@ const char* kColumns[] = {"eye", "capture_time_ns", "yaw_deg", "pitch_deg", "rol
 
 }  // namespace
 
-std::vector<FrameRecord> read_frame_index(const fs::path& index_csv, const HeadLimits& lim) {
+std::vector<FrameRecord> read_frame_index(const fs::path& index_csv, const HeadLimits& lim,
+                                          std::vector<std::string>* problems) {
     const std::string file = index_csv.string();
     std::ifstream in(index_csv);
     if (!in) throw Error("frame index " + file, "cannot open");
@@ -58,6 +60,7 @@ std::vector<FrameRecord> read_frame_index(const fs::path& index_csv, const HeadL
                                            "' (expected eye,capture_time_ns,yaw_deg,pitch_deg,roll_deg,image)");
             continue;
         }
+        try {
         if (cells.size() != col.size())
             throw Error(where, "has " + std::to_string(cells.size()) + " columns, the header has " +
                                    std::to_string(col.size()));
@@ -102,23 +105,58 @@ std::vector<FrameRecord> read_frame_index(const fs::path& index_csv, const HeadL
         const std::string& img = cell("image");
         if (img.empty()) throw Error(where, "image path is empty");
         r.image = fs::path(img).is_absolute() ? fs::path(img) : dir / img;
-        r.stamp.sequence = seq[static_cast<int>(r.stamp.eye)]++;
+        auto integer = [&](const char* name, std::int64_t lo) -> std::optional<std::int64_t> {
+            if (!col.count(name)) return std::nullopt;
+            const std::string& s = cell(name);
+            std::int64_t v = 0;
+            auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+            if (ec != std::errc() || p != s.data() + s.size() || v < lo)
+                throw Error(where, std::string(name) + " '" + s + "' is not an integer >= " + std::to_string(lo));
+            return v;
+        };
+        const int e = static_cast<int>(r.stamp.eye);
+        r.stamp.sequence = seq[e]++;
+        if (const auto v = integer("sequence", 0)) r.stamp.sequence = std::uint64_t(*v);
+        if (const auto v = integer("send_ns", -1)) r.times.send_ns = *v;
+        if (const auto v = integer("receive_ns", -1)) r.times.receive_ns = *v;
+        if (const auto v = integer("decoded_ns", -1)) r.times.decoded_ns = *v;
+        if (const auto v = integer("display_index", -1)) r.display_index = *v;
         out.push_back(std::move(r));
+        } catch (const Error& err) {
+            if (!problems) throw;
+            problems->push_back(err.what());
+        }
     }
     if (col.empty()) throw Error("frame index " + file, "is empty (no header line)");
     return out;
 }
 
-void write_frame_index(const fs::path& index_csv, const std::vector<FrameRecord>& records) {
+std::string frame_index_header(bool extended) {
+    return extended ? "eye,capture_time_ns,yaw_deg,pitch_deg,roll_deg,image,sequence,send_ns,receive_ns,decoded_ns,"
+                      "display_index\n"
+                    : "eye,capture_time_ns,yaw_deg,pitch_deg,roll_deg,image\n";
+}
+
+std::string frame_index_line(const FrameRecord& r, const fs::path& dir, bool extended) {
+    std::ostringstream out;
+    out.precision(17);
+    out << eye_name(r.stamp.eye) << ',' << r.stamp.capture_time_ns << ',' << r.stamp.head.yaw << ','
+        << r.stamp.head.pitch << ',' << r.stamp.head.roll << ','
+        << (r.image.is_absolute() ? fs::relative(r.image, dir) : r.image).string();
+    if (extended)
+        out << ',' << r.stamp.sequence << ',' << r.times.send_ns << ',' << r.times.receive_ns << ','
+            << r.times.decoded_ns << ',' << r.display_index;
+    out << '\n';
+    return out.str();
+}
+
+void write_frame_index(const fs::path& index_csv, const std::vector<FrameRecord>& records, bool extended) {
     std::ofstream out(index_csv);
     if (!out) throw Error("frame index " + index_csv.string(), "cannot write");
-    out << "eye,capture_time_ns,yaw_deg,pitch_deg,roll_deg,image\n";
-    out.precision(10);
+    out << frame_index_header(extended);
     const fs::path dir = index_csv.parent_path();
-    for (const auto& r : records) {
-        out << eye_name(r.stamp.eye) << ',' << r.stamp.capture_time_ns << ',' << r.stamp.head.yaw << ','
-            << r.stamp.head.pitch << ',' << r.stamp.head.roll << ',' << fs::relative(r.image, dir).string() << '\n';
-    }
+    for (const auto& r : records) out << frame_index_line(r, dir, extended);
+    if (!out) throw Error("frame index " + index_csv.string(), "write failed");
 }
 
 }  // namespace panoview::io

@@ -35,6 +35,7 @@ struct OperatorEndpoint::Impl {
     bool is_connected = false;
     std::optional<HeadState> head_state;
     std::deque<OperatorEndpoint::CommandRoundTrip> echoes;
+    std::deque<HeadState> head_states;  ///< every one since the last take, for recordings
     std::array<std::deque<StampedFrame>, 2> ready;
 
     Reassembler reassembler;  // network thread
@@ -283,6 +284,8 @@ struct OperatorEndpoint::Impl {
             head_state_stats.latency("sample->receive", now - mapped.time_ns);
             std::lock_guard<std::mutex> lk(mu);
             head_state = mapped;
+            head_states.push_back(mapped);
+            while (head_states.size() > 4096) head_states.pop_front();
         } else if (auto* echo = std::get_if<CommandEcho>(&m)) {
             commands.packet(n);
             if (!echo_filter.accept(h.seq)) {
@@ -329,6 +332,9 @@ struct OperatorEndpoint::Impl {
                 try {
                     if (e.encoding == ImageEncoding::Jpeg) {
                         f.image = std::make_shared<Image>(codec.decode(e.data.data(), e.data.size(), e.width, e.height));
+                        auto enc = std::make_shared<EncodedImage>();
+                        enc->bytes = std::move(e.data);  // kept for recordings: no re-encode
+                        f.encoded = std::move(enc);
                     } else {
                         auto img = std::make_shared<Image>(e.width, e.height, PixelFormat::Bgr8);
                         img->pixels = std::move(e.data);
@@ -448,6 +454,13 @@ std::vector<OperatorEndpoint::CommandRoundTrip> OperatorEndpoint::take_command_e
     std::lock_guard<std::mutex> lk(impl_->mu);
     std::vector<CommandRoundTrip> out(impl_->echoes.begin(), impl_->echoes.end());
     impl_->echoes.clear();
+    return out;
+}
+
+std::vector<HeadState> OperatorEndpoint::take_head_states() {
+    std::lock_guard<std::mutex> lk(impl_->mu);
+    std::vector<HeadState> out(impl_->head_states.begin(), impl_->head_states.end());
+    impl_->head_states.clear();
     return out;
 }
 

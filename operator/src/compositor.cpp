@@ -37,6 +37,7 @@ void Compositor::push(const StampedFrame& f) {
     auto& q = pending_[e];
     q.push_back(f);
     while (q.size() > cfg_.max_pending) {
+        retire(q.front(), -1);
         q.pop_front();
         ++dropped_;
     }
@@ -67,6 +68,7 @@ int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
         const auto s0 = std::chrono::steady_clock::now();
         try {
             const auto marks = r_.splice(f);
+            retire(f, std::int64_t(index_ - 1));  // frame() numbered this refresh already
             ++n;
             newest_[eye] = std::max(newest_[eye], f.stamp.capture_time_ns);
             InflightEye x;
@@ -80,6 +82,7 @@ int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
             x.spliced_mark = marks.spliced_mark;
             spliced.push_back(x);
         } catch (const Error& e) {
+            retire(f, -1);
             ++rejected_;  // counted by the renderer too; the loop goes on
             spdlog::warn("compositor: {}", e.what());
         }
@@ -98,11 +101,21 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     if (link_) {
         for (auto& f : link_->take_frames()) push(f);
         for (const auto& c : link_->take_command_echoes()) log_.command(c.sampled_ns, c.applied_ns, c.reached_ns);
+        const auto states = link_->take_head_states();
+        if (rec_) {
+            for (const auto& h : states) rec_->head_state(h.time_ns, h.ypr);
+            if (now_hint >= next_clock_record_) {
+                const auto c = link_->clock_estimate();
+                rec_->clock(now_hint, c.offset_ns, c.rtt_ns, c.valid);
+                next_clock_record_ = now_hint + 1'000'000'000;
+            }
+        }
     }
     // Frames that waited too long (newer ones kept overtaking them) are history by now.
     const TimeNs now0 = now_hint;
     for (auto& q : pending_)
         while (!q.empty() && now0 - q.front().stamp.capture_time_ns > cfg_.max_pending_age_ns) {
+            retire(q.front(), -1);
             q.pop_front();
             ++dropped_;
         }
@@ -133,6 +146,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
             // outside them, whatever the operator's head does.
             if (guard_->command(view, now)) {
                 link_->send_head_command(guard_->target(), now);
+                if (rec_) rec_->command(now, guard_->target());
                 ++commands_;
             }
         }
@@ -145,6 +159,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     v.overlays = cfg_.overlays;
     v.display_time_ns = now;
     r_.render(v);
+    if (rec_) rec_->hmd_pose(out.index, now, view, cfg_.mode == renderer::ViewMode::Direct);
 
     Inflight inf;
     inf.rec.index = out.index;
@@ -200,6 +215,10 @@ void Compositor::resolve() {
 }
 
 void Compositor::finish() {
+    for (auto& q : pending_) {
+        for (const auto& f : q) retire(f, -1);
+        q.clear();
+    }
     r_.wait_idle();
     resolve();
     if (!inflight_.empty()) log_.lost("unresolved at the end");

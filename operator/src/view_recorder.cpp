@@ -12,7 +12,7 @@ namespace panoview::op {
 
 struct ViewRecorder::Impl {
     mutable std::mutex mu;
-    std::condition_variable cv;
+    std::condition_variable cv, space;
     std::deque<std::pair<std::uint64_t, Image>> queue;
     bool stopping = false;
     std::uint64_t written = 0, dropped = 0;
@@ -46,7 +46,9 @@ ViewRecorder::~ViewRecorder() {
 }
 
 void ViewRecorder::add(std::uint64_t index, Image rgba) {
-    std::lock_guard<std::mutex> lk(impl_->mu);
+    std::unique_lock<std::mutex> lk(impl_->mu);
+    if (o_.wait_when_full)
+        impl_->space.wait(lk, [&] { return impl_->queue.size() < o_.queue || !impl_->error.empty(); });
     if (!impl_->error.empty()) return;
     if (rgba.width != o_.width || rgba.height != o_.height || rgba.format != PixelFormat::Rgba8) {
         ++impl_->dropped;
@@ -68,6 +70,7 @@ void ViewRecorder::run() {
         if (I.queue.empty()) return;  // stopping, and everything is written
         auto [index, img] = std::move(I.queue.front());
         I.queue.pop_front();
+        I.space.notify_all();
         lk.unlock();
         std::string failure;
         try {
@@ -89,6 +92,7 @@ void ViewRecorder::run() {
             I.error = failure;
             I.dropped += I.queue.size();
             I.queue.clear();
+            I.space.notify_all();
             spdlog::error("recorder: {}; recording stopped, the run goes on", failure);
         } else {
             ++I.written;

@@ -2,6 +2,7 @@
 // One eye image as the robot captured it: the unit of work of the whole pipeline.
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "panoview/core/clock.hpp"
 #include "panoview/core/hmd_profile.hpp"
@@ -26,10 +27,18 @@ struct FrameTimes {
     TimeNs decoded_ns = -1;  ///< its pixels were decoded
 };
 
+/// The bytes a frame arrived as, kept for recording "exactly as received".
+struct EncodedImage {
+    enum class Codec { Jpeg, RawBgr };
+    Codec codec = Codec::Jpeg;
+    std::vector<std::uint8_t> bytes;
+};
+
 struct StampedFrame {
     FrameStamp stamp;
     std::shared_ptr<const Image> image;  ///< shared: queues and recorders hold it without copies
     FrameTimes times;
+    std::shared_ptr<const EncodedImage> encoded;  ///< the wire bytes, when it came over a link
 };
 
 }  // namespace panoview

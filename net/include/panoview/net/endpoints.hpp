@@ -112,6 +112,8 @@ public:
     };
     /// Echoes received since the last call, oldest first (bounded: the newest 256).
     std::vector<CommandRoundTrip> take_command_echoes();
+    /// Every head state received since the last call (operator clock; the newest 4096).
+    std::vector<HeadState> take_head_states();
     /// Newest head state, its time on the operator's clock.
     std::optional<HeadState> latest_head_state() const;
     ClockSync::Estimate clock_estimate() const;

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 
+#include "panoview/io/recording.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/latency.hpp"
 #include "panoview/operator/pose_source.hpp"
@@ -62,6 +63,9 @@ public:
     /// End of the run: waits for the GPU once and completes every record it can.
     void finish();
     const LatencyLog& latency() const { return log_; }
+    /// Record the run (docs/recording.md): every frame as received with the display frame
+    /// that spliced it, head states, poses, commands, clock estimates. Null stops it.
+    void set_recorder(io::RecordingWriter* w) { rec_ = w; }
     /// Frames from elsewhere (in-process robots, replays).
     void push(const StampedFrame& f);
 
@@ -95,6 +99,11 @@ private:
     void resolve();
     int splice_pending(std::vector<InflightEye>& spliced);
 
+    void retire(const StampedFrame& f, std::int64_t display_index) {
+        if (rec_) rec_->frame(f, display_index);
+    }
+    io::RecordingWriter* rec_ = nullptr;
+    TimeNs next_clock_record_ = 0;
     std::array<std::deque<StampedFrame>, 2> pending_;
     std::deque<Inflight> inflight_;
     std::vector<InflightEye> spliced_now_;

@@ -24,6 +24,7 @@ public:
         double fps = 15;
         int width = 0, height = 0;
         std::size_t queue = 8;
+        bool wait_when_full = false;  ///< offline (replays): wait for the writer, drop nothing
     };
     /// Throws panoview::Error when the video cannot be opened (a bad path is the caller's
     /// to fix before the run starts); later failures only stop the recording.
