@@ -585,6 +585,7 @@ struct SimOptions {
     RobotOptions robot;
     OperatorOptions op;
     bool headless = false;
+    bool no_video = false;
 };
 
 void run_sim(SimOptions s) {
@@ -635,6 +636,7 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--duration", sim->op.duration_s, "seconds")->capture_default_str();
     sc->add_option("--out", sim->op.render_dir, "output directory (frames.csv, the video)")->capture_default_str();
     sc->add_option("--video", sim->op.video, "video file (MJPG .avi); empty: PNGs")->capture_default_str();
+    sc->add_flag("--no-video", sim->no_video, "PNGs (view_NNNNNN.png in --out) instead of a video");
     sc->add_option("--record-every", sim->op.record_every, "record every Nth refresh")->capture_default_str();
     sc->add_option("--hmd", sim->op.hmd, "HMD profile")->capture_default_str();
     sc->add_option("--mode", sim->op.mode, "panoramic or direct")->capture_default_str();
@@ -661,6 +663,7 @@ void add_link_commands(CLI::App& app) {
         s.op.link.delay_ms = s.robot.link.delay_ms;
         s.op.link.jitter_ms = s.robot.link.jitter_ms;
         s.op.robot_link = s.robot.link;
+        if (s.no_video) s.op.video.clear();
         // Windowed when there is a display, headless when there is none.
         const char* display = std::getenv("DISPLAY");
         if (s.headless) s.op.window = false;

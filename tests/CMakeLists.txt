@@ -5,6 +5,8 @@ include(GoogleTest)
 
 set(PANOVIEW_GOLDEN_DIR "${CMAKE_SOURCE_DIR}/golden_images")
 set(PANOVIEW_TEST_OUTPUT_DIR "${CMAKE_BINARY_DIR}/test-output")
+# The project's shared data (the paper, YARP captures) beside the checkout, when present.
+get_filename_component(PANOVIEW_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
 
 add_library(panoview_test_support STATIC support/image_compare.cpp support/test_frames.cpp)
 target_include_directories(panoview_test_support PUBLIC support)
@@ -14,7 +16,8 @@ target_compile_definitions(panoview_test_support PUBLIC
   PANOVIEW_TEST_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
   PANOVIEW_TEST_ASSET_DIR="${PANOVIEW_ASSET_DIR}"
   PANOVIEW_TEST_GOLDEN_DIR="${PANOVIEW_GOLDEN_DIR}"
-  PANOVIEW_TEST_OUTPUT_DIR="${PANOVIEW_TEST_OUTPUT_DIR}")
+  PANOVIEW_TEST_OUTPUT_DIR="${PANOVIEW_TEST_OUTPUT_DIR}"
+  PANOVIEW_TEST_SHARED_DIR="${PANOVIEW_SHARED_DIR}")
 
 function(panoview_test name)
   cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
@@ -28,10 +31,10 @@ panoview_test(test_core LABEL pure
           core/test_panorama_geometry.cpp
   LIBS panoview::io OpenCV::core OpenCV::calib3d)
 panoview_test(test_io LABEL pure
-  SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp
+  SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp io/test_recording.cpp
   LIBS OpenCV::core)
 panoview_test(test_robot LABEL pure
-  SOURCES robot/test_head.cpp
+  SOURCES robot/test_head.cpp robot/test_import.cpp
   LIBS panoview::robot)
 panoview_test(test_sim LABEL gl
   SOURCES robot/test_sim.cpp
@@ -46,7 +49,7 @@ target_compile_definitions(test_net PRIVATE ASIO_STANDALONE)
 panoview_test(test_renderer LABEL gl
   SOURCES renderer/test_gl_layer.cpp renderer/test_splice.cpp renderer/test_stereo.cpp
           renderer/test_shaders.cpp renderer/test_golden.cpp
-  LIBS panoview::renderer OpenCV::core OpenCV::imgproc OpenCV::calib3d)
+  LIBS panoview::renderer OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::calib3d)
 
 # A real window under Xvfb (no display needed).
 find_program(PANOVIEW_XVFB_RUN xvfb-run)
@@ -94,6 +97,10 @@ if(PANOVIEW_XVFB_RUN)
             -DXVFB_RUN=${PANOVIEW_XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_allinone.cmake)
   set_tests_properties(cli.sim_window_under_xvfb PROPERTIES LABELS "gl;net")
 endif()
+add_test(NAME cli.record_replay_export_import
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
+          -DSHARED=${PANOVIEW_SHARED_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_record_replay.cmake)
+set_tests_properties(cli.record_replay_export_import PROPERTIES LABELS "gl;net")
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

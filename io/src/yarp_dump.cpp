@@ -19,6 +19,25 @@ bool to_double(const std::string& s, double& v) {
     return ec == std::errc() && p == s.data() + s.size() && std::isfinite(v);
 }
 
+// "1797050119.842420" -> ns without going through a double (which keeps ~16 digits; an
+// epoch time in ns has 19).
+bool to_ns(const std::string& s, std::int64_t& ns) {
+    const auto dot = s.find('.');
+    std::int64_t whole = 0;
+    const std::string w = s.substr(0, dot);
+    auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), whole);
+    if (ec != std::errc() || p != w.data() + w.size() || whole < 0 || whole > 9'000'000'000LL) return false;
+    std::int64_t frac = 0;
+    if (dot != std::string::npos) {
+        std::string f = s.substr(dot + 1);
+        if (f.empty() || f.find_first_not_of("0123456789") != std::string::npos) return false;
+        f = (f + "000000000").substr(0, 9);
+        frac = std::stoll(f);
+    }
+    ns = whole * 1'000'000'000LL + frac;
+    return true;
+}
+
 }  // namespace
 
 DumpLog read_yarp_dump(const fs::path& dir) {
@@ -47,7 +66,8 @@ DumpLog read_yarp_dump(const fs::path& dir) {
         DumpEntry e;
         e.line = n;
         double seq = 0;
-        if (tok.size() < (two_stamps ? 4u : 3u) || !to_double(tok[0], seq) || seq < 0 || seq != std::floor(seq) || !to_double(tok[1], e.time_s)) {
+        if (tok.size() < (two_stamps ? 4u : 3u) || !to_double(tok[0], seq) || seq < 0 || seq != std::floor(seq) || !to_double(tok[1], e.time_s) ||
+            !to_ns(tok[1], e.time_ns)) {
             d.problems.push_back(where + ": malformed (expected '<seq> <time> <data>'): " + raw.substr(0, 80));
             ++d.malformed;
             continue;
@@ -93,13 +113,13 @@ DumpLog read_yarp_dump(const fs::path& dir) {
         }
         if (!d.entries.empty()) {
             const DumpEntry& p = d.entries.back();
-            if (e.seq == p.seq || e.time_s == p.time_s) {
+            if (e.seq == p.seq || e.time_ns == p.time_ns) {
                 d.problems.push_back(where + ": duplicated stamp (seq " + std::to_string(e.seq) + ", time " +
                                      std::to_string(e.time_s) + ") of line " + std::to_string(p.line) + ": dropped");
                 ++d.duplicates;
                 continue;
             }
-            if (e.time_s < p.time_s) {
+            if (e.time_ns < p.time_ns) {
                 d.problems.push_back(where + ": time goes backwards from line " + std::to_string(p.line) + ": dropped");
                 ++d.malformed;
                 continue;

@@ -82,7 +82,7 @@ ImportReport import_yarp_dump(const YarpImportOptions& o) {
                                                o.joints.joints_needed()));
             continue;
         }
-        states.push_back({TimeNs(std::llround(e.time_s * 1e9)), e.values});
+        states.push_back({e.time_ns, e.values});
     }
     rep.head_samples = states.size();
     if (states.empty()) throw Error("import " + o.head.string(), "has no usable head states");
@@ -123,7 +123,7 @@ ImportReport import_yarp_dump(const YarpImportOptions& o) {
         std::uint64_t seq = 0;
         for (const auto& img : cams[e].entries) {
             ++rep.images[e];
-            const TimeNs t = TimeNs(std::llround(img.time_s * 1e9)) + o.stamp_offset_ns;
+            const TimeNs t = img.time_ns + o.stamp_offset_ns;
             const auto b = std::lower_bound(states.begin(), states.end(), t, [](const Sample& s, TimeNs x) { return s.t < x; });
             TimeNs gap = 0;
             std::vector<double> j;

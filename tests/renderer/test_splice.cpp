@@ -7,9 +7,16 @@
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
+#include "panoview/io/image_io.hpp"
+#include "panoview/io/json_file.hpp"
+#include "panoview/io/panorama_export.hpp"
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 using namespace panoview;
 using test::GlTest;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -275,4 +282,53 @@ TEST_F(Splice, AsyncReadbackMatchesTheStallingOne) {
     EXPECT_EQ(started, 3);  // three slots, none collected yet
     EXPECT_EQ(r.drain_output_readbacks().size(), 3u);
     EXPECT_FALSE(r.poll_output_readback());
+}
+
+// Export: a known frame spliced, exported and read back from the files gives its pixels
+// where the JSON side file's projection says, its age in the age image, and the
+// top-bottom stereo panorama holds the left eye on top.
+TEST_F(Splice, ExportedAtlasHoldsTheFrameAtTheDocumentedProjection) {
+    CameraModel cam;
+    cam.intrinsics = CameraIntrinsics::ideal(640, 480, 60);
+    const std::array<CameraModel, 2> cams{cam, cam};
+    renderer::PanoramaRenderer r(config(1024, 512, 0.0), cams, pinhole_of(cam.intrinsics));
+    const YprDeg head{30, 10, 0};
+    r.splice(frame(Eye::Left, 5'000'000'000, head, solid(640, 480, 0, 0, 220)));   // red (BGR)
+    r.splice(frame(Eye::Right, 5'000'000'000, head, solid(640, 480, 0, 200, 0)));  // green
+    const fs::path dir = test::test_output_dir("renderer") / "export";
+    fs::remove_all(dir);
+    const auto res = io::export_panorama(dir, {io::AtlasExport{r.read_atlas(Eye::Left), r.read_atlas_stamps(Eye::Left)},
+                                               io::AtlasExport{r.read_atlas(Eye::Right), r.read_atlas_stamps(Eye::Right)}},
+                                         5'250'000'000, 0.0);
+    EXPECT_GT(res.coverage[0], 0.02);
+    EXPECT_LT(res.coverage[0], 0.10);  // a 60x45 deg view of the 360x180 sphere is ~4%
+
+    const auto j = io::read_json(dir / "atlas_left.json", "export side file");
+    const auto& p = j["projection"];
+    ASSERT_EQ(p["type"], "equirectangular");
+    const double W = p["width_px"], H = p["height_px"];
+    const double lon_l = p["longitude_deg_at_left_edge"], lon_r = p["longitude_deg_at_right_edge"];
+    const double lat_t = p["latitude_deg_at_top_edge"], lat_b = p["latitude_deg_at_bottom_edge"];
+    // The camera's optical axis: lon 30, lat 10, by the side file's own numbers.
+    auto pixel = [&](double lon, double lat) {
+        return std::pair<int, int>{int((lon - lon_l) / (lon_r - lon_l) * W), int((lat - lat_t) / (lat_b - lat_t) * H)};
+    };
+    const auto [x, y] = pixel(30, 10);
+    const Image left = io::read_image(dir / "atlas_left.png");  // BGR
+    ASSERT_EQ(left.width, 1024);
+    EXPECT_EQ(left.row(y)[3 * x + 2], 220) << x << "," << y;
+    EXPECT_EQ(left.row(y)[3 * x + 1], 0);
+    const auto [bx, by] = pixel(-150, -40);  // behind and below: never seen
+    EXPECT_EQ(left.row(by)[3 * bx + 2], 0);
+    const cv::Mat age = cv::imread((dir / "atlas_left_age.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(age.type(), CV_16UC1);
+    EXPECT_EQ(age.at<std::uint16_t>(y, x), 250);  // ms before the reference time
+    EXPECT_EQ(age.at<std::uint16_t>(by, bx), j["age"]["never_seen"].get<int>());
+
+    const Image tb = io::read_image(dir / "panorama_360_TB.jpg");
+    EXPECT_EQ(tb.width, 1024);
+    EXPECT_EQ(tb.height, 1024);
+    EXPECT_NEAR(tb.row(y)[3 * x + 2], 220, 12);        // left eye (red) on top
+    EXPECT_NEAR(tb.row(512 + y)[3 * x + 1], 200, 12);  // right eye (green) below
+    EXPECT_NEAR(tb.row(512 + y)[3 * x + 2], 0, 12);
 }

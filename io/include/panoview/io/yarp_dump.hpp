@@ -5,6 +5,7 @@
 // "<file> [<pixel code>]", for bottles the values as text. Read leniently: a malformed
 // line, a duplicated stamp, a gap in the sequence or in time and a missing image file are
 // each reported ("data.log:LINE: what") and the rest is kept.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ namespace panoview::io {
 struct DumpEntry {
     std::uint64_t seq = 0;
     double time_s = 0;                 ///< the first time on the line (the envelope's when present)
+    std::int64_t time_ns = 0;          ///< the same, exactly (parsed from the digits, not the double)
     std::vector<double> values;        ///< bottles: the numbers
     std::filesystem::path image;       ///< images: absolute path
     std::string pixel_code;            ///< images: e.g. "rgb"
