@@ -42,6 +42,10 @@ panoview_test(test_sim LABEL gl
 panoview_test(test_operator LABEL gl
   SOURCES operator/test_compositor.cpp
   LIBS panoview::operator panoview::robot)
+# YARP's protocol against real captures (pure: no sockets here).
+panoview_test(test_yarp LABEL pure
+  SOURCES yarp/test_yarp_protocol.cpp
+  LIBS panoview::yarp)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)
