@@ -46,6 +46,9 @@ panoview_test(test_operator LABEL gl
 panoview_test(test_yarp LABEL pure
   SOURCES yarp/test_yarp_protocol.cpp
   LIBS panoview::yarp)
+panoview_test(test_yarp_loopback LABEL net
+  SOURCES yarp/test_yarp_loopback.cpp
+  LIBS panoview::yarp panoview::robot)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)

@@ -1,5 +1,11 @@
 #include "panoview/yarp/protocol.hpp"
 
+// GCC 12 reports std::variant members of moved-from Values as maybe-uninitialized (a
+// false positive of its inliner on variants; the values are always constructed).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>

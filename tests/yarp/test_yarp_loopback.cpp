@@ -1,0 +1,453 @@
+// The robot side as a YARP client against a fake YARP world on loopback, built from the
+// real captures: a name server, camera and head-state output ports, the head's
+// command:i and RPC ports. Checks registration, reverse and pushed connections,
+// stamping by interpolated encoders, the commands' bytes and limits, the watchdog
+// stopping the stream, reconnection, and bad input.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "capture.hpp"
+#include "panoview/robot/yarp_robot.hpp"
+#include "panoview/yarp/client.hpp"
+
+using namespace panoview;
+using namespace panoview::yarp;
+
+namespace {
+
+TimeNs wall_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The name server: text commands, a registry, and a switch to answer garbage.
+class FakeNameServer {
+public:
+    FakeNameServer() : l_("127.0.0.1", 0), t_([this] { run(); }) {}
+    ~FakeNameServer() {
+        stop_ = true;
+        t_.join();
+    }
+    int port() const { return l_.port(); }
+    void add(const std::string& name, int port) {
+        std::lock_guard<std::mutex> lk(mu_);
+        reg_[name] = port;
+    }
+    void remove(const std::string& name) {
+        std::lock_guard<std::mutex> lk(mu_);
+        reg_.erase(name);
+    }
+    std::vector<std::string> log() const {
+        std::lock_guard<std::mutex> lk(mu_);
+        return log_;
+    }
+    std::atomic<bool> garbage{false};
+
+private:
+    void run() {
+        while (!stop_) {
+            auto s = l_.accept(Ms(50));
+            if (!s) continue;
+            try {
+                const std::string line = s->read_until("\n", Ms(1000));
+                std::istringstream w(line);
+                std::string ns, cmd, name, carrier, host;
+                int port = 0;
+                w >> ns >> cmd >> name;
+                std::string reply;
+                {
+                    std::lock_guard<std::mutex> lk(mu_);
+                    log_.push_back(line.substr(0, line.size() - 1));
+                    if (cmd == "register" && (w >> carrier >> host >> port)) reg_[name] = port;
+                    if (cmd == "unregister") reg_.erase(name);
+                    if (reg_.count(name) && cmd != "unregister")
+                        reply = "registration name " + name + " ip 127.0.0.1 port " + std::to_string(reg_[name]) + " type tcp\r\n";
+                }
+                reply += "*** end of message\r\n";
+                if (garbage) reply = "HTTP/1.0 500 nonsense\r\n\r\n";
+                s->write_all({reply.begin(), reply.end()}, Ms(1000));
+            } catch (const Error&) {
+            }
+        }
+    }
+    TcpListener l_;
+    mutable std::mutex mu_;
+    std::map<std::string, int> reg_;
+    std::vector<std::string> log_;
+    std::atomic<bool> stop_{false};
+    std::thread t_;
+};
+
+// An output port (camera or state:o) that serves reverse connections: header, '~r', then
+// a message from `make` every `period`, reading the client's acks.
+class FakeOutputPort {
+public:
+    using Make = std::function<std::vector<std::uint8_t>(std::int64_t seq)>;
+    FakeOutputPort(FakeNameServer& ns, std::string name, Ms period, Make make)
+        : ns_(ns), name_(std::move(name)), period_(period), make_(std::move(make)), l_(std::make_unique<TcpListener>("127.0.0.1", 0)) {
+        ns_.add(name_, l_->port());
+        t_ = std::thread([this] { run(); });
+    }
+    ~FakeOutputPort() {
+        stop_ = true;
+        t_.join();
+    }
+    std::atomic<int> connections{0};
+    std::atomic<std::int64_t> sent{0};
+    std::atomic<std::uint64_t> acks{0};
+    std::atomic<bool> drop_connection{false};
+
+private:
+    void run() {
+        while (!stop_) {
+            auto s = l_->accept(Ms(50));
+            if (!s) continue;
+            try {
+                std::uint8_t h[12];
+                s->read_exact(h, 12, Ms(1000));
+                const std::uint32_t len = h[8] | h[9] << 8;
+                std::vector<std::uint8_t> name(len);
+                s->read_exact(name.data(), len, Ms(1000));
+                s->write_all(encode_yarp_int(l_->port()), Ms(1000));
+                MessageReader r;
+                std::uint8_t buf[256];
+                while (true) {
+                    r.feed(buf, s->read_some(buf, sizeof buf, Ms(1000)));
+                    if (auto m = r.next()) {
+                        if (m->command.key != 'r') throw Error("fake", "expected ~r");
+                        break;
+                    }
+                }
+                s->write_all(encode_yarp_int(0), Ms(1000));
+                ++connections;
+                drop_connection = false;
+                while (!stop_ && !drop_connection) {
+                    s->write_all(make_(sent++), Ms(1000));
+                    std::uint8_t ack[8];
+                    s->read_exact(ack, 8, Ms(1000));
+                    ++acks;
+                    std::this_thread::sleep_for(period_);
+                }
+            } catch (const Error&) {
+            }
+        }
+    }
+    FakeNameServer& ns_;
+    std::string name_;
+    Ms period_;
+    Make make_;
+    std::unique_ptr<TcpListener> l_;
+    std::atomic<bool> stop_{false};
+    std::thread t_;
+};
+
+// The head's input ports: command:i stores every message's bytes; rpc answers [ok].
+class FakeInputPort {
+public:
+    FakeInputPort(FakeNameServer& ns, std::string name) : l_("127.0.0.1", 0) {
+        ns.add(name, l_.port());
+        t_ = std::thread([this] { run(); });
+    }
+    ~FakeInputPort() {
+        stop_ = true;
+        t_.join();
+    }
+    std::vector<std::vector<std::uint8_t>> messages() const {
+        std::lock_guard<std::mutex> lk(mu_);
+        return raw_;
+    }
+    std::vector<std::uint8_t> header() const {
+        std::lock_guard<std::mutex> lk(mu_);
+        return header_;
+    }
+    std::atomic<int> rpcs{0};
+
+private:
+    void run() {
+        while (!stop_) {
+            auto s = l_.accept(Ms(50));
+            if (!s) continue;
+            try {
+                std::uint8_t h[12];
+                s->read_exact(h, 12, Ms(1000));
+                const std::uint32_t len = h[8] | h[9] << 8;
+                std::vector<std::uint8_t> name(len);
+                s->read_exact(name.data(), len, Ms(1000));
+                {
+                    std::lock_guard<std::mutex> lk(mu_);
+                    header_.assign(h, h + 12);
+                    header_.insert(header_.end(), name.begin(), name.end());
+                }
+                s->write_all(encode_yarp_int(l_.port()), Ms(1000));
+                std::vector<std::uint8_t> stream;
+                std::uint8_t buf[4096];
+                while (!stop_) {
+                    std::size_t n = 0;
+                    try {
+                        n = s->read_some(buf, sizeof buf, Ms(100));
+                    } catch (const Error& e) {
+                        if (std::string(e.what()).find("timed out") != std::string::npos) continue;
+                        throw;
+                    }
+                    stream.insert(stream.end(), buf, buf + n);
+                    MessageReader r;
+                    r.feed(stream.data(), stream.size());
+                    std::size_t consumed = 0;
+                    // Split the stream into whole messages, keeping their exact bytes.
+                    while (stream.size() - consumed >= 18) {
+                        const std::size_t blocks = stream[consumed + 8], replies = stream[consumed + 9];
+                        std::size_t total = 18 + 4 * (blocks + replies);
+                        if (stream.size() - consumed < total) break;
+                        for (std::size_t k = 0; k < blocks; ++k) {
+                            const std::uint8_t* q = stream.data() + consumed + 18 + 4 * k;
+                            total += std::size_t(q[0] | q[1] << 8 | q[2] << 16 | q[3] << 24);
+                        }
+                        if (stream.size() - consumed < total) break;
+                        std::vector<std::uint8_t> msg(stream.begin() + std::ptrdiff_t(consumed), stream.begin() + std::ptrdiff_t(consumed + total));
+                        consumed += total;
+                        const char key = char(msg[18 + 4 * (blocks + replies) + 5]);
+                        if (key == 'd') {
+                            ++rpcs;
+                            const auto ok = encode_bottle({Value{Vocab{vocab("ok")}}}, WireVersion::Yarp4);
+                            s->write_all(ok, Ms(1000));
+                        } else {
+                            std::lock_guard<std::mutex> lk(mu_);
+                            raw_.push_back(msg);
+                        }
+                        s->write_all(encode_yarp_int(0), Ms(1000));
+                    }
+                    stream.erase(stream.begin(), stream.begin() + std::ptrdiff_t(consumed));
+                }
+            } catch (const Error&) {
+            }
+        }
+    }
+    TcpListener l_;
+    mutable std::mutex mu_;
+    std::vector<std::vector<std::uint8_t>> raw_;
+    std::vector<std::uint8_t> header_;
+    std::atomic<bool> stop_{false};
+    std::thread t_;
+};
+
+// The fake frame grabber's 32x24 image from the real capture (a red line), re-encoded.
+YarpImage capture_image() {
+    const auto c = test::load_capture("cam_left_tcp_reverse");
+    YarpImage img;
+    if (c.loaded) {
+        MessageReader r;
+        r.feed(c.server.data() + 8, c.server.size() - 8);
+        if (auto m = r.next()) return decode_image(m->payload);
+    }
+    img.width = 32;
+    img.height = 24;
+    img.pixels.assign(32 * 24 * 3, 0);
+    for (int x = 0; x < 32; ++x) img.pixels[std::size_t(3 * (32 * 3 + x))] = 255;
+    return img;
+}
+
+std::vector<std::uint8_t> image_message(const YarpImage& img, std::int64_t seq, TimeNs wall) {
+    char text[64];
+    std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(wall) * 1e-9);
+    const auto enc = encode_image(img);
+    return encode_message(PortCommand{0, text}, {{enc.begin(), enc.begin() + 60}, {enc.begin() + 60, enc.end()}});
+}
+
+// The head's joints as a function of wall time: a yaw ramp of 10 deg/s from t0.
+struct Ramp {
+    TimeNs t0;
+    double yaw(TimeNs t) const { return 10.0 * double(t - t0) * 1e-9; }
+};
+
+}  // namespace
+
+// A listening port: registered with the name server, YARP connects and pushes (as in the
+// cam_left_tcp_push_yarp_connect capture), unregistered at the end.
+TEST(YarpLoopback, ListeningPortRegistersAndReceivesPushedMessages) {
+    FakeNameServer ns;
+    std::atomic<int> got{0};
+    {
+        PortReader::Options o;
+        o.remote = "/icub/cam/left";
+        o.local = "/panoview/cam/left:i";
+        o.mode = PortReader::Mode::Listen;
+        PortReader reader(NameServer("127.0.0.1", ns.port()), o, [&](Message&& m) {
+            if (m.envelope && decode_image(m.payload).width == 32) ++got;
+        });
+        std::optional<Contact> c;
+        for (int i = 0; i < 100 && !c; ++i) {
+            std::this_thread::sleep_for(Ms(10));
+            c = NameServer("127.0.0.1", ns.port()).query("/panoview/cam/left:i");
+        }
+        ASSERT_TRUE(c);
+        // Push like YARP's own output port does: header with its name, then messages.
+        TcpStream s = TcpStream::connect(c->host, c->port, Ms(1000));
+        s.write_all(encode_connection_header(Carrier::Tcp, "/icub/cam/left"), Ms(1000));
+        std::uint8_t reply[8];
+        s.read_exact(reply, 8, Ms(1000));
+        EXPECT_EQ(parse_yarp_int(reply), c->port);
+        const YarpImage img = capture_image();
+        for (int i = 0; i < 3; ++i) {
+            s.write_all(image_message(img, 13 + i, wall_ns()), Ms(1000));
+            std::uint8_t ack[8];
+            s.read_exact(ack, 8, Ms(1000));
+            EXPECT_EQ(parse_yarp_int(ack), 0);
+        }
+        for (int i = 0; i < 100 && got < 3; ++i) std::this_thread::sleep_for(Ms(10));
+        EXPECT_EQ(got.load(), 3);
+    }
+    const auto log = ns.log();
+    bool reg = false, unreg = false;
+    for (const auto& l : log) {
+        reg |= l.rfind("NAME_SERVER register /panoview/cam/left:i tcp 127.0.0.1 ", 0) == 0;
+        unreg |= l == "NAME_SERVER unregister /panoview/cam/left:i";
+    }
+    EXPECT_TRUE(reg);
+    EXPECT_TRUE(unreg);
+}
+
+// The whole robot side: frames stamped from interpolated encoders, guarded commands in
+// the captured byte layout, streaming that stops with the operator, reconnection after a
+// port vanishes, and bad images and states survived.
+TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
+    FakeNameServer ns;
+    const Ramp ramp{wall_ns()};
+    const YarpImage img = capture_image();
+    std::atomic<bool> bad_image{false}, short_state{false};
+    // Encoder samples on a 10 ms grid of wall time; frames 5 ms off it: always between two.
+    auto state = [&](std::int64_t seq) {
+        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
+        std::vector<double> q{2.0, 0, ramp.yaw(t), 0, 0, 0};
+        if (short_state) q.resize(3);
+        List l;
+        for (double v : q) l.push_back(Value{v});
+        char text[64];
+        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
+        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+    };
+    auto frame = [&](std::int64_t seq) {
+        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000 - 25'000'000;  // 25 ms old: encoders on both sides
+        YarpImage i = img;
+        if (bad_image) i.pixel_code = vocab("yuv");
+        return image_message(i, seq, t);
+    };
+    auto left = std::make_unique<FakeOutputPort>(ns, "/icub/cam/left", Ms(50), frame);
+    FakeOutputPort right(ns, "/icub/cam/right", Ms(50), frame);
+    FakeOutputPort head(ns, "/icub/head/state:o", Ms(10), state);
+    FakeInputPort command(ns, "/icub/head/command:i"), rpc(ns, "/icub/head/nws/rpc:i");
+
+    robot::YarpRobotConfig cfg;
+    cfg.name_server = "127.0.0.1:" + std::to_string(ns.port());
+    CameraModel cam;
+    cam.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
+    cfg.cameras = {cam, cam};
+    cfg.fps = 20;
+    robot::YarpRobot robot(cfg, monotonic_now_ns());
+
+    std::vector<robot::StereoFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    auto run_for = [&](Ms d, const std::function<void(TimeNs)>& each = {}) {
+        const auto end = std::chrono::steady_clock::now() + d;
+        while (std::chrono::steady_clock::now() < end) {
+            const TimeNs now = monotonic_now_ns();
+            if (each) each(now);
+            robot.advance_to(now, frames, states);
+            std::this_thread::sleep_for(Ms(5));
+        }
+    };
+    // The operator looks far left and up: beyond the iCub's limits.
+    run_for(Ms(1500), [&](TimeNs now) { robot.command({80, 40, 0}, now); });
+    ASSERT_GT(frames.size(), 5u);
+    ASSERT_GT(states.size(), 50u);
+    // Each frame's stamp: the ramp at its own capture time, from interpolated encoders.
+    for (const auto& f : frames)
+        for (const auto& e : f.eyes) {
+            const TimeNs wall = e.stamp.capture_time_ns - robot.wall_to_monotonic(0);
+            EXPECT_NEAR(e.stamp.head.yaw, ramp.yaw(wall), 1e-6);
+            EXPECT_NEAR(e.stamp.head.pitch, 2.0, 1e-9);
+            EXPECT_EQ(e.image->width, 32);
+            EXPECT_EQ(e.image->row(3)[2], 255);  // the red line, now BGR
+        }
+    EXPECT_NEAR(states.back().ypr.yaw, ramp.yaw(states.back().time_ns - robot.wall_to_monotonic(0)), 1e-6);
+
+    // Commands: position direct after the control-mode RPC, each message laid out as the
+    // captured [ipod][dpos] command, every value inside the limits.
+    EXPECT_EQ(rpc.rpcs.load(), 1);
+    const auto sent = command.messages();
+    ASSERT_GT(sent.size(), 10u);
+    const auto hdr = command.header();
+    EXPECT_EQ(std::vector<std::uint8_t>(hdr.begin(), hdr.begin() + 8), std::vector<std::uint8_t>({0x59, 0x41, 0xe4, 0x1e, 0, 0, 0x52, 0x50}));
+    const HeadLimits L = HeadLimits::icub();
+    double max_yaw = 0;
+    for (const auto& m : sent) {
+        MessageReader r;
+        r.feed(m.data(), m.size());
+        const auto msg = r.next();
+        ASSERT_TRUE(msg);
+        const List l = decode_bottle(msg->payload.data(), msg->payload.size(), WireVersion::Yarp4);
+        ASSERT_EQ(l.size(), 2u);
+        EXPECT_EQ(std::get<Vocab>(l[0].list()[0].v).code, vocab("ipod"));
+        std::vector<double> q;
+        for (const auto& v : l[1].list()) q.push_back(*v.number());
+        ASSERT_EQ(q.size(), 6u);
+        EXPECT_EQ(m, encode_message(PortCommand{'D', ""}, {encode_position_direct(q, WireVersion::Yarp4)}));
+        EXPECT_TRUE(L.contains({q[2], q[0], q[1]})) << q[2] << "," << q[0];
+        EXPECT_EQ(q[3], 0.0);  // the eyes held at zero
+        max_yaw = std::max(max_yaw, q[2]);
+    }
+    EXPECT_GT(max_yaw, 10);  // it did move towards the target
+
+    // The operator stops: after the watchdog the head holds and streaming stops.
+    run_for(Ms(1200));
+    const std::size_t after_stop = command.messages().size();
+    run_for(Ms(400));
+    EXPECT_EQ(command.messages().size(), after_stop);
+
+    // The left camera vanishes and comes back on another port: the reader reconnects.
+    left.reset();
+    ns.remove("/icub/cam/left");
+    run_for(Ms(300));
+    left = std::make_unique<FakeOutputPort>(ns, "/icub/cam/left", Ms(50), frame);
+    const std::size_t before = frames.size();
+    run_for(Ms(2500));
+    EXPECT_GT(frames.size(), before);
+    EXPECT_GT(robot.counters().reconnects, 0u);
+
+    // Bad input: an image with an unknown pixel code, a state with three joints.
+    const auto c0 = robot.counters();
+    bad_image = true;
+    short_state = true;
+    run_for(Ms(500));
+    const auto c1 = robot.counters();
+    EXPECT_GT(c1.frames_dropped, c0.frames_dropped);
+    EXPECT_GT(c1.states_dropped, c0.states_dropped);
+}
+
+// No name server, or one answering garbage: the robot side keeps trying, never throws.
+TEST(YarpLoopback, NameServerDownOrGarbageIsSurvived) {
+    FakeNameServer ns;
+    ns.garbage = true;
+    EXPECT_THROW(NameServer("127.0.0.1", ns.port()).query("/icub/cam/left"), Error);
+    EXPECT_THROW(NameServer("127.0.0.1", 1).query("/icub/cam/left"), Error);  // nothing listens on port 1
+    robot::YarpRobotConfig cfg;
+    cfg.name_server = "127.0.0.1:" + std::to_string(ns.port());
+    CameraModel cam;
+    cam.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
+    cfg.cameras = {cam, cam};
+    robot::YarpRobot robot(cfg, monotonic_now_ns());
+    std::vector<robot::StereoFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    for (int i = 0; i < 40; ++i) {
+        robot.command({10, 0, 0}, monotonic_now_ns());
+        robot.advance_to(monotonic_now_ns(), frames, states);
+        std::this_thread::sleep_for(Ms(10));
+    }
+    EXPECT_TRUE(frames.empty());
+    EXPECT_EQ(robot.counters().commands_sent, 0u);
+    EXPECT_GT(robot.counters().reconnects, 0u);
+}
