@@ -10,6 +10,7 @@
 #include "panoview/io/image_io.hpp"
 #include "panoview/io/recording.hpp"
 #include "panoview/io/yarp_dump.hpp"
+#include "panoview/robot/icub_kinematics.hpp"
 
 namespace panoview::robot {
 
@@ -46,16 +47,16 @@ CameraModel scaled_to(const CameraModel& c, int w, int h, const std::string& eye
 
 YprDeg icub_neck_orientation(const std::vector<double>& j, const IcubJointMap& m) {
     check_joints(j, m);
-    return {m.yaw_sign * joint(j, m.neck_yaw), m.pitch_sign * joint(j, m.neck_pitch), m.roll_sign * joint(j, m.neck_roll)};
+    return icub_neck_ypr_from_joints(m.pitch_sign * joint(j, m.neck_pitch), m.roll_sign * joint(j, m.neck_roll),
+                                     m.yaw_sign * joint(j, m.neck_yaw));
 }
 
 YprDeg icub_eye_orientation(const std::vector<double>& j, Eye eye, const IcubJointMap& m) {
-    const YprDeg neck = icub_neck_orientation(j, m);
-    const double half_vergence = 0.5 * joint(j, m.eyes_vergence);
-    // Converging eyes turn inwards: the left eye to the right (negative yaw here).
-    const double eye_yaw = m.yaw_sign * (joint(j, m.eyes_version) + (eye == Eye::Left ? -half_vergence : half_vergence));
-    const YprDeg eye_rel{eye_yaw, m.pitch_sign * joint(j, m.eyes_tilt), 0};
-    return ypr_from_rotation(rotation_from_ypr(neck) * rotation_from_ypr(eye_rel));
+    check_joints(j, m);
+    return icub_eye_ypr({m.pitch_sign * joint(j, m.neck_pitch), m.roll_sign * joint(j, m.neck_roll),
+                         m.yaw_sign * joint(j, m.neck_yaw), m.pitch_sign * joint(j, m.eyes_tilt),
+                         joint(j, m.eyes_version), joint(j, m.eyes_vergence)},
+                        eye, m.head);
 }
 
 std::string ImportReport::summary() const {

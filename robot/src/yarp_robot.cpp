@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "panoview/core/error.hpp"
+#include "panoview/robot/icub_kinematics.hpp"
 
 namespace panoview::robot {
 
@@ -279,9 +281,16 @@ void YarpRobot::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::ve
     if (!cfg_.hold_eyes && !history_.empty())  // leave the eyes where they are
         for (int j : {m.eyes_tilt, m.eyes_version, m.eyes_vergence})
             if (j >= 0 && std::size_t(j) < history_.back().q.size()) q[std::size_t(j)] = history_.back().q[std::size_t(j)];
-    q[std::size_t(m.neck_pitch)] = sp.pitch / m.pitch_sign;
-    q[std::size_t(m.neck_roll)] = sp.roll / m.roll_sign;
-    q[std::size_t(m.neck_yaw)] = sp.yaw / m.yaw_sign;
+    // The neck's joints for that orientation (it turns pitch first, yaw last), clamped
+    // into the joint limits: the limits are the joints', and nothing beyond them is sent.
+    auto nj = icub_neck_joints_from_ypr(sp);
+    const HeadLimits s = guard_.safe_limits();
+    const double jp = std::clamp(nj[0], s.pitch_min, s.pitch_max), jr = std::clamp(nj[1], s.roll_min, s.roll_max),
+                 jy = std::clamp(nj[2], s.yaw_min, s.yaw_max);
+    if (jp != nj[0] || jr != nj[1] || jy != nj[2]) ++n_.joints_clamped;
+    q[std::size_t(m.neck_pitch)] = jp / m.pitch_sign;
+    q[std::size_t(m.neck_roll)] = jr / m.roll_sign;
+    q[std::size_t(m.neck_yaw)] = jy / m.yaw_sign;
     std::string why;
     const auto payload = cfg_.position_direct ? yarp::encode_position_direct(q, cfg_.wire) : yarp::encode_position_move(q, cfg_.wire);
     if (cmd_->write(payload, &why)) {

@@ -8,6 +8,7 @@
 #include "panoview/core/error.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/io/recording.hpp"
+#include "panoview/robot/icub_kinematics.hpp"
 #include "panoview/robot/import.hpp"
 #include "test_frames.hpp"
 
@@ -32,22 +33,46 @@ void write_cam_dump(const fs::path& dir, const std::vector<std::pair<int, double
 
 }  // namespace
 
-// The eye orientation composes the neck with the eyes' joints: zero eye joints give the
-// neck; version turns both eyes, vergence turns them inwards, symmetrically.
-TEST(IcubKinematics, EyesComposeWithTheNeck) {
-    const std::vector<double> neck_only{10, 0, 20, 0, 0, 0};
-    const YprDeg n = robot::icub_neck_orientation(neck_only);
-    EXPECT_DOUBLE_EQ(n.yaw, 20);
-    EXPECT_DOUBLE_EQ(n.pitch, 10);
-    const YprDeg l = robot::icub_eye_orientation(neck_only, Eye::Left);
-    EXPECT_NEAR(l.yaw, 20, 1e-9);
-    EXPECT_NEAR(l.pitch, 10, 1e-9);
-    const std::vector<double> eyes{0, 0, 0, 5, 8, 6};  // tilt 5, version 8, vergence 6
-    const YprDeg le = robot::icub_eye_orientation(eyes, Eye::Left), re = robot::icub_eye_orientation(eyes, Eye::Right);
-    EXPECT_NEAR(le.yaw, 5, 1e-9);
-    EXPECT_NEAR(re.yaw, 11, 1e-9);
-    EXPECT_NEAR(le.pitch, 5, 1e-9);
-    EXPECT_THROW(robot::icub_eye_orientation({1, 2, 3}, Eye::Left), Error);  // too few joints
+// The published head kinematics (iKin's iCubEye chain): at zero every camera looks
+// straight ahead, the eyes sit 34 mm either side; neck pitch and the eyes' tilt raise the
+// view, neck yaw turns it left, version turns both eyes right, vergence turns them in.
+TEST(IcubKinematics, PublishedChainGivesTheExpectedEyeOrientations) {
+    using robot::icub_eye_ypr;
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const YprDeg z = icub_eye_ypr({0, 0, 0, 0, 0, 0}, e);
+        EXPECT_NEAR(z.yaw, 0, 1e-9);
+        EXPECT_NEAR(z.pitch, 0, 1e-9);
+        EXPECT_NEAR(z.roll, 0, 1e-9);
+        const auto p = robot::icub_eye_pose({0, 0, 0, 0, 0, 0}, e);
+        EXPECT_NEAR(p.t_root_eye_m.y(), e == Eye::Left ? -0.034 : 0.034, 1e-9);  // root y points right
+        EXPECT_NEAR(icub_eye_ypr({10, 0, 0, 0, 0, 0}, e).pitch, 10, 1e-9);
+        EXPECT_NEAR(icub_eye_ypr({0, 0, 0, 10, 0, 0}, e).pitch, 10, 1e-9);
+        EXPECT_NEAR(icub_eye_ypr({0, 0, 10, 0, 0, 0}, e).yaw, 10, 1e-9);
+        EXPECT_NEAR(icub_eye_ypr({0, 10, 0, 0, 0, 0}, e).roll, 10, 1e-9);
+        EXPECT_NEAR(icub_eye_ypr({0, 0, 0, 0, 10, 0}, e).yaw, -10, 1e-9);
+    }
+    EXPECT_NEAR(icub_eye_ypr({0, 0, 0, 0, 0, 10}, Eye::Left).yaw, -5, 1e-9);  // inwards
+    EXPECT_NEAR(icub_eye_ypr({0, 0, 0, 0, 0, 10}, Eye::Right).yaw, 5, 1e-9);
+    // The neck alone (eyes at zero): the closed form agrees with the chain, and its
+    // inverse gives the joints back, for poses all over the iCub's range.
+    for (double p : {-30.0, -10.0, 0.0, 15.0, 22.0})
+        for (double r : {-20.0, 0.0, 12.0})
+            for (double y : {-45.0, -5.0, 30.0, 45.0}) {
+                const YprDeg chain = icub_eye_ypr({p, r, y, 0, 0, 0}, Eye::Left), closed = robot::icub_neck_ypr_from_joints(p, r, y);
+                EXPECT_NEAR(chain.yaw, closed.yaw, 1e-9);
+                EXPECT_NEAR(chain.pitch, closed.pitch, 1e-9);
+                EXPECT_NEAR(chain.roll, closed.roll, 1e-9);
+                const auto j = robot::icub_neck_joints_from_ypr(closed);
+                EXPECT_NEAR(j[0], p, 1e-9);
+                EXPECT_NEAR(j[1], r, 1e-9);
+                EXPECT_NEAR(j[2], y, 1e-9);
+            }
+    // The state-vector helpers use the same model; a short vector is a clear error.
+    const std::vector<double> state{10, 0, 20, 5, 8, 6};
+    const YprDeg l = robot::icub_eye_orientation(state, Eye::Left);
+    const YprDeg expect = icub_eye_ypr({10, 0, 20, 5, 8, 6}, Eye::Left);
+    EXPECT_NEAR(l.yaw, expect.yaw, 1e-12);
+    EXPECT_THROW(robot::icub_eye_orientation({1, 2, 3}, Eye::Left), Error);
 }
 
 TEST(Import, YarpDumpsBecomeARecordingWithInterpolatedOrientations) {
@@ -92,7 +117,7 @@ TEST(Import, YarpDumpsBecomeARecordingWithInterpolatedOrientations) {
     EXPECT_NEAR(r.cameras[0].intrinsics.fx, test::icub_camera(0, false).intrinsics.fx / 10, 1e-9);
     for (const auto& f : r.frames) {
         const double t = double(f.stamp.capture_time_ns) * 1e-9;
-        EXPECT_NEAR(f.stamp.head.yaw, (t - 100.0) * 100.0, 1e-6) << t;  // interpolated: 5 at 100.05, 15 at 100.15
+        EXPECT_NEAR(f.stamp.head.yaw, (t - 100.0) * 100.0, 1e-6) << t;  // interpolated: 5 at 100.05, 15 at 100.15 (neck yaw only)
     }
     EXPECT_EQ(io::read_image(r.frames[0].image).pixels, test::smooth_texture(64, 48, 1).pixels);  // lossless
     EXPECT_EQ(r.head_states.size(), 3u);

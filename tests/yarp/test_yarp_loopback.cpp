@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "capture.hpp"
+#include "panoview/robot/icub_kinematics.hpp"
 #include "panoview/robot/yarp_robot.hpp"
 #include "panoview/yarp/client.hpp"
 
@@ -368,12 +369,14 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
     for (const auto& f : frames)
         for (const auto& e : f.eyes) {
             const TimeNs wall = e.stamp.capture_time_ns - robot.wall_to_monotonic(0);
-            EXPECT_NEAR(e.stamp.head.yaw, ramp.yaw(wall), 1e-6);
-            EXPECT_NEAR(e.stamp.head.pitch, 2.0, 1e-9);
+            const YprDeg want = robot::icub_eye_ypr({2.0, 0, ramp.yaw(wall), 0, 0, 0}, e.stamp.eye);
+            EXPECT_NEAR(e.stamp.head.yaw, want.yaw, 1e-6);
+            EXPECT_NEAR(e.stamp.head.pitch, want.pitch, 1e-6);
             EXPECT_EQ(e.image->width, 32);
             EXPECT_EQ(e.image->row(3)[2], 255);  // the red line, now BGR
         }
-    EXPECT_NEAR(states.back().ypr.yaw, ramp.yaw(states.back().time_ns - robot.wall_to_monotonic(0)), 1e-6);
+    EXPECT_NEAR(states.back().ypr.yaw,
+                robot::icub_neck_ypr_from_joints(2.0, 0, ramp.yaw(states.back().time_ns - robot.wall_to_monotonic(0))).yaw, 1e-6);
 
     // Commands: position direct after the control-mode RPC, each message laid out as the
     // captured [ipod][dpos] command, every value inside the limits.

@@ -12,6 +12,7 @@
 #include "panoview/core/camera_model.hpp"
 #include "panoview/core/clock.hpp"
 #include "panoview/core/hmd_profile.hpp"
+#include "panoview/robot/icub_kinematics.hpp"
 #include "panoview/robot/video_source.hpp"
 
 namespace panoview::robot {
@@ -22,14 +23,16 @@ struct IcubJointMap {
     int neck_pitch = 0, neck_roll = 1, neck_yaw = 2;
     int eyes_tilt = 3, eyes_version = 4, eyes_vergence = 5;  ///< -1: not present (held at 0)
     double pitch_sign = 1, roll_sign = 1, yaw_sign = 1;      ///< to panoview's convention
+    IcubHeadVersion head = IcubHeadVersion::V2;              ///< which published kinematics
     int joints_needed() const;
 };
 
 /// Neck orientation from a head-state vector (throws panoview::Error when it is short).
 YprDeg icub_neck_orientation(const std::vector<double>& joints_deg, const IcubJointMap& m = {});
-/// One eye's orientation: the neck's rotation followed by the eyes' tilt and that eye's
-/// yaw (version -/+ half the vergence for left/right). Rotations only: the eye's offset
-/// from the neck axis is the camera model's extrinsics' business.
+/// One eye camera's orientation through the iCub's published head kinematics
+/// (icub_kinematics.hpp): neck, eyes' tilt, and that eye's pan (version +/- half the
+/// vergence). The eye centre's small shift with the joints is left to the camera model's
+/// fixed extrinsics (docs/icub.md).
 YprDeg icub_eye_orientation(const std::vector<double>& joints_deg, Eye eye, const IcubJointMap& m = {});
 
 struct ImportReport {

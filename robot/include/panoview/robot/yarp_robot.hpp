@@ -62,7 +62,7 @@ public:
 
     struct Counters {
         std::uint64_t frames[2] = {0, 0}, frames_dropped = 0, states = 0, states_dropped = 0;
-        std::uint64_t commands_sent = 0, commands_failed = 0, reconnects = 0;
+        std::uint64_t commands_sent = 0, commands_failed = 0, reconnects = 0, joints_clamped = 0;
     };
     Counters counters() const;
     const SafetyGuard& guard() const { return guard_; }
