@@ -34,6 +34,7 @@
 #include "panoview/robot/command_tracker.hpp"
 #include "panoview/robot/replay_source.hpp"
 #include "panoview/robot/video_source.hpp"
+#include "panoview/robot/yarp_robot.hpp"
 #include "panoview/sim/simulated_robot.hpp"
 #include "paths.hpp"
 
@@ -70,6 +71,11 @@ struct RobotOptions {
     bool warm_up = false;
     fs::path dump;    ///< offline: write frames here instead of serving them
     robot::VideoSourceConfig video;
+    robot::YarpRobotConfig yarp;
+    int yarp_wire = 4;
+    std::string yarp_carrier = "tcp";
+    bool yarp_listen = false, yarp_moves = false, yarp_free_eyes = false, yarp_head_v1 = false;
+    double yarp_stamp_offset_ms = 0;
     fs::path left_camera, right_camera;
     std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)
     net::LinkConfig link;
@@ -84,6 +90,11 @@ struct Robot {
     std::optional<robot::WarmUpSweep> sweep() const {
         if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(source.get())) {
             auto s = robot::WarmUpSweep::corners(sim->head().guard().safe_limits(), config.warm_up_fraction);
+            s.dwell_ns = config.warm_up_dwell_ns;
+            return s;
+        }
+        if (auto* y = dynamic_cast<robot::YarpRobot*>(source.get())) {  // a real head sweeps too
+            auto s = robot::WarmUpSweep::corners(y->guard().safe_limits(), config.warm_up_fraction);
             s.dwell_ns = config.warm_up_dwell_ns;
             return s;
         }
@@ -112,11 +123,30 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
         v.fps = o.fps;
         r.source = std::make_unique<robot::VideoSource>(v, start);
         r.config.cameras = v.cameras;
+    } else if (o.source == "yarp") {
+        robot::YarpRobotConfig y = o.yarp;
+        y.cameras = {o.left_camera.empty() ? r.config.cameras[0] : io::load_camera_yaml(o.left_camera),
+                     o.right_camera.empty() ? r.config.cameras[1] : io::load_camera_yaml(o.right_camera)};
+        y.guard = r.config.guard;
+        y.fps = o.fps;
+        y.encoder_hz = o.encoder_hz;
+        if (o.yarp_wire != 3 && o.yarp_wire != 4) throw Error("--yarp-wire", "must be 3 or 4 (the YARP major version)");
+        y.wire = o.yarp_wire == 3 ? yarp::WireVersion::Yarp3 : yarp::WireVersion::Yarp4;
+        if (o.yarp_carrier != "tcp" && o.yarp_carrier != "fast_tcp") throw Error("--yarp-carrier", "must be tcp or fast_tcp");
+        y.carrier = o.yarp_carrier == "tcp" ? yarp::Carrier::Tcp : yarp::Carrier::FastTcp;
+        y.read_mode = o.yarp_listen ? yarp::PortReader::Mode::Listen : yarp::PortReader::Mode::Reverse;
+        y.position_direct = !o.yarp_moves;
+        y.hold_eyes = !o.yarp_free_eyes;
+        y.joints.head = o.yarp_head_v1 ? robot::IcubHeadVersion::V1 : robot::IcubHeadVersion::V2;
+        y.stamp_offset_ns = TimeNs(o.yarp_stamp_offset_ms * 1e6);
+        r.config.name = y.robot;
+        r.config.cameras = y.cameras;
+        r.source = std::make_unique<robot::YarpRobot>(y, start);
     } else if (o.source == "frames") {
         r.source = std::make_unique<robot::ReplaySource>(o.frames, o.fps, o.encoder_hz, start);
         r.config.cameras = r.source->cameras();
     } else {
-        throw Error("--source", "unknown source '" + o.source + "' (sim, frames or video)");
+        throw Error("--source", "unknown source '" + o.source + "' (sim, yarp, frames or video)");
     }
     return r;
 }
@@ -254,6 +284,13 @@ void run_robot(const RobotOptions& o) {
                 for (const auto& [why, n] : g.rejections()) guard += fmt::format(", {} refused ({})", n, why);
                 if (g.watchdog_engaged()) guard += ", watchdog engaged";
                 if (sim->dropped_frames()) guard += fmt::format(", {} exposures skipped (rendering behind)", sim->dropped_frames());
+            }
+            if (auto* y = dynamic_cast<robot::YarpRobot*>(r.source.get())) {
+                const auto c = y->counters();
+                guard = fmt::format("; yarp: {}+{} frames, {} dropped, {} head states ({} dropped), {} commands sent, {} failed, "
+                                    "{} clamped, {} reconnects",
+                                    c.frames[0], c.frames[1], c.frames_dropped, c.states, c.states_dropped, c.commands_sent,
+                                    c.commands_failed, c.joints_clamped, c.reconnects);
             }
             spdlog::info("robot: operator {}, {} head commands{}{}", endpoint.operator_connected() ? "connected" : "not connected",
                          commands, guard, endpoint.stats().format());
@@ -675,7 +712,8 @@ void add_link_commands(CLI::App& app) {
     auto r = std::make_shared<RobotOptions>();
     CLI::App* rc = app.add_subcommand("robot", "Run the robot side: listen, stream stereo frames and head state");
     rc->add_option("--listen", r->listen, "HOST:PORT to listen on (TCP and UDP)")->capture_default_str();
-    rc->add_option("--source", r->source, "sim (the simulated iCub) or frames (replay a frame directory)")->capture_default_str();
+    rc->add_option("--source", r->source, "sim (the simulated iCub), yarp (a real iCub or iCub_SIM), frames (a frame directory) or video")
+        ->capture_default_str();
     rc->add_option("--config", r->config, "robot description JSON (default assets/robots/icub.json)");
     rc->add_option("--scene", r->scene, "glTF or OBJ scene for the simulator (default: the built-in room)");
     rc->add_option("--scene-scale", r->scene_scale, "metres per scene unit")->capture_default_str();
@@ -688,6 +726,18 @@ void add_link_commands(CLI::App& app) {
                    "--source video: live orientation lines yaw,pitch,roll from a FIFO or - (stdin)");
     rc->add_flag("--live", r->video.live, "--source video: live cameras (stamp with the clock at grab)");
     rc->add_flag("--loop", r->video.loop, "--source video: restart files at their end");
+    rc->add_option("--yarp-robot", r->yarp.robot, "--source yarp: the robot's port prefix (/icub, /icubSim)")->capture_default_str();
+    rc->add_option("--yarp-name-server", r->yarp.name_server, "--source yarp: HOST:PORT (default: yarp.conf, else 127.0.0.1:10000)");
+    rc->add_option("--yarp-local", r->yarp.local, "--source yarp: prefix of panoview's own port names")->capture_default_str();
+    rc->add_option("--yarp-wire", r->yarp_wire, "--source yarp: 4 (YARP 4.x float tags) or 3 (YARP 3.x)")->capture_default_str();
+    rc->add_option("--yarp-carrier", r->yarp_carrier, "--source yarp: tcp or fast_tcp for the cameras and state")->capture_default_str();
+    rc->add_flag("--yarp-listen", r->yarp_listen, "--source yarp: register listening ports and wait for 'yarp connect' instead of connecting back");
+    rc->add_flag("--yarp-position-moves", r->yarp_moves, "--source yarp: [ipos][poss] moves instead of streaming position direct");
+    rc->add_option("--yarp-command-hz", r->yarp.command_hz, "--source yarp: head command rate")->capture_default_str();
+    rc->add_option("--yarp-stamp-offset-ms", r->yarp_stamp_offset_ms, "--source yarp: added to camera envelope times")->capture_default_str();
+    rc->add_option("--yarp-rpc", r->yarp.rpc_port, "--source yarp: the head's RPC port under the prefix (3.x: /head/rpc:i)")->capture_default_str();
+    rc->add_flag("--yarp-free-eyes", r->yarp_free_eyes, "--source yarp: leave the eye joints where they are (stamps follow them)");
+    rc->add_flag("--yarp-head-v1", r->yarp_head_v1, "--source yarp: the iCub head v1's kinematics (default v2)");
     rc->add_option("--left-camera", r->left_camera, "calibration YAML of the left camera (default: the robot config's)");
     rc->add_option("--right-camera", r->right_camera, "calibration YAML of the right camera");
     rc->add_flag("--warm-up", r->warm_up, "run the warm-up sweep first (the operator can also ask for it)");
