@@ -5,7 +5,8 @@ add_executable(panoview
   render_command.cpp
   demo_data.cpp
   link_commands.cpp
-  replay_command.cpp)
+  replay_command.cpp
+  eval_command.cpp)
 target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net panoview::robot panoview::sim panoview::operator
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 target_compile_definitions(panoview PRIVATE

@@ -9,5 +9,6 @@ void add_demo_data_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_link_commands(CLI::App& app);
 void add_replay_commands(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 }  // namespace panoview::app

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "link_options.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/io/frame_index.hpp"
@@ -56,30 +57,6 @@ void add_link_options(CLI::App* c, net::LinkConfig& l, const char* dir) {
         ->capture_default_str();
 }
 
-struct RobotOptions {
-    std::string listen = "127.0.0.1:7800";
-    std::string source = "sim";
-    fs::path config;  ///< robot description (default assets/robots/icub.json)
-    fs::path frames = "assets/demo";
-    fs::path scene;   ///< glTF/OBJ; default the built-in room
-    double scene_scale = 1.0;
-    double fps = 30;
-    double encoder_hz = 100;
-    double duration_s = 0;
-    int jpeg_quality = 85;
-    bool raw = false;
-    bool warm_up = false;
-    fs::path dump;    ///< offline: write frames here instead of serving them
-    robot::VideoSourceConfig video;
-    robot::YarpRobotConfig yarp;
-    int yarp_wire = 4;
-    std::string yarp_carrier = "tcp";
-    bool yarp_listen = false, yarp_moves = false, yarp_free_eyes = false, yarp_head_v1 = false;
-    double yarp_stamp_offset_ms = 0;
-    fs::path left_camera, right_camera;
-    std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)
-    net::LinkConfig link;
-};
 
 // What `panoview robot` drives: the simulated iCub (with its own headless GL context) or
 // a replayed frame directory, behind the same interface.
@@ -115,6 +92,7 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
                      scene.textures.size(), o.scene.empty() ? ", " + std::to_string(photos) + " photographs" : "");
         r.config.fps = o.fps;
         r.config.encoders.rate_hz = o.encoder_hz;
+        if (!o.mechanics.empty()) r.config.mechanics = robot::MechanicsConfig::preset(o.mechanics);
         r.source = std::make_unique<sim::SimulatedRobot>(r.config, scene, shader_dir(), start);
     } else if (o.source == "video") {
         robot::VideoSourceConfig v = o.video;
@@ -265,6 +243,8 @@ void run_robot(const RobotOptions& o) {
         frames.clear();
         states.clear();
         r.source->advance_to(now, frames, states);
+        if (o.on_truth)
+            if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(r.source.get())) o.on_truth(now, sim->head().actual());
         for (const auto& f : frames) {
             endpoint.send_frame(f.eyes[0], &f.eyes[1]);
             if (sweep) warm_frames.push_back(f);
@@ -301,38 +281,6 @@ void run_robot(const RobotOptions& o) {
     spdlog::info("robot: stopping{}", endpoint.stats().format());
 }
 
-struct OperatorOptions {
-    std::string connect = "127.0.0.1:7800";
-    double duration_s = 10;
-    double command_hz = 30;
-    double sweep_yaw_deg = 0;
-    double sweep_hz = 0.2;
-    // Headless display loop (the compositor core): render what arrives, write it.
-    fs::path render_dir;
-    std::string hmd = "dk2";
-    std::string mode = "panoramic";
-    std::string motion = "freeform";
-    double amplitude_deg = 30, period_s = 8;
-    fs::path track;
-    int record_every = 15;
-    bool hot_reload = false;
-    bool window = false;
-    bool window_fallback = false;  ///< a window was not asked for: headless if none opens
-    int monitor = -1;
-    bool openhmd = false;
-    int openhmd_index = -1;
-    bool desk = false;
-    bool status = true;
-    fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
-    double splice_budget_ms = -1;
-    std::vector<std::string> overlays{"footprint"};
-    fs::path record;  ///< --render: record the run here (docs/recording.md)
-    std::string atlas_size = "4096x2048";
-    std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
-    bool warm_up = false;
-    fs::path dump;
-    net::LinkConfig link;
-};
 
 // The headless display loop: at the HMD's refresh, splice what arrived, sample the
 // scripted pose, render; every Nth refresh to PNG, every refresh to frames.csv.
@@ -414,6 +362,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         spdlog::info("operator: recording to {}", o.record.string());
     }
     if (o.warm_up) comp.request_warm_up();  // the robot sweeps, then hands over
+    if (o.on_spliced) comp.set_on_spliced(o.on_spliced);
     // Recording: copied back asynchronously and encoded on the recorder's thread.
     std::unique_ptr<op::ViewRecorder> recorder;
     if (o.record_every > 0) {
@@ -479,7 +428,8 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             r.set_hud(op::render_status_panel(op::status_lines(in)));
             next_status = now + 250'000'000;
         }
-        comp.frame(monotonic_now_ns());
+        const op::DisplayFrame shown = comp.frame(monotonic_now_ns());
+        if (o.on_frame) o.on_frame(shown);
         if (window) {
             window->draw(r.output());
             window->swap();
@@ -499,6 +449,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         }
     }
     comp.finish();
+    if (o.on_finish) o.on_finish(comp.latency());
     if (recording) {
         comp.set_recorder(nullptr);
         recording->flush();
@@ -618,14 +569,9 @@ void run_operator(const OperatorOptions& o) {
 
 // Robot, emulated link and operator in one process: the simulated iCub served on
 // loopback, the operator's display loop rendering it (headless, or in a window).
-struct SimOptions {
-    RobotOptions robot;
-    OperatorOptions op;
-    bool headless = false;
-    bool no_video = false;
-};
 
 void run_sim(SimOptions s) {
+    g_stop = false;  // a process may run several (panoview eval)
     s.robot.listen = "127.0.0.1:0";
     s.robot.duration_s = 0;  // until the operator is done
     std::promise<std::uint16_t> port;

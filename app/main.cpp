@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     panoview::app::add_info_command(app);
     panoview::app::add_link_commands(app);
     panoview::app::add_replay_commands(app);
+    panoview::app::add_eval_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

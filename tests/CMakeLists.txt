@@ -113,6 +113,10 @@ add_test(NAME cli.yarp_name_server_down
   COMMAND panoview robot --source yarp --yarp-name-server 127.0.0.1:1 --listen 127.0.0.1:47814 --duration 2)
 set_tests_properties(cli.yarp_name_server_down PROPERTIES LABELS net RESOURCE_LOCK port47814
   PASS_REGULAR_EXPRESSION "yarp name server 127.0.0.1:1: .*retrying in")
+add_test(NAME cli.eval_panoramic_beats_direct
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
+set_tests_properties(cli.eval_panoramic_beats_direct PROPERTIES LABELS "gl;net" TIMEOUT 300)
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

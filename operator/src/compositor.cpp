@@ -70,7 +70,9 @@ int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
             const auto marks = r_.splice(f);
             retire(f, std::int64_t(index_ - 1));  // frame() numbered this refresh already
             ++n;
+            if (f.stamp.capture_time_ns >= newest_[eye]) newest_stamp_[eye] = f.stamp;
             newest_[eye] = std::max(newest_[eye], f.stamp.capture_time_ns);
+            if (on_spliced_) on_spliced_(f.stamp);
             InflightEye x;
             x.rec.eye = f.stamp.eye;
             x.rec.sequence = f.stamp.sequence;
@@ -177,10 +179,13 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     }
 
     out.display_ns = now;
+    out.warm_up = warm_up_pending_;
     out.hmd = view;
     out.mode = cfg_.mode;
     out.newest_capture_ns[0] = newest_[0];
     out.newest_capture_ns[1] = newest_[1];
+    out.newest_stamp[0] = newest_stamp_[0];
+    out.newest_stamp[1] = newest_stamp_[1];
     out.frame_ms = elapsed_ms(t0);
     return out;
 }

@@ -10,6 +10,7 @@
 // Every stage's time goes to the LatencyLog once the GPU got there (GPU timestamps,
 // never a wait in the loop).
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -45,7 +46,9 @@ struct DisplayFrame {
     renderer::ViewMode mode{};
     int spliced = 0;
     std::size_t waiting = 0;     ///< frames left for later refreshes
+    bool warm_up = false;        ///< the robot's warm-up sweep had control
     TimeNs newest_capture_ns[2] = {-1, -1};  ///< per eye; -1 before any frame
+    FrameStamp newest_stamp[2];              ///< per eye: what direct mode shows
     double frame_ms = 0;         ///< CPU time of the whole refresh
 };
 
@@ -66,6 +69,8 @@ public:
     /// Record the run (docs/recording.md): every frame as received with the display frame
     /// that spliced it, head states, poses, commands, clock estimates. Null stops it.
     void set_recorder(io::RecordingWriter* w) { rec_ = w; }
+    /// Told every frame spliced (evaluation: which frame covers which direction).
+    void set_on_spliced(std::function<void(const FrameStamp&)> f) { on_spliced_ = std::move(f); }
     /// Frames from elsewhere (in-process robots, replays).
     void push(const StampedFrame& f);
 
@@ -103,6 +108,8 @@ private:
         if (rec_) rec_->frame(f, display_index);
     }
     io::RecordingWriter* rec_ = nullptr;
+    std::function<void(const FrameStamp&)> on_spliced_;
+    FrameStamp newest_stamp_[2];
     TimeNs next_clock_record_ = 0;
     std::array<std::deque<StampedFrame>, 2> pending_;
     std::deque<Inflight> inflight_;

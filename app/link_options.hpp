@@ -1,0 +1,93 @@
+#pragma once
+// Options of panoview robot, operator and sim, shared with the commands that run them
+// in-process (panoview eval).
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "panoview/net/link_emulator.hpp"
+#include "panoview/operator/compositor.hpp"
+#include "panoview/robot/video_source.hpp"
+#include "panoview/robot/yarp_robot.hpp"
+
+namespace panoview::app {
+
+namespace fs = std::filesystem;
+
+struct RobotOptions {
+    std::string listen = "127.0.0.1:7800";
+    std::string source = "sim";
+    fs::path config;  ///< robot description (default assets/robots/icub.json)
+    fs::path frames = "assets/demo";
+    fs::path scene;   ///< glTF/OBJ; default the built-in room
+    double scene_scale = 1.0;
+    double fps = 30;
+    double encoder_hz = 100;
+    double duration_s = 0;
+    int jpeg_quality = 85;
+    bool raw = false;
+    bool warm_up = false;
+    fs::path dump;    ///< offline: write frames here instead of serving them
+    robot::VideoSourceConfig video;
+    robot::YarpRobotConfig yarp;
+    int yarp_wire = 4;
+    std::string yarp_carrier = "tcp";
+    bool yarp_listen = false, yarp_moves = false, yarp_free_eyes = false, yarp_head_v1 = false;
+    double yarp_stamp_offset_ms = 0;
+    fs::path left_camera, right_camera;
+    std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)
+    /// In-process users (panoview eval): the simulated head's true orientation, each loop.
+    std::function<void(TimeNs, const YprDeg&)> on_truth;
+    std::string mechanics;  ///< "stock" or "direct"; empty: the robot config's
+    net::LinkConfig link;
+};
+
+struct OperatorOptions {
+    std::string connect = "127.0.0.1:7800";
+    double duration_s = 10;
+    double command_hz = 30;
+    double sweep_yaw_deg = 0;
+    double sweep_hz = 0.2;
+    // Headless display loop (the compositor core): render what arrives, write it.
+    fs::path render_dir;
+    std::string hmd = "dk2";
+    std::string mode = "panoramic";
+    std::string motion = "freeform";
+    double amplitude_deg = 30, period_s = 8;
+    fs::path track;
+    int record_every = 15;
+    bool hot_reload = false;
+    bool window = false;
+    bool window_fallback = false;  ///< a window was not asked for: headless if none opens
+    int monitor = -1;
+    bool openhmd = false;
+    int openhmd_index = -1;
+    bool desk = false;
+    bool status = true;
+    fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
+    double splice_budget_ms = -1;
+    std::vector<std::string> overlays{"footprint"};
+    fs::path record;  ///< --render: record the run here (docs/recording.md)
+    std::string atlas_size = "4096x2048";
+    std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
+    std::function<void(const op::DisplayFrame&)> on_frame;   ///< in-process users (panoview eval)
+    std::function<void(const FrameStamp&)> on_spliced;
+    std::function<void(const op::LatencyLog&)> on_finish;
+    bool warm_up = false;
+    fs::path dump;
+    net::LinkConfig link;
+};
+
+struct SimOptions {
+    RobotOptions robot;
+    OperatorOptions op;
+    bool headless = false;
+    bool no_video = false;
+};
+
+/// Robot, emulated link and operator in one process (panoview sim).
+void run_sim(SimOptions s);
+
+}  // namespace panoview::app
