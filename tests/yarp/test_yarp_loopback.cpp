@@ -102,6 +102,7 @@ public:
     std::atomic<std::int64_t> sent{0};
     std::atomic<std::uint64_t> acks{0};
     std::atomic<bool> drop_connection{false};
+    std::atomic<bool> stall{false};  ///< keep the connection, send nothing
 
 private:
     void run() {
@@ -128,6 +129,10 @@ private:
                 ++connections;
                 drop_connection = false;
                 while (!stop_ && !drop_connection) {
+                    if (stall) {
+                        std::this_thread::sleep_for(Ms(10));
+                        continue;
+                    }
                     s->write_all(make_(sent++), Ms(1000));
                     std::uint8_t ack[8];
                     s->read_exact(ack, 8, Ms(1000));
@@ -453,4 +458,33 @@ TEST(YarpLoopback, NameServerDownOrGarbageIsSurvived) {
     EXPECT_TRUE(frames.empty());
     EXPECT_EQ(robot.counters().commands_sent, 0u);
     EXPECT_GT(robot.counters().reconnects, 0u);
+}
+
+// A port that stops sending but keeps its connection open: the reader notices the stall
+// and connects again (here after 300 ms), and messages flow once the port recovers.
+TEST(YarpLoopback, StalledConnectionIsDroppedAndReopened) {
+    FakeNameServer ns;
+    const YarpImage img = capture_image();
+    FakeOutputPort cam(ns, "/icub/cam/left", Ms(20), [&](std::int64_t seq) { return image_message(img, seq, wall_ns()); });
+    std::atomic<int> got{0};
+    std::atomic<int> problems{0};
+    PortReader::Options o;
+    o.remote = "/icub/cam/left";
+    o.local = "/panoview/test:i";
+    o.stall = Ms(300);
+    PortReader reader(NameServer("127.0.0.1", ns.port()), o, [&](Message&&) { ++got; },
+                      [&](bool problem, const std::string&) { problems += problem; });
+    for (int i = 0; i < 100 && got < 5; ++i) std::this_thread::sleep_for(Ms(10));
+    ASSERT_GE(got.load(), 5);
+    EXPECT_EQ(cam.connections.load(), 1);
+    cam.stall = true;
+    for (int i = 0; i < 200 && reader.reconnects() == 0; ++i) std::this_thread::sleep_for(Ms(10));
+    EXPECT_GT(reader.reconnects(), 0u);
+    EXPECT_GT(problems.load(), 0);
+    cam.stall = false;
+    cam.drop_connection = true;  // the old connection goes; the reader's new one is served
+    const int before = got;
+    for (int i = 0; i < 300 && got < before + 5; ++i) std::this_thread::sleep_for(Ms(10));
+    EXPECT_GE(got.load(), before + 5);
+    EXPECT_GE(cam.connections.load(), 2);
 }
