@@ -35,23 +35,28 @@ StampedFrame load_frame(const io::FrameRecord& r, const CameraModel& cam, net::J
 }
 }  // namespace
 
-FollowHeadPose::FollowHeadPose(const io::Recording& rec) : samples_(rec.head_states) {
-    if (samples_.empty())
-        for (const auto& f : rec.frames)
-            if (f.stamp.eye == Eye::Left) samples_.push_back({f.stamp.capture_time_ns, f.stamp.head});
+SampledPose::SampledPose(std::string name, std::vector<io::TimedYpr> samples)
+    : name_(std::move(name)), samples_(std::move(samples)) {
     std::stable_sort(samples_.begin(), samples_.end(), [](const auto& a, const auto& b) { return a.time_ns < b.time_ns; });
 }
 
-YprDeg FollowHeadPose::sample(TimeNs t) {
+YprDeg SampledPose::sample(TimeNs t) {
     return interpolate_at(samples_.begin(), samples_.end(), t, [](const auto& s) { return s.time_ns; },
                           [](const auto& s) { return s.ypr; });
 }
 
-RecordedHmdPose::RecordedHmdPose(const io::Recording& rec) : samples_(rec.hmd_poses) {}
+SampledPose follow_head_pose(const io::Recording& rec) {
+    std::vector<io::TimedYpr> s = rec.head_states;
+    if (s.empty())
+        for (const auto& f : rec.frames)
+            if (f.stamp.eye == Eye::Left) s.push_back({f.stamp.capture_time_ns, f.stamp.head});
+    return SampledPose("the robot's head", std::move(s));
+}
 
-YprDeg RecordedHmdPose::sample(TimeNs t) {
-    return interpolate_at(samples_.begin(), samples_.end(), t, [](const auto& s) { return s.time_ns; },
-                          [](const auto& s) { return s.ypr; });
+SampledPose recorded_hmd_pose(const io::Recording& rec) {
+    std::vector<io::TimedYpr> s;
+    for (const auto& h : rec.hmd_poses) s.push_back({h.time_ns, h.ypr});
+    return SampledPose("the recorded HMD", std::move(s));
 }
 
 ReplayResult replay(const io::Recording& rec, renderer::PanoramaRenderer& r, const ReplayOptions& o) {
@@ -88,8 +93,7 @@ ReplayResult replay(const io::Recording& rec, renderer::PanoramaRenderer& r, con
     std::unique_ptr<PoseSource> own;
     PoseSource* pose = o.pose;
     if (!pose) {
-        own = recorded ? std::unique_ptr<PoseSource>(std::make_unique<RecordedHmdPose>(rec))
-                       : std::unique_ptr<PoseSource>(std::make_unique<FollowHeadPose>(rec));
+        own = std::make_unique<SampledPose>(recorded ? recorded_hmd_pose(rec) : follow_head_pose(rec));
         pose = own.get();
     }
     CompositorConfig cfg;

@@ -22,6 +22,18 @@ using namespace panoview::yarp;
 
 namespace {
 
+// Reads a connection header ('Y' 'A' spec 'R' 'P', name length, name) and answers with
+// the port number, as a YARP port does; returns header and name bytes.
+std::vector<std::uint8_t> accept_connection(TcpStream& s, int port) {
+    std::vector<std::uint8_t> h(12);
+    s.read_exact(h.data(), 12, Ms(1000));
+    const std::uint32_t len = h[8] | h[9] << 8;
+    h.resize(12 + len);
+    s.read_exact(h.data() + 12, len, Ms(1000));
+    s.write_all(encode_yarp_int(port), Ms(1000));
+    return h;
+}
+
 TimeNs wall_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -110,12 +122,7 @@ private:
             auto s = l_->accept(Ms(50));
             if (!s) continue;
             try {
-                std::uint8_t h[12];
-                s->read_exact(h, 12, Ms(1000));
-                const std::uint32_t len = h[8] | h[9] << 8;
-                std::vector<std::uint8_t> name(len);
-                s->read_exact(name.data(), len, Ms(1000));
-                s->write_all(encode_yarp_int(l_->port()), Ms(1000));
+                accept_connection(*s, l_->port());
                 MessageReader r;
                 std::uint8_t buf[256];
                 while (true) {
@@ -179,17 +186,11 @@ private:
             auto s = l_.accept(Ms(50));
             if (!s) continue;
             try {
-                std::uint8_t h[12];
-                s->read_exact(h, 12, Ms(1000));
-                const std::uint32_t len = h[8] | h[9] << 8;
-                std::vector<std::uint8_t> name(len);
-                s->read_exact(name.data(), len, Ms(1000));
+                const auto h = accept_connection(*s, l_.port());
                 {
                     std::lock_guard<std::mutex> lk(mu_);
-                    header_.assign(h, h + 12);
-                    header_.insert(header_.end(), name.begin(), name.end());
+                    header_ = h;
                 }
-                s->write_all(encode_yarp_int(l_.port()), Ms(1000));
                 std::vector<std::uint8_t> stream;
                 std::uint8_t buf[4096];
                 while (!stop_) {

@@ -14,28 +14,23 @@
 
 namespace panoview::op {
 
-/// The robot's own head as the view (recordings without HMD poses, e.g. imports):
-/// head states if recorded, else the frames' stamps, interpolated.
-class FollowHeadPose : public PoseSource {
+/// Timed orientations as a pose source, interpolated between samples and held at the ends.
+class SampledPose : public PoseSource {
 public:
-    explicit FollowHeadPose(const io::Recording& rec);
-    std::string name() const override { return "the robot's head"; }
+    SampledPose(std::string name, std::vector<io::TimedYpr> samples);
+    std::string name() const override { return name_; }
     YprDeg sample(TimeNs now) override;
 
 private:
+    std::string name_;
     std::vector<io::TimedYpr> samples_;
 };
 
-/// The recorded HMD poses, exactly at their display times (interpolated between).
-class RecordedHmdPose : public PoseSource {
-public:
-    explicit RecordedHmdPose(const io::Recording& rec);
-    std::string name() const override { return "the recorded HMD"; }
-    YprDeg sample(TimeNs now) override;
-
-private:
-    std::vector<io::HmdSample> samples_;
-};
+/// The robot's own head as the view (recordings without HMD poses, e.g. imports): head
+/// states if recorded, else the left frames' stamps.
+SampledPose follow_head_pose(const io::Recording& rec);
+/// The recorded HMD poses, exactly at their display times.
+SampledPose recorded_hmd_pose(const io::Recording& rec);
 
 struct ReplayOptions {
     bool realtime = true;        ///< sleep to the recorded timing; false: as fast as possible
