@@ -65,8 +65,11 @@ void BM_LoopbackCaptureToDecoded(benchmark::State& st) {
     auto img = std::make_shared<Image>(frame_of_size(640));
     std::uint64_t seq = 0;
     for (auto _ : st) {
-        StampedFrame l{{Eye::Left, seq, monotonic_now_ns(), {0, 0, 0}}, img};
-        StampedFrame r{{Eye::Right, seq, l.stamp.capture_time_ns, {0, 0, 0}}, img};
+        StampedFrame l, r;
+        l.stamp = {Eye::Left, seq, monotonic_now_ns(), {0, 0, 0}};
+        l.image = img;
+        r.stamp = {Eye::Right, seq, l.stamp.capture_time_ns, {0, 0, 0}};
+        r.image = img;
         ++seq;
         robot.send_frame(l, &r);
         std::size_t got = 0;

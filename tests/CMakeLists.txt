@@ -49,6 +49,10 @@ panoview_test(test_yarp LABEL pure
 panoview_test(test_yarp_loopback LABEL net
   SOURCES yarp/test_yarp_loopback.cpp
   LIBS panoview::yarp panoview::robot)
+# GCC 12 flags std::variant members of moved yarp::Values as maybe-uninitialized (a false
+# positive; net/yarp/src/protocol.cpp says the same for itself).
+target_compile_options(test_yarp_loopback PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+target_compile_options(test_yarp PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 panoview_test(test_net LABEL net
   SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
   LIBS panoview::net)

@@ -120,8 +120,11 @@ void YarpRobot::log(const std::string& kind, const std::string& text) {
 }
 
 bool YarpRobot::command(const YprDeg& target, TimeNs now) {
-    have_command_ = true;
-    return guard_.command(target, now);
+    // Streaming starts with the first command the guard accepts: a refused first command
+    // must not send the head to the guard's initial setpoint.
+    const bool ok = guard_.command(target, now);
+    have_command_ = have_command_ || ok;
+    return ok;
 }
 
 std::optional<std::vector<double>> YarpRobot::joints_at(TimeNs t, TimeNs* gap) const {

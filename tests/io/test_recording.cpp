@@ -164,7 +164,9 @@ TEST(Recording, AWriteFailureStopsTheRecordingNotTheRun) {
     w.head_state(1, {});
     w.flush();
     EXPECT_EQ(w.frames_written(), 0u);
-    EXPECT_THROW(io::RecordingWriter({"/proc/panoview-cannot-create", o.cameras}), Error);
+    io::RecordingWriter::Options bad = o;
+    bad.dir = "/proc/panoview-cannot-create";
+    EXPECT_THROW(io::RecordingWriter{bad}, Error);
 }
 
 // yarpdatadumper's own output (shared/yarp-captures/datadumper), and one written here

@@ -127,8 +127,9 @@ TEST_F(Compositor, LatencyIsMeasuredAtEveryStage) {
     oc.link.delay_ms = 35;
     net::OperatorEndpoint link(oc);
     ASSERT_TRUE(link.wait_connected(5'000'000'000));
-    const auto& K = src.cameras()[0].intrinsics;
-    renderer::PanoramaRenderer r(config(1024, 512), src.cameras(), HmdProfile::pinhole(160, 120, K.fx * 0.25, 79.5, 59.5));
+    const auto cams = src.cameras();  // by value: a reference into the temporary would dangle
+    const auto& K = cams[0].intrinsics;
+    renderer::PanoramaRenderer r(config(1024, 512), cams, HmdProfile::pinhole(160, 120, K.fx * 0.25, 79.5, 59.5));
     op::ScriptedMotion motion(op::ScriptedMotion::Kind::Horizontal, 20, 2.0, monotonic_now_ns());
     std::ostringstream eye_csv, display_csv;
     op::Compositor comp(r, &link, motion, {}, &eye_csv, &display_csv);

@@ -367,6 +367,9 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
             std::this_thread::sleep_for(Ms(5));
         }
     };
+    // A refused (NaN) command is not a reason to move: nothing streams yet.
+    run_for(Ms(300), [&](TimeNs now) { EXPECT_FALSE(robot.command({std::nan(""), 0, 0}, now)); });
+    EXPECT_TRUE(command.messages().empty());
     // The operator looks far left and up: beyond the iCub's limits.
     run_for(Ms(1500), [&](TimeNs now) { robot.command({80, 40, 0}, now); });
     ASSERT_GT(frames.size(), 5u);
