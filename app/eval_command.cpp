@@ -61,6 +61,7 @@ struct EvalOptions {
     std::string hmd = "dk2-quarter";
     std::string atlas = "2048x1024";
     double fps = 15;
+    std::vector<double> stamp_offsets_ms;  ///< beyond the paper: encoder stamp misalignment runs
 };
 
 struct Sample {
@@ -82,12 +83,14 @@ struct FrameEval {
     YprDeg hmd, shown, truth;
     double beta_yaw, beta_pitch, beta;  ///< deg: shown-vs-truth offset (signed components, total angle)
     double age_ms, perceived_ms;
+    double speed_deg_s;  ///< the operator's head speed at this display frame
 };
 
 struct Run {
     std::string preset, mode, motion;
     double period_s;
     int trial;
+    double stamp_offset_ms = 0;
     std::vector<FrameEval> frames;
     std::uint64_t uncovered = 0;  ///< panoramic display frames whose centre no frame covered yet
     double mtp_ms = 0;
@@ -115,12 +118,13 @@ Stat stat(const std::vector<double>& v) {
 }
 
 Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, const std::string& motion, double period,
-            int trial, const std::array<CameraModel, 2>& cams) {
-    Run run{p.name, mode, motion, period, trial, {}, 0, 0};
+            int trial, const std::array<CameraModel, 2>& cams, double stamp_offset_ms = 0) {
+    Run run{p.name, mode, motion, period, trial, stamp_offset_ms, {}, 0, 0};
     SimOptions s;
     s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + trial)};
     s.op.link = {p.delay_ms, p.jitter_ms, 0, 0, std::uint64_t(2000 + trial)};
     s.robot.mechanics = p.mechanics;
+    s.robot.encoder_offset_ms = stamp_offset_ms;
     s.robot.fps = o.fps;
     s.op.mode = mode;
     s.op.motion = motion;
@@ -133,7 +137,8 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
     s.op.status = false;
     s.op.record_every = 0;
     s.op.video.clear();
-    s.op.render_dir = o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}", p.name, mode, motion, period, trial);
+    s.op.render_dir = o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}{}", p.name, mode, motion, period, trial,
+                                                   stamp_offset_ms != 0 ? fmt::format("_offset{:.0f}ms", stamp_offset_ms) : "");
 
     std::mutex mu;
     std::vector<Sample> truth, hmd;
@@ -201,6 +206,10 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
         f.beta_pitch = f.shown.pitch - f.truth.pitch;
         f.beta = angle_deg(f.shown, f.truth);
         f.age_ms = ns_to_ms(x.t - tc);
+        {
+            const TimeNs dt = 20'000'000;  // the head's speed over the last 20 ms of the HMD track
+            f.speed_deg_s = angle_deg(sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
+        }
         if (direct) {
             // When did the operator last look where this image looks? Search back at 2 ms
             // for the most recent pose within 0.5 deg of it (else the closest in 4 s).
@@ -226,11 +235,11 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
 void write_run_csv(const fs::path& p, const Run& r) {
     std::ofstream f(p);
     f << "t_s,hmd_yaw,hmd_pitch,shown_yaw,shown_pitch,true_yaw,true_pitch,beta_yaw_deg,beta_pitch_deg,beta_deg,age_ms,"
-         "perceived_ms\n";
+         "perceived_ms,speed_deg_s\n";
     for (const auto& x : r.frames)
         f << x.t_s << ',' << x.hmd.yaw << ',' << x.hmd.pitch << ',' << x.shown.yaw << ',' << x.shown.pitch << ','
           << x.truth.yaw << ',' << x.truth.pitch << ',' << x.beta_yaw << ',' << x.beta_pitch << ',' << x.beta << ','
-          << x.age_ms << ',' << x.perceived_ms << '\n';
+          << x.age_ms << ',' << x.perceived_ms << ',' << x.speed_deg_s << '\n';
 }
 
 void plot(const fs::path& dir, const std::string& png, const std::string& title, const std::vector<std::pair<fs::path, std::string>>& series,
@@ -277,6 +286,12 @@ void run_eval(const EvalOptions& o) {
                         const Run& r = runs.back();
                         write_run_csv(o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}.csv", r.preset, r.mode, r.motion, r.period_s, r.trial), r);
                     }
+    // Beyond the paper: panoramic mode with the encoders' stamps off the truth.
+    std::vector<Run> offset_runs;
+    for (double off : o.stamp_offsets_ms) {
+        std::fprintf(stderr, "\reval: stamp offset %+.0f ms (panoramic, %s)%40s", off, o.motions.front().c_str(), "");
+        offset_runs.push_back(run_one(o, ps.front(), "panoramic", o.motions.front(), o.periods.front(), 0, robot_cfg.cameras, off));
+    }
     std::fprintf(stderr, "\reval [%s] %zu/%zu runs done%40s\n", std::string(30, '#').c_str(), done, total, "");
     spdlog::set_level(level);
 
@@ -333,6 +348,34 @@ void run_eval(const EvalOptions& o) {
         summary[p.name]["panoramic_over_direct"]["perceived_mean"] =
             ratio(summary[p.name]["panoramic"]["perceived_ms"]["mean"], summary[p.name]["direct"]["perceived_ms"]["mean"]);
     }
+    md << "\n## β_off against head speed (all motions)\n\n| preset | mode | speed (deg/s) | RMS | max | frames |\n|---|---|---|---|---|---|\n";
+    const std::vector<std::pair<double, double>> bins{{0, 10}, {10, 20}, {20, 30}, {30, 45}, {45, 1e9}};
+    for (const auto& p : ps)
+        for (const std::string mode : {"direct", "panoramic"})
+            for (const auto& [lo, hi] : bins) {
+                std::vector<double> b;
+                for (const auto& r : runs)
+                    if (r.preset == p.name && r.mode == mode)
+                        for (const auto& f : r.frames)
+                            if (f.speed_deg_s >= lo && f.speed_deg_s < hi) b.push_back(f.beta);
+                if (b.empty()) continue;
+                const Stat sb = stat(b);
+                const std::string range = hi > 1e8 ? fmt::format("{:.0f}+", lo) : fmt::format("{:.0f}-{:.0f}", lo, hi);
+                md << fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} |\n", p.name, mode, range, sb.rms, sb.max, sb.n);
+                summary[p.name][mode]["beta_by_speed"][range] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
+            }
+    if (!offset_runs.empty()) {
+        md << "\n## Panoramic β_off against encoder stamp misalignment\n\nThe simulated encoders stamp their samples "
+              "this far off the truth (camera and encoder clocks disagreeing); frames are then spliced where the head was "
+              "not.\n\n| stamp offset (ms) | RMS | max | frames |\n|---|---|---|---|\n";
+        for (const auto& r : offset_runs) {
+            std::vector<double> b;
+            for (const auto& f : r.frames) b.push_back(f.beta);
+            const Stat sb = stat(b);
+            md << fmt::format("| {:+.0f} | {:.2f} | {:.2f} | {} |\n", r.stamp_offset_ms, sb.rms, sb.max, sb.n);
+            summary["stamp_offset"][fmt::format("{:.0f}", r.stamp_offset_ms)] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
+        }
+    }
     md << "\n## Fig. 5: β_off over time\n\n";
     for (const auto& p : ps)
         for (const auto& motion : o.motions) {
@@ -353,7 +396,7 @@ void run_eval(const EvalOptions& o) {
     std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';
     nlohmann::json cfg{{"presets", o.presets}, {"motions", o.motions}, {"periods_s", o.periods}, {"trials", o.trials},
                        {"duration_s", o.duration_s}, {"amplitude_deg", o.amplitude_deg}, {"warm_up", o.warm_up},
-                       {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}};
+                       {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}, {"stamp_offsets_ms", o.stamp_offsets_ms}};
     std::ofstream(o.out / "config.json") << cfg.dump(2) << '\n';
     spdlog::info("eval: wrote {} (report.md, summary.json, config.json, plots, runs/)", o.out.string());
 }
@@ -374,6 +417,9 @@ void add_eval_command(CLI::App& app) {
     c->add_option("--hmd", o->hmd, "HMD profile")->capture_default_str();
     c->add_option("--atlas-size", o->atlas, "panorama atlas per eye")->capture_default_str();
     c->add_option("--fps", o->fps, "the simulated cameras' frame rate")->capture_default_str();
+    c->add_option("--stamp-offsets", o->stamp_offsets_ms,
+                  "also panoramic runs with the encoders' stamps this many ms off the truth (e.g. 0,20,50)")
+        ->delimiter(',');
     c->callback([o] { run_eval(*o); });
 }
 

@@ -41,6 +41,7 @@ struct RobotOptions {
     /// In-process users (panoview eval): the simulated head's true orientation, each loop.
     std::function<void(TimeNs, const YprDeg&)> on_truth;
     std::string mechanics;  ///< "stock" or "direct"; empty: the robot config's
+    double encoder_offset_ms = 0;  ///< simulator: encoder stamps this much off the truth
     net::LinkConfig link;
 };
 

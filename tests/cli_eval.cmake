@@ -3,7 +3,7 @@
 set(dir "${OUT}/cli_eval")
 file(REMOVE_RECURSE "${dir}")
 execute_process(COMMAND "${PANOVIEW}" eval --out "${dir}" --preset lan --no-warm-up --duration 3 --period 4 --trials 1
-  --motion horizontal,vertical,freeform
+  --motion horizontal,vertical,freeform --stamp-offsets 0,40
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "panoview eval failed (${rc}):\n${out}${err}")
@@ -27,4 +27,11 @@ string(JSON r GET "${j}" lan panoramic_over_direct perceived_mean)
 message(STATUS "perceived latency panoramic/direct: ${r}")
 if(NOT r LESS 0.34)
   message(FATAL_ERROR "panoramic perceived latency is not a third of direct's or less (ratio ${r})\n${j}")
+endif()
+# Beyond the paper: stamps 40 ms off the truth put frames where the head was not.
+string(JSON a GET "${j}" stamp_offset 0 rms)
+string(JSON b GET "${j}" stamp_offset 40 rms)
+message(STATUS "panoramic beta_off RMS with the encoder stamps 0 / 40 ms off: ${a} / ${b} deg")
+if(NOT a LESS b)
+  message(FATAL_ERROR "a 40 ms stamp misalignment did not raise panoramic mode's error (${a} -> ${b} deg)")
 endif()
