@@ -146,7 +146,8 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
     struct Shown {
         TimeNs t;
         YprDeg hmd;
-        std::optional<FrameStamp> frame;
+        std::optional<FrameStamp> frame;  ///< direct mode: the newest left frame
+        std::size_t spliced = 0;          ///< panoramic mode: left frames spliced by then
     };
     std::vector<Shown> shown;
     s.robot.on_truth = [&](TimeNs t, const YprDeg& y) {
@@ -162,22 +163,10 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
         if (d.warm_up) return;
         Shown x{d.display_ns, d.hmd, std::nullopt};
         hmd.push_back({d.display_ns, d.hmd});
-        if (direct) {
-            if (d.newest_capture_ns[0] >= 0) x.frame = d.newest_stamp[0];
-        } else {
-            // The newest left frame that covers the centre of the left eye's view.
-            const Vec3 dir = rotation_from_ypr(d.hmd) * Vec3(1, 0, 0);
-            const std::size_t first = spliced.size() > 400 ? spliced.size() - 400 : 0;
-            for (std::size_t i = spliced.size(); i-- > first;) {
-                const PlacedCamera pc = place_camera(cams[0], spliced[i].head);
-                const auto px = camera_pixel_for_direction(pc, dir, radius);
-                const auto& K = cams[0].intrinsics;
-                if (px && px->x() >= 0 && px->y() >= 0 && px->x() <= K.width - 1 && px->y() <= K.height - 1) {
-                    x.frame = spliced[i];
-                    break;
-                }
-            }
-        }
+        // Only what happened is kept here: this runs on the display loop, so the geometry
+        // that finds panoramic mode's frame waits until the run is over.
+        if (direct && d.newest_capture_ns[0] >= 0) x.frame = d.newest_stamp[0];
+        x.spliced = spliced.size();
         shown.push_back(x);
     };
     s.op.on_finish = [&](const op::LatencyLog& log) {
@@ -188,6 +177,20 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
 
     std::lock_guard<std::mutex> lk(mu);
     if (truth.empty() || shown.empty()) throw Error("eval", "a run produced no data (" + s.op.render_dir.string() + ")");
+    if (!direct)
+        for (auto& x : shown) {
+            // The newest left frame spliced by then that covers the centre of the left eye's view.
+            const Vec3 dir = rotation_from_ypr(x.hmd) * Vec3(1, 0, 0);
+            const auto& K = cams[0].intrinsics;
+            const std::size_t first = x.spliced > 400 ? x.spliced - 400 : 0;
+            for (std::size_t i = x.spliced; i-- > first;) {
+                const auto px = camera_pixel_for_direction(place_camera(cams[0], spliced[i].head), dir, radius);
+                if (px && px->x() >= 0 && px->y() >= 0 && px->x() <= K.width - 1 && px->y() <= K.height - 1) {
+                    x.frame = spliced[i];
+                    break;
+                }
+            }
+        }
     const TimeNs t0 = shown.front().t;
     for (const auto& x : shown) {
         if (!x.frame) {

@@ -3,7 +3,8 @@ add_library(panoview_core STATIC
   src/orientation.cpp
   src/camera_model.cpp
   src/hmd_profile.cpp
-  src/panorama_geometry.cpp)
+  src/panorama_geometry.cpp
+  src/series.cpp)
 add_library(panoview::core ALIAS panoview_core)
 target_include_directories(panoview_core PUBLIC include)
 target_link_libraries(panoview_core PUBLIC Eigen3::Eigen)

@@ -334,28 +334,27 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
     }
 }
 
-void RobotEndpoint::send_head_state(TimeNs t, const YprDeg& ypr) {
-    Impl& I = *impl_;
+namespace {
+// One newest-wins datagram to the operator, numbered on its own sequence.
+template <class Impl>
+void send_datagram(Impl& I, const Message& m, std::atomic<std::uint32_t>& seq, ChannelStats& stats) {
     if (!I.connected) return;
     Header h;
     h.session = I.session;
-    h.seq = ++I.state_seq;
+    h.seq = ++seq;
     std::vector<std::uint8_t> out;
-    encode(h, HeadState{t, ypr}, out);
-    I.head_state.packet(out.size());
+    encode(h, m, out);
+    stats.packet(out.size());
     I.sender.send(std::move(out));
+}
+}  // namespace
+
+void RobotEndpoint::send_head_state(TimeNs t, const YprDeg& ypr) {
+    send_datagram(*impl_, HeadState{t, ypr}, impl_->state_seq, impl_->head_state);
 }
 
 void RobotEndpoint::send_command_echo(const CommandEcho& e) {
-    Impl& I = *impl_;
-    if (!I.connected) return;
-    Header h;
-    h.session = I.session;
-    h.seq = ++I.echo_seq;
-    std::vector<std::uint8_t> out;
-    encode(h, e, out);
-    I.head_state.packet(out.size());
-    I.sender.send(std::move(out));
+    send_datagram(*impl_, e, impl_->echo_seq, impl_->head_state);
 }
 
 void RobotEndpoint::on_head_command(std::function<void(const HeadCommand&)> cb) {

@@ -5,29 +5,10 @@
 
 namespace panoview::net {
 
-void LatencyStat::add(TimeNs v) {
-    if (ring_.size() < kWindow) {
-        ring_.push_back(v);
-    } else {
-        ring_[next_] = v;
-    }
-    next_ = (next_ + 1) % kWindow;
-    ++total_;
-}
-
 LatencyStat::Summary LatencyStat::summary() const {
-    Summary s;
-    s.count = total_;
-    if (ring_.empty()) return s;
-    std::vector<TimeNs> v = ring_;
-    std::sort(v.begin(), v.end());
-    double sum = 0;
-    for (TimeNs x : v) sum += double(x);
-    s.mean_ms = sum / double(v.size()) * 1e-6;
-    s.p50_ms = ns_to_ms(v[v.size() / 2]);
-    s.p95_ms = ns_to_ms(v[std::min(v.size() - 1, v.size() * 95 / 100)]);
-    s.max_ms = ns_to_ms(v.back());
-    return s;
+    const Series::Summary x = series_.summary();
+    if (!x.count) return {};
+    return {std::size_t(x.count), x.mean, x.p50, x.p95, x.max};
 }
 
 namespace {

@@ -1,7 +1,9 @@
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "panoview/core/series.hpp"
 #include "panoview/core/orientation.hpp"
 
 using namespace panoview;
@@ -70,4 +72,21 @@ TEST(Orientation, NonFiniteIsDetected) {
     EXPECT_FALSE((YprDeg{std::nan(""), 0, 0}.is_finite()));
     EXPECT_FALSE((YprDeg{0, INFINITY, 0}.is_finite()));
     EXPECT_TRUE((YprDeg{1, 2, 3}.is_finite()));
+}
+
+// The one distribution type (link stats, latency log): mean and maximum over every value,
+// percentiles over the newest window, non-finite values ignored.
+TEST(Series, SummariesOverAllAndOverTheWindow) {
+    panoview::Series s(10);
+    EXPECT_EQ(s.summary().count, 0u);
+    EXPECT_EQ(s.recent_median(), -1);
+    for (int i = 1; i <= 100; ++i) s.add(i);
+    s.add(std::nan(""));
+    const auto x = s.summary();
+    EXPECT_EQ(x.count, 100u);
+    EXPECT_DOUBLE_EQ(x.mean, 50.5);
+    EXPECT_DOUBLE_EQ(x.max, 100);
+    EXPECT_DOUBLE_EQ(x.p50, 96);   // the newest ten: 91..100
+    EXPECT_DOUBLE_EQ(x.p95, 100);
+    EXPECT_DOUBLE_EQ(s.recent_median(3), 99);
 }

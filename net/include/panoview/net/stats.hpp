@@ -10,13 +10,15 @@
 #include <vector>
 
 #include "panoview/core/clock.hpp"
+#include "panoview/core/series.hpp"
 
 namespace panoview::net {
 
-/// Running latency distribution over the most recent samples (for p50/p95).
+/// Latency distribution of one stage: percentiles over the most recent 512 samples,
+/// count, mean and maximum over all (core's Series, in milliseconds).
 class LatencyStat {
 public:
-    void add(TimeNs v);
+    void add(TimeNs v) { series_.add(ns_to_ms(v)); }
     struct Summary {
         std::size_t count = 0;
         double mean_ms = 0, p50_ms = 0, p95_ms = 0, max_ms = 0;
@@ -24,10 +26,7 @@ public:
     Summary summary() const;
 
 private:
-    static constexpr std::size_t kWindow = 512;
-    std::vector<TimeNs> ring_;
-    std::size_t next_ = 0;
-    std::size_t total_ = 0;
+    Series series_{512};
 };
 
 class ChannelStats {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "panoview/core/clock.hpp"
+#include "panoview/core/series.hpp"
 #include "panoview/core/stamped_frame.hpp"
 
 namespace panoview::op {
@@ -48,25 +49,6 @@ struct DisplayLatency {
     }
     /// -1 when it cannot be known yet (direct mode before any frame or Δt1).
     double perceived_ms() const;
-};
-
-/// Count, mean, median, 95th percentile and maximum of one quantity (bounded memory:
-/// the percentiles come from the newest 20000 values).
-class Series {
-public:
-    void add(double v);
-    struct Summary {
-        std::uint64_t count = 0;
-        double mean = 0, p50 = -1, p95 = -1, max = -1;
-    };
-    Summary summary() const;
-    /// Median of the newest `n` values (the live overlay's figure); -1 if none.
-    double recent_median(std::size_t n = 64) const;
-
-private:
-    std::deque<double> values_;
-    std::uint64_t count_ = 0;
-    double sum_ = 0, max_ = -1;
 };
 
 class LatencyLog {
