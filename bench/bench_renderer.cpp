@@ -46,6 +46,8 @@ struct Setup {
         cfg.atlas = atlas;
         cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
         if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
+        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
+        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;
@@ -96,6 +98,8 @@ void BM_StereoPassDk2(benchmark::State& st) {
         gl::finish();
     }
     st.counters["pixels"] = 1920 * 1080;
+    const auto& rs = s.r->stats();
+    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
 }
 BENCHMARK(BM_StereoPassDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -301,3 +305,22 @@ int main(int argc, char** argv) {
     benchmark::Shutdown();
     return 0;
 }
+
+namespace {
+// The CPU side of the stereo pass: both eyes' lens grids for a new pose.
+void BM_LensGridUpdateDk2(benchmark::State& st) {
+    const HmdProfile h = io::load_hmd_profile(kAssets + "/hmd/dk2.json");
+    const int cell = int(st.range(0));
+    const LensGrid left(h, Eye::Left, cell), right(h, Eye::Right, cell);
+    LensGridFrame f[2];
+    double yaw = 0;
+    for (auto _ : st) {
+        const Mat3 R = rotation_from_ypr({yaw = std::fmod(yaw + 1.0, 40.0), 5, 0});
+        left.update(R, Vec3(0.01, 0.03, 0), 3.0, {4096, 2048}, 0.25, true, f[0]);
+        right.update(R, Vec3(0.01, -0.03, 0), 3.0, {4096, 2048}, 0.25, true, f[1]);
+        benchmark::DoNotOptimize(f[0].vertices.data());
+    }
+    st.counters["cells"] = 2.0 * left.cell_count();
+}
+BENCHMARK(BM_LensGridUpdateDk2)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
+}  // namespace

@@ -7,6 +7,9 @@
 //   DIRECT_MODE        the newest frame head-locked instead of the atlas
 //   OVERLAY_FOOTPRINT  outline of the newest frame (the paper's orange box)
 //   OVERLAY_AGE_TINT   older content turns blue
+//   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
+//                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
+//                      panoramic mode without the footprint outline only
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -14,6 +17,11 @@
 #include "eye_pass_block.inc.glsl"
 
 layout(location = 0) out vec4 out_color;
+#ifdef INTERPOLATED_LOOKUP
+layout(location = 0) noperspective in vec2 v_uv_r;
+layout(location = 1) noperspective in vec2 v_uv_g;
+layout(location = 2) noperspective in vec2 v_uv_b;
+#endif
 
 layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
 layout(binding = 1) uniform usampler2D atlas_stamp;  // nearest
@@ -24,10 +32,9 @@ vec3 world_ray(vec2 tangent) {
     return mat3(pass.R_world_view) * vec3(1.0, -tangent.x, tangent.y);
 }
 
-vec3 unseen_grid(vec3 dir) {
+vec3 unseen_grid(vec2 ll_deg) {
     // A neutral dark grid of lon/lat lines where no frame has reached yet.
-    vec2 ll = vec2(atan(dir.y, dir.x), atan(dir.z, length(dir.xy))) * (180.0 / PI);
-    vec2 cell = ll / pass.age.z;
+    vec2 cell = ll_deg / pass.age.z;
     vec2 dist = abs(fract(cell + 0.5) - 0.5) / max(fwidth(cell), vec2(1e-4));
     float line = 1.0 - clamp(min(dist.x, dist.y) - 0.5, 0.0, 1.0);
     return mix(vec3(0.055), vec3(0.16), line);
@@ -49,6 +56,15 @@ vec4 view_sample(vec3 ray, out vec3 dir) {
 }
 
 void main() {
+#ifdef INTERPOLATED_LOOKUP
+    vec4 g = textureLod(atlas_color, v_uv_g, 0.0);
+#ifdef CHROMATIC
+    vec4 r = textureLod(atlas_color, v_uv_r, 0.0);
+    vec4 b = textureLod(atlas_color, v_uv_b, 0.0);
+#endif
+    vec2 uv_g = v_uv_g;
+    vec2 ll_deg = vec2((0.5 - uv_g.x) * 360.0, (0.5 - uv_g.y) * 180.0);
+#else
     // Panel pixel of this eye (x right, y down): the viewport origin is bottom-left.
     vec2 panel_px = vec2(gl_FragCoord.x - pass.viewport.x, pass.viewport.w - (gl_FragCoord.y - pass.viewport.y));
     vec3 dir;
@@ -57,6 +73,10 @@ void main() {
     vec3 dir_r, dir_b;
     vec4 r = view_sample(world_ray(lens_tangent(pass.lens, panel_px, pass.lens.aberration.x)), dir_r);
     vec4 b = view_sample(world_ray(lens_tangent(pass.lens, panel_px, pass.lens.aberration.z)), dir_b);
+#endif
+    vec2 ll_deg = vec2(atan(dir.y, dir.x), atan(dir.z, length(dir.xy))) * (180.0 / PI);
+#endif
+#ifdef CHROMATIC
     vec3 rgb = vec3(r.r, g.g, b.b);
     vec3 cover = vec3(r.a, g.a, b.a);
 #else
@@ -65,20 +85,22 @@ void main() {
 #endif
     // The grid only where some channel is not fully covered.
     vec3 color = rgb;
-    if (min(cover.r, min(cover.g, cover.b)) < 1.0) color = mix(unseen_grid(dir), rgb, cover);
+    if (min(cover.r, min(cover.g, cover.b)) < 1.0) color = mix(unseen_grid(ll_deg), rgb, cover);
 
 #if defined(OVERLAY_AGE_TINT) && !defined(DIRECT_MODE)
     if (g.a > 0.0) {
         // Older content turns blue: how long ago this texel was captured.
         ivec2 size = pass.atlas_flags.xy;
-        vec2 uv = atlas_uv(dir);
-        ivec2 t = ivec2(mod(uv * vec2(size), vec2(size)));
+#ifndef INTERPOLATED_LOOKUP
+        vec2 uv_g = atlas_uv(dir);
+#endif
+        ivec2 t = ivec2(mod(uv_g * vec2(size), vec2(size)));
         float age_s = stamp_seconds_between(pass.now.xy, texelFetch(atlas_stamp, t, 0).xy);
         float k = clamp(age_s / max(pass.age.x, 1e-3), 0.0, 1.0) * pass.age.y;
         color = mix(color, vec3(0.15, 0.35, 1.0) * dot(color, vec3(0.333)) * 1.6, k);
     }
 #endif
-#ifdef OVERLAY_FOOTPRINT
+#if defined(OVERLAY_FOOTPRINT) && !defined(INTERPOLATED_LOOKUP)
     if (pass.newest.limits.y != 0.0) {
         // The newest frame's outline (the paper's orange box).
         vec2 px;

@@ -65,6 +65,10 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
                 throw Error("renderer", "sphere radius must be at least twice the eye offset");
     }
     if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
+    if (cfg_.lens_grid_cell_px < 4 || cfg_.lens_grid_cell_px > 512)
+        throw Error("renderer", "lens grid cell size must be 4..512 pixels");
+    if (!(cfg_.lens_grid_max_error_texels >= 0) || !std::isfinite(cfg_.lens_grid_max_error_texels))
+        throw Error("renderer", "lens grid error bound must be a finite number >= 0");
     hmd_.validate("renderer: hmd profile " + hmd_.name);
     for (int e = 0; e < 2; ++e) {
         const CameraIntrinsics& K = cameras_[e].intrinsics;
@@ -91,6 +95,7 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     // Build the programs now: a broken shader is reported at start, not at first use.
     program(splice_program_key());
     program(stereo_program_key({false, hmd_.has_aberration(), false, false}));
+    program(stereo_program_key({false, hmd_.has_aberration(), false, false, true}));
     program(stereo_program_key({true, hmd_.has_aberration(), false, false}));
 }
 
@@ -102,6 +107,19 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
     if (output_.width() != hmd_.panel_width_px() || output_.height() != hmd_.panel_height_px()) {
         output_ = gl::Texture2D(hmd_.panel_width_px(), hmd_.panel_height_px(), gl::TexFormat::Rgba8);
         output_fb_ = gl::Framebuffer(output_);
+    }
+    build_lens_grids();
+}
+
+void PanoramaRenderer::build_lens_grids() {
+    grids_.clear();
+    for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px);
+    const std::size_t vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
+    const std::size_t cells = std::size_t(grids_[0].cell_count());
+    for (GridSlot& g : grid_slots_) {
+        g.fence = gl::Fence();  // the old buffers go with their draws
+        g.vertices = gl::Buffer(2 * vertices * sizeof(LensGridVertex), gl::Buffer::Usage::PersistentWrite);
+        g.cells = gl::Buffer(2 * cells * sizeof(std::uint32_t), gl::Buffer::Usage::PersistentWrite);
     }
 }
 
@@ -236,9 +254,33 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
 void PanoramaRenderer::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
-    const gl::Program& prog = program(stereo_program_key(
-        {direct, hmd_.has_aberration(), (v.overlays & kOverlayFootprint) != 0, (v.overlays & kOverlayAgeTint) != 0}));
+    const bool footprint = (v.overlays & kOverlayFootprint) != 0;
+    const ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0, false};
+    const gl::Program& exact_prog = program(stereo_program_key(variant));
+    // Interpolation needs nothing but each pixel's atlas coordinates: not in direct mode
+    // (the newest frame, not the atlas) and not under the footprint outline (each pixel's ray).
+    const bool interpolate = cfg_.lens_grid_interpolation && !direct && !footprint;
+    const gl::Program* interp_prog = nullptr;
+    if (interpolate) {
+        ProgramVariant iv = variant;
+        iv.interpolated = true;
+        interp_prog = &program(stereo_program_key(iv));
+    }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
+
+    // A lens-grid buffer set the GPU has finished with (three in turn: never waits in a
+    // display loop that runs at most two frames ahead).
+    GridSlot& gs = grid_slots_[grid_next_];
+    grid_next_ = (grid_next_ + 1) % int(grid_slots_.size());
+    if (!gs.fence.signalled()) {
+        ++stats_.grid_waits;
+        gs.fence.wait(std::int64_t(1'000'000'000));
+    }
+    const std::size_t eye_vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
+    std::array<int, 2> interp_first{}, exact_first{};
+    std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
+    std::size_t n_cells = 0;
+    stats_.grid_cells_interpolated = stats_.grid_cells_exact = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -271,12 +313,34 @@ void PanoramaRenderer::render(const ViewParams& v) {
         b.viewport[1] = 0;
         b.viewport[2] = float(hmd_.eye_width_px);
         b.viewport[3] = float(hmd_.eye_height_px);
+        b.grid[0] = grids_[e].stride();
+        b.grid[1] = int(e * eye_vertices);
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
+
+        LensGridFrame& f = grid_frames_[e];
+        grids_[e].update(R_world_view, origin, direct ? 0.0 : cfg_.sphere_radius_m, cfg_.atlas,
+                         cfg_.lens_grid_max_error_texels, interpolate, f);
+        std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
+                    f.vertices.size() * sizeof(LensGridVertex));
+        interp_first[e] = int(n_cells);
+        std::memcpy(cells + n_cells, f.interpolated.data(), f.interpolated.size() * sizeof(std::uint32_t));
+        n_cells += f.interpolated.size();
+        exact_first[e] = int(n_cells);
+        if (f.interpolated.empty()) {
+            // Every pixel computes its ray: one whole-viewport cell (lens_grid.vert.glsl's
+            // kWholeViewport) instead of thousands of small triangles.
+            f.exact.assign(1, 0x80000000u);
+        }
+        std::memcpy(cells + n_cells, f.exact.data(), f.exact.size() * sizeof(std::uint32_t));
+        n_cells += f.exact.size();
+        stats_.grid_cells_interpolated += std::uint32_t(f.interpolated.size());
+        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count() - f.interpolated.size());
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 
     output_fb_.bind();
-    prog.use();
+    gs.vertices.bind_storage(2);
+    gs.cells.bind_storage(3);
     for (int e = 0; e < 2; ++e) {
         const EyeState& s = eyes_[e];
         gl::viewport(e * hmd_.eye_width_px, 0, hmd_.eye_width_px, hmd_.eye_height_px);
@@ -284,8 +348,17 @@ void PanoramaRenderer::render(const ViewParams& v) {
         s.atlas_color.bind_sampler(0);
         s.atlas_stamp.bind_sampler(1);
         s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
-        no_attributes_.draw_triangles(3);
+        const LensGridFrame& f = grid_frames_[e];
+        if (!f.interpolated.empty()) {
+            interp_prog->use();
+            no_attributes_.draw_triangles(6 * interp_first[e], 6 * int(f.interpolated.size()));
+        }
+        if (!f.exact.empty()) {
+            exact_prog.use();
+            no_attributes_.draw_triangles(6 * exact_first[e], 6 * int(f.exact.size()));
+        }
     }
+    gs.fence.insert();
     if (hud_on_) {
         // Under each lens centre, a little below it: where a glance down finds it.
         const gl::Program& hud_prog = program("hud");

@@ -12,6 +12,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.chromatic) k += "+CHROMATIC";
     if (v.footprint) k += "+OVERLAY_FOOTPRINT";
     if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
+    if (v.interpolated && !v.direct && !v.footprint) k += "+INTERPOLATED_LOOKUP";
     return k;
 }
 
@@ -21,9 +22,12 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key == "hud") return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}}, {"hud.frag.glsl", ShaderStage::Fragment, {}}};
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
-        for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT"})
+        for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
-        return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}},
+        const bool interpolated = key.find("+INTERPOLATED_LOOKUP") != std::string::npos;
+        return {{"lens_grid.vert.glsl", ShaderStage::Vertex,
+                 interpolated ? std::vector<std::pair<std::string, std::string>>{{"INTERPOLATED_LOOKUP", "1"}}
+                              : std::vector<std::pair<std::string, std::string>>{}},
                 {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
     throw Error("programs", "unknown program '" + key + "'");
@@ -31,9 +35,10 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
-    for (int bits = 0; bits < 16; ++bits) {
-        const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8)};
+    for (int bits = 0; bits < 32; ++bits) {
+        const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
         if (v.direct && v.age_tint) continue;  // the same program as without the tint
+        if (v.interpolated && (v.direct || v.footprint)) continue;  // likewise without interpolation
         keys.push_back(stereo_program_key(v));
     }
     return keys;

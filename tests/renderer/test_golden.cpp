@@ -3,6 +3,8 @@
 // Regenerate after reviewing a deliberate change: scripts/update-goldens.sh
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
 #include "panoview/io/camera_yaml.hpp"
@@ -18,10 +20,12 @@ namespace {
 
 const fs::path kAssets = PANOVIEW_TEST_ASSET_DIR;
 
-std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas) {
+std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas,
+                                                         bool interpolation = true) {
     const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets / "demo/left.yaml"),
                                           io::load_camera_yaml(kAssets / "demo/right.yaml")};
     auto cfg = GlTest::config(atlas.width, atlas.height);
+    cfg.lens_grid_interpolation = interpolation;
     auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets / "hmd" / (hmd + ".json")));
     for (const auto& rec : io::read_frame_index(kAssets / "demo/index.csv")) {
         StampedFrame f;
@@ -48,6 +52,44 @@ TEST_F(Golden, DemoDk2Panoramic) {
     v.overlays = renderer::kOverlayFootprint;
     r->render(v);
     EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic", kTol));
+}
+
+// The lens grid's interpolated lookups (the default without the footprint outline).
+TEST_F(Golden, DemoDk2PanoramicInterpolated) {
+    auto r = demo_renderer("dk2", {4096, 2048});
+    renderer::ViewParams v;
+    v.hmd = {10, 5, 0};
+    r->render(v);
+    EXPECT_GT(r->stats().grid_cells_interpolated, 0u);
+    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic_interpolated", kTol));
+}
+
+// Interpolating the lens grid's vertices against every pixel's own ray, on the demo
+// scene: a level view, one across the atlas seam, one at the pole (mixed cells) and
+// one with the age tint. A lookup misplaced by at most 0.25 texel changes colours only
+// at sharp edges, and only slightly.
+TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
+    auto fast = demo_renderer("dk2", {4096, 2048}, true);
+    auto exact = demo_renderer("dk2", {4096, 2048}, false);
+    for (const auto& [hmd, overlays] : {std::pair{YprDeg{10, 5, 0}, renderer::kOverlayNone},
+                                        std::pair{YprDeg{-25, 12, 8}, renderer::kOverlayAgeTint},
+                                        std::pair{YprDeg{150, 0, 0}, renderer::kOverlayNone},
+                                        std::pair{YprDeg{0, 80, 0}, renderer::kOverlayNone}}) {
+        renderer::ViewParams v;
+        v.hmd = hmd;
+        v.overlays = overlays;
+        v.display_time_ns = 1'500'000'000;
+        fast->render(v);
+        exact->render(v);
+        EXPECT_GT(fast->stats().grid_cells_interpolated, 0u);
+        EXPECT_EQ(exact->stats().grid_cells_interpolated, 0u);
+        const test::ImageDiff d = test::compare_rgb(fast->read_output(), exact->read_output());
+        EXPECT_GE(d.psnr_db, 40.0) << hmd.yaw << " " << hmd.pitch;
+        EXPECT_LT(d.mean, 0.3) << hmd.yaw << " " << hmd.pitch;
+        std::printf("view (%g %g %g): max %d, mean %.3f, PSNR %.1f dB; %u of %u cells interpolated\n", hmd.yaw,
+                    hmd.pitch, hmd.roll, d.max_abs, d.mean, d.psnr_db, fast->stats().grid_cells_interpolated,
+                    fast->stats().grid_cells_interpolated + fast->stats().grid_cells_exact);
+    }
 }
 
 TEST_F(Golden, DemoDk2Direct) {

@@ -490,9 +490,10 @@ VertexArray::VertexArray() {
     vao_ = Handle(vao, [](unsigned i) { glDeleteVertexArrays(1, &i); });
 }
 
-void VertexArray::draw_triangles(int vertex_count) const {
+void VertexArray::draw_triangles(int first, int vertex_count) const {
+    if (vertex_count <= 0) return;
     glBindVertexArray(vao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+    glDrawArrays(GL_TRIANGLES, first, vertex_count);
 }
 
 int uniform_buffer_offset_alignment() {

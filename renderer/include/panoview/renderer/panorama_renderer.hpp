@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "panoview/core/hmd_profile.hpp"
+#include "panoview/core/lens_grid.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/core/stamped_frame.hpp"
 #include "panoview/gl/gl.hpp"
@@ -37,6 +38,13 @@ struct RendererConfig {
     std::filesystem::path shader_dir;
     gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
     int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
+    /// The stereo pass's lens grid (core/lens_grid.hpp): cell size in panel pixels, and
+    /// the largest lookup misplacement (atlas texels at the equator) a cell may
+    /// interpolate with; cells beyond it compute each pixel's ray. Interpolation off:
+    /// every pixel computes its ray (the reference the interpolation is tested against).
+    int lens_grid_cell_px = 24;
+    double lens_grid_max_error_texels = 0.25;
+    bool lens_grid_interpolation = true;
 };
 
 struct ViewParams {
@@ -55,6 +63,10 @@ struct RendererStats {
     std::uint64_t frames_rejected = 0;
     std::uint64_t texels_dispatched = 0;
     std::uint64_t upload_waits = 0;  ///< times an upload slot was still in use
+    std::uint64_t grid_waits = 0;    ///< times a lens-grid buffer was still in use
+    /// The last render()'s lens-grid cells, both eyes: interpolated and per-pixel ones.
+    std::uint32_t grid_cells_interpolated = 0;
+    std::uint32_t grid_cells_exact = 0;
 };
 
 class PanoramaRenderer {
@@ -144,7 +156,13 @@ private:
         FrameStamp newest_stamp;
         double r2_limit = 0;
     };
+    struct GridSlot {
+        gl::Buffer vertices;
+        gl::Buffer cells;
+        gl::Fence fence;
+    };
     const gl::Program& program(const std::string& key);
+    void build_lens_grids();
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;
@@ -159,6 +177,10 @@ private:
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;
     gl::VertexArray no_attributes_;
+    std::vector<LensGrid> grids_;           ///< per eye
+    std::array<LensGridFrame, 2> grid_frames_;
+    std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
+    int grid_next_ = 0;
     gl::Texture2D hud_;
     bool hud_on_ = false;
     gl::Buffer hud_ubo_{sizeof(float) * 4, gl::Buffer::Usage::Dynamic};

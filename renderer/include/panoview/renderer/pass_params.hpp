@@ -50,8 +50,9 @@ struct EyePassBlock {
     CameraBlock newest;
     LensBlock lens;
     float viewport[4];
+    std::int32_t grid[4];  ///< lens grid: vertices per row, this eye's first vertex
 };
-static_assert(sizeof(EyePassBlock) == 352, "EyePassBlock must match std140");
+static_assert(sizeof(EyePassBlock) == 368, "EyePassBlock must match std140");
 
 /// Largest undistorted r^2 (normalised coordinates) over the image border, with margin:
 /// beyond it the distortion polynomial is outside its calibrated field.

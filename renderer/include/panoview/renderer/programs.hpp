@@ -13,6 +13,9 @@ struct ProgramVariant {
     bool chromatic = false;  ///< CHROMATIC: one lookup per colour channel
     bool footprint = false;  ///< OVERLAY_FOOTPRINT
     bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
+    /// INTERPOLATED_LOOKUP: atlas coordinates from the lens grid's vertices (panoramic
+    /// mode without the footprint outline; ignored otherwise).
+    bool interpolated = false;
 };
 
 std::string splice_program_key();

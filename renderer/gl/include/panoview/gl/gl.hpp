@@ -253,7 +253,9 @@ private:
 class VertexArray {
 public:
     VertexArray();
-    void draw_triangles(int vertex_count) const;
+    void draw_triangles(int vertex_count) const { draw_triangles(0, vertex_count); }
+    /// Vertices [first, first + count): gl_VertexID starts at `first`.
+    void draw_triangles(int first, int vertex_count) const;
 
 private:
     Handle vao_;

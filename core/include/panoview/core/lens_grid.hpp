@@ -1,0 +1,79 @@
+#pragma once
+// The stereo pass's lookup grid: a coarse grid over one eye's viewport whose vertices
+// carry exact atlas coordinates (per colour channel) for the current pose, so most
+// pixels interpolate them instead of evaluating lens, rotation, parallax and the
+// equirectangular projection (two atan per channel) themselves. Cells where linear
+// interpolation would misplace a lookup by more than a bound (near the poles, where the
+// equirectangular map is singular, and wherever the lens map bends hard) are marked
+// exact and drawn with the per-pixel path. Pure: the CPU reference and the producer of
+// the shader's vertex data (docs/performance.md says why and what it buys).
+//
+// Grid vertex (i, j) sits at panel pixel (min(i*cell, w), min(j*cell, h)) of the eye's
+// viewport (x right, y down, continuous coordinates: pixel centres at +0.5); each cell is
+// drawn as the triangles (c00, c10, c11) and (c00, c11, c01).
+#include <cstdint>
+#include <vector>
+
+#include "panoview/core/hmd_profile.hpp"
+#include "panoview/core/panorama_geometry.hpp"
+
+namespace panoview {
+
+/// One vertex as the shader reads it (std430: two vec4): panel position, then normalised
+/// atlas coordinates (u wraps) of the red, green and blue rays.
+struct LensGridVertex {
+    float panel_px[2];
+    float uv_r[2];
+    float uv_g[2];
+    float uv_b[2];
+};
+static_assert(sizeof(LensGridVertex) == 32, "LensGridVertex must match std430");
+
+/// The per-frame result: vertices and two cell lists (each cell named by its top-left
+/// vertex index).
+struct LensGridFrame {
+    std::vector<LensGridVertex> vertices;
+    std::vector<std::uint32_t> interpolated;
+    std::vector<std::uint32_t> exact;
+    /// Largest estimated interpolation error among the interpolated cells: the angle a
+    /// lookup is misplaced by, in atlas texels at the equator (360 deg / atlas width).
+    double max_interpolated_error_texels = 0;
+};
+
+class LensGrid {
+public:
+    /// cell_px >= 4. Bakes every sample ray in the eye's frame (pose-independent).
+    LensGrid(const HmdProfile& hmd, Eye eye, int cell_px);
+
+    int cols() const { return cols_; }
+    int rows() const { return rows_; }
+    int stride() const { return cols_ + 1; }  ///< vertices per row
+    int cell_px() const { return cell_; }
+    int cell_count() const { return cols_ * rows_; }
+
+    /// Vertex data and cell classification for a view: eye rays (REP-103) are rotated by
+    /// R_world_view and meet the panorama sphere (radius_m, 0 = infinitely far) from
+    /// `origin` (relative to its centre). A cell is interpolated when the linear
+    /// interpolation of its green-channel coordinates, checked at its centre and edge
+    /// midpoints, stays within max_error_texels (angle, in texels at the equator); `interpolate` = false marks every cell
+    /// exact (passes that need each pixel's own ray). Reuses `out`'s storage.
+    void update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
+                double max_error_texels, bool interpolate, LensGridFrame& out) const;
+
+    /// Exact normalised atlas coordinates of one colour channel's ray through a panel
+    /// pixel (what the per-pixel path computes), for tests and the error bound.
+    static Vec2 exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
+                         const Mat3& R_world_view, const Vec3& origin, double radius_m);
+
+private:
+    int cols_ = 0, rows_ = 0, cell_ = 0;
+    bool chromatic_ = false;
+    std::vector<float> vertex_pos_;   ///< panel px, 2 per vertex
+    std::vector<float> vertex_rays_;  ///< 3 channels x 3 floats per vertex
+    std::vector<float> centre_rays_;  ///< green ray at each cell centre, 3 per cell
+    std::vector<float> hmid_rays_;    ///< green ray at each horizontal edge's midpoint: cols x (rows+1)
+    std::vector<float> vmid_rays_;    ///< ... each vertical edge's midpoint: (cols+1) x rows
+    mutable std::vector<float> scratch_;  ///< per-edge errors, reused
+};
+
+}  // namespace panoview

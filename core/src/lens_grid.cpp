@@ -1,0 +1,198 @@
+#include "panoview/core/lens_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "panoview/core/error.hpp"
+
+namespace panoview {
+namespace {
+
+// The per-frame evaluation runs for every grid sample of both eyes in the display loop:
+// float, no allocation, the same steps as shaders/stereo.frag.glsl (world_ray,
+// sphere_direction, atlas_uv).
+struct View {
+    float m[9];  // R_world_view, column-major
+    float o[3];
+    float o2_minus_r2 = 0;
+    bool sphere = false;
+};
+
+View make_view(const Mat3& R, const Vec3& origin, double radius_m) {
+    View v;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) v.m[c * 3 + r] = float(R(r, c));
+    for (int i = 0; i < 3; ++i) v.o[i] = float(origin[i]);
+    v.sphere = radius_m > 0;
+    v.o2_minus_r2 = float(origin.squaredNorm() - radius_m * radius_m);
+    return v;
+}
+
+// atan2 for the grid, about 4x cheaper than libm's atan2f and within 2e-7 rad of it
+// (1e-4 texel on an 8192-wide atlas): reduction to |t| <= tan(pi/8), then the classic
+// degree-9 odd minimax polynomial for atan on that interval.
+inline float grid_atan2(float y, float x) {
+    const float ax = std::abs(x), ay = std::abs(y);
+    const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+    float t = hi > 0 ? lo / hi : 0.0f;  // [0, 1]
+    float base = 0;
+    if (t > 0.41421356f) {  // atan(t) = pi/4 + atan((t - 1) / (t + 1))
+        t = (t - 1.0f) / (t + 1.0f);
+        base = float(kPi / 4);
+    }
+    const float z = t * t;
+    float r = base + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+                       3.33329491539e-1f) * z * t + t);
+    if (ay > ax) r = float(kPi / 2) - r;
+    if (x < 0) r = float(kPi) - r;
+    return y < 0 ? -r : r;
+}
+
+inline void uv_of(const View& v, const float* ray, float* uv) {
+    float x = v.m[0] * ray[0] + v.m[3] * ray[1] + v.m[6] * ray[2];
+    float y = v.m[1] * ray[0] + v.m[4] * ray[1] + v.m[7] * ray[2];
+    float z = v.m[2] * ray[0] + v.m[5] * ray[1] + v.m[8] * ray[2];
+    if (v.sphere) {
+        const float n = 1.0f / std::sqrt(x * x + y * y + z * z);
+        x *= n, y *= n, z *= n;
+        const float b = v.o[0] * x + v.o[1] * y + v.o[2] * z;
+        const float s = -b + std::sqrt(std::max(0.0f, b * b - v.o2_minus_r2));
+        x = v.o[0] + s * x, y = v.o[1] + s * y, z = v.o[2] + s * z;
+    }
+    constexpr float kInv2Pi = float(0.5 / kPi), kInvPi = float(1.0 / kPi);
+    uv[0] = 0.5f - grid_atan2(y, x) * kInv2Pi;
+    uv[1] = 0.5f - grid_atan2(z, std::sqrt(x * x + y * y)) * kInvPi;
+}
+
+inline float wrap_half(float d) { return d - std::round(d); }
+
+// Angle between an exact coordinate and the midpoint of two vertices' (u unwrapped
+// relative to the first vertex as the shader does), in texels at the equator: a step in
+// u spans cos(lat) of the angle it spans at the equator, so near the poles, where the
+// atlas oversamples, a misplaced u costs correspondingly little.
+inline float midpoint_error(const float* a, const float* b, const float* exact, float W, float H) {
+    const float mu = a[0] + 0.5f * wrap_half(b[0] - a[0]);
+    const float mv = 0.5f * (a[1] + b[1]);
+    const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
+    const float du = wrap_half(exact[0] - mu) * W * cos_lat, dv = (exact[1] - mv) * H;
+    return std::sqrt(du * du + dv * dv);
+}
+
+void bake_ray(const HmdProfile& hmd, Eye eye, const Vec2& px, int channel, float* out) {
+    const Vec2 t = lens_tangent(hmd, eye, px, channel);
+    out[0] = 1.0f;
+    out[1] = float(-t.x());
+    out[2] = float(t.y());
+}
+
+}  // namespace
+
+LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px) : cell_(cell_px) {
+    if (cell_px < 4) throw Error("lens grid", "cell size must be at least 4 pixels");
+    if (hmd.eye_width_px <= 0 || hmd.eye_height_px <= 0) throw Error("lens grid", "eye viewport is empty");
+    const int w = hmd.eye_width_px, h = hmd.eye_height_px;
+    cols_ = (w + cell_ - 1) / cell_;
+    rows_ = (h + cell_ - 1) / cell_;
+    chromatic_ = hmd.has_aberration();
+    auto x_of = [&](int i) { return double(std::min(i * cell_, w)); };
+    auto y_of = [&](int j) { return double(std::min(j * cell_, h)); };
+    const int nv = stride() * (rows_ + 1);
+    vertex_pos_.resize(2 * nv);
+    vertex_rays_.resize(9 * nv);
+    for (int j = 0; j <= rows_; ++j)
+        for (int i = 0; i <= cols_; ++i) {
+            const int k = j * stride() + i;
+            const Vec2 px(x_of(i), y_of(j));
+            vertex_pos_[2 * k] = float(px.x());
+            vertex_pos_[2 * k + 1] = float(px.y());
+            for (int c = 0; c < 3; ++c) bake_ray(hmd, eye, px, c, &vertex_rays_[9 * k + 3 * c]);
+        }
+    centre_rays_.resize(3 * cell_count());
+    hmid_rays_.resize(3 * cols_ * (rows_ + 1));
+    vmid_rays_.resize(3 * stride() * rows_);
+    for (int j = 0; j < rows_; ++j)
+        for (int i = 0; i < cols_; ++i)
+            bake_ray(hmd, eye, {0.5 * (x_of(i) + x_of(i + 1)), 0.5 * (y_of(j) + y_of(j + 1))}, 1,
+                     &centre_rays_[3 * (j * cols_ + i)]);
+    for (int j = 0; j <= rows_; ++j)
+        for (int i = 0; i < cols_; ++i)
+            bake_ray(hmd, eye, {0.5 * (x_of(i) + x_of(i + 1)), y_of(j)}, 1, &hmid_rays_[3 * (j * cols_ + i)]);
+    for (int j = 0; j < rows_; ++j)
+        for (int i = 0; i <= cols_; ++i)
+            bake_ray(hmd, eye, {x_of(i), 0.5 * (y_of(j) + y_of(j + 1))}, 1, &vmid_rays_[3 * (j * stride() + i)]);
+}
+
+void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
+                      double max_error_texels, bool interpolate, LensGridFrame& out) const {
+    const View v = make_view(R_world_view, origin, radius_m);
+    const int nv = stride() * (rows_ + 1);
+    out.vertices.resize(nv);
+    for (int k = 0; k < nv; ++k) {
+        LensGridVertex& gv = out.vertices[k];
+        gv.panel_px[0] = vertex_pos_[2 * k];
+        gv.panel_px[1] = vertex_pos_[2 * k + 1];
+        uv_of(v, &vertex_rays_[9 * k + 3], gv.uv_g);
+        if (chromatic_) {
+            uv_of(v, &vertex_rays_[9 * k], gv.uv_r);
+            uv_of(v, &vertex_rays_[9 * k + 6], gv.uv_b);
+        } else {
+            std::copy_n(gv.uv_g, 2, gv.uv_r);
+            std::copy_n(gv.uv_g, 2, gv.uv_b);
+        }
+    }
+    out.interpolated.clear();
+    out.exact.clear();
+    out.max_interpolated_error_texels = 0;
+    if (!interpolate) {
+        for (int j = 0; j < rows_; ++j)
+            for (int i = 0; i < cols_; ++i) out.exact.push_back(std::uint32_t(j * stride() + i));
+        return;
+    }
+    const float W = float(atlas.width), H = float(atlas.height);
+    auto uvg = [&](int k) { return out.vertices[k].uv_g; };
+    // Edge midpoint errors first: each edge is shared by two cells.
+    const int nh = cols_ * (rows_ + 1), nvm = stride() * rows_;
+    scratch_.resize(nh + nvm);
+    float e[2];
+    for (int j = 0; j <= rows_; ++j)
+        for (int i = 0; i < cols_; ++i) {
+            uv_of(v, &hmid_rays_[3 * (j * cols_ + i)], e);
+            scratch_[j * cols_ + i] = midpoint_error(uvg(j * stride() + i), uvg(j * stride() + i + 1), e, W, H);
+        }
+    for (int j = 0; j < rows_; ++j)
+        for (int i = 0; i <= cols_; ++i) {
+            uv_of(v, &vmid_rays_[3 * (j * stride() + i)], e);
+            scratch_[nh + j * stride() + i] =
+                midpoint_error(uvg(j * stride() + i), uvg((j + 1) * stride() + i), e, W, H);
+        }
+    const float bound = float(max_error_texels);
+    for (int j = 0; j < rows_; ++j)
+        for (int i = 0; i < cols_; ++i) {
+            const int k00 = j * stride() + i;
+            // The centre lies on the drawn diagonal c00-c11.
+            uv_of(v, &centre_rays_[3 * (j * cols_ + i)], e);
+            float err = midpoint_error(uvg(k00), uvg(k00 + stride() + 1), e, W, H);
+            err = std::max({err, scratch_[j * cols_ + i], scratch_[(j + 1) * cols_ + i],
+                            scratch_[nh + j * stride() + i], scratch_[nh + j * stride() + i + 1]});
+            // A vertex pair more than half the atlas apart in u is no interpolation at all.
+            const float* a = uvg(k00);
+            for (int k : {k00 + 1, k00 + stride(), k00 + stride() + 1})
+                if (std::abs(wrap_half(uvg(k)[0] - a[0])) > 0.25f) err = INFINITY;
+            if (err <= bound) {
+                out.interpolated.push_back(std::uint32_t(k00));
+                out.max_interpolated_error_texels = std::max(out.max_interpolated_error_texels, double(err));
+            } else {
+                out.exact.push_back(std::uint32_t(k00));
+            }
+        }
+}
+
+Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
+                        const Mat3& R_world_view, const Vec3& origin, double radius_m) {
+    const Vec3 ray = R_world_view * Vec3(1.0, -lens_tangent(hmd, eye, panel_px, channel).x(),
+                                         lens_tangent(hmd, eye, panel_px, channel).y());
+    const AtlasSize unit{1, 1};
+    return atlas_pixel_from_direction(unit, sphere_direction(origin, ray, radius_m));
+}
+
+}  // namespace panoview

@@ -1,0 +1,48 @@
+#version 450
+// The stereo pass's vertex stage: cells of the lens grid (core/lens_grid.hpp) pulled from
+// storage buffers by gl_VertexID, six vertices per cell. With INTERPOLATED_LOOKUP each
+// vertex also hands its exact per-channel atlas coordinates to the fragment stage, which
+// then only interpolates them; without it, the fragment stage computes every pixel's ray.
+#include "eye_pass_block.inc.glsl"
+
+struct GridVertex {
+    vec4 px_uv_r;  // panel px (x right, y down), red atlas uv
+    vec4 uv_g_b;   // green, blue atlas uv
+};
+layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_vertices[]; };
+// Top-left vertex per cell; kWholeViewport instead draws the eye's whole viewport as one
+// cell (an eye without interpolated cells: fewer, larger triangles cost less).
+layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
+const uint kWholeViewport = 0x80000000u;
+
+#ifdef INTERPOLATED_LOOKUP
+layout(location = 0) noperspective out vec2 v_uv_r;
+layout(location = 1) noperspective out vec2 v_uv_g;
+layout(location = 2) noperspective out vec2 v_uv_b;
+#endif
+
+// Two triangles per cell, (c00, c10, c11) and (c00, c11, c01), as lens_grid.cpp estimates.
+const ivec2 kCorner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0, 0), ivec2(1, 1), ivec2(0, 1));
+
+void main() {
+    const uint cell = grid_cells[gl_VertexID / 6];
+    const ivec2 c = kCorner[gl_VertexID % 6];
+#ifndef INTERPOLATED_LOOKUP
+    if (cell == kWholeViewport) {
+        gl_Position = vec4(vec2(c.x, -c.y) * 2.0 - vec2(1.0, -1.0), 0.0, 1.0);
+        return;
+    }
+#endif
+    const uint k00 = uint(pass.grid.y) + cell;
+    const GridVertex v = grid_vertices[k00 + uint(c.x + c.y * pass.grid.x)];
+    const vec2 px = v.px_uv_r.xy;
+    gl_Position = vec4(px.x / pass.viewport.z * 2.0 - 1.0, 1.0 - px.y / pass.viewport.w * 2.0, 0.0, 1.0);
+#ifdef INTERPOLATED_LOOKUP
+    // u wraps: unwrap every corner relative to the cell's first, so a cell across the
+    // +-180 degree seam interpolates the short way (the sampler repeats in u).
+    const float u0 = grid_vertices[k00].uv_g_b.x;
+    v_uv_r = vec2(u0 + (v.px_uv_r.z - u0) - round(v.px_uv_r.z - u0), v.px_uv_r.w);
+    v_uv_g = vec2(u0 + (v.uv_g_b.x - u0) - round(v.uv_g_b.x - u0), v.uv_g_b.y);
+    v_uv_b = vec2(u0 + (v.uv_g_b.z - u0) - round(v.uv_g_b.z - u0), v.uv_g_b.w);
+#endif
+}

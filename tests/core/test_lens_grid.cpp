@@ -1,0 +1,144 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "panoview/core/error.hpp"
+#include "panoview/core/lens_grid.hpp"
+#include "panoview/io/hmd_profile_json.hpp"
+
+using namespace panoview;
+
+namespace {
+HmdProfile dk2() { return io::load_hmd_profile(std::string(PANOVIEW_TEST_ASSET_DIR) + "/hmd/dk2.json"); }
+
+const AtlasSize kAtlas{4096, 2048};
+const Vec3 kOrigin(0.01, -0.02, 0.005);  // an eye a little off the sphere centre
+constexpr double kRadius = 3.0;
+constexpr double kBound = 0.25;  // the renderer's default
+
+double wrap_half(double d) { return d - std::round(d); }
+
+// Linear interpolation on the cell's two triangles (c00, c10, c11) and (c00, c11, c01),
+// u unwrapped from c00 as the vertex shader does; s, t in [0,1] across the cell.
+Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, double s, double t, int ch) {
+    auto uv = [&](std::uint32_t k) {
+        const LensGridVertex& v = f.vertices[k];
+        const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+        return Vec2(p[0], p[1]);
+    };
+    const Vec2 a = uv(k00);
+    auto unwrapped = [&](std::uint32_t k) {
+        Vec2 b = uv(k);
+        b.x() = a.x() + wrap_half(b.x() - a.x());
+        return b;
+    };
+    const Vec2 b = unwrapped(k00 + 1), c = unwrapped(k00 + g.stride()), d = unwrapped(k00 + g.stride() + 1);
+    if (s >= t) return a + s * (b - a) + t * (d - b);  // triangle c00, c10, c11
+    return a + t * (c - a) + s * (d - c);              // triangle c00, c11, c01
+}
+
+Vec2 cell_px(const LensGridFrame& f, std::uint32_t k00, const LensGrid& g, double s, double t) {
+    const LensGridVertex& a = f.vertices[k00];
+    const LensGridVertex& d = f.vertices[k00 + g.stride() + 1];
+    return {a.panel_px[0] + s * (d.panel_px[0] - a.panel_px[0]), a.panel_px[1] + t * (d.panel_px[1] - a.panel_px[1])};
+}
+
+struct Stats {
+    double max_err = 0, frac_exact = 0;
+};
+
+Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& hmd, int samples, bool expect) {
+    LensGridFrame f;
+    const Mat3 R = rotation_from_ypr(hmd);
+    g.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
+    EXPECT_EQ(f.interpolated.size() + f.exact.size(), size_t(g.cell_count()));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u01(0, 1);
+    std::uniform_int_distribution<size_t> pick(0, std::max<size_t>(1, f.interpolated.size()) - 1);
+    Stats st;
+    st.frac_exact = double(f.exact.size()) / g.cell_count();
+    for (int n = 0; n < samples && !f.interpolated.empty(); ++n) {
+        const std::uint32_t k00 = f.interpolated[pick(rng)];
+        const double s = u01(rng), t = u01(rng);
+        const Vec2 px = cell_px(f, k00, g, s, t);
+        for (int ch = 0; ch < 3; ++ch) {
+            const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
+            const Vec2 got = interpolate(f, g, k00, s, t, ch);
+            const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
+            const double err = std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
+                                          (exact.y() - got.y()) * kAtlas.height);
+            st.max_err = std::max(st.max_err, err);
+        }
+    }
+    // The check points bound the error well: anywhere inside an interpolated cell, any
+    // channel stays within twice the bound (the bound is checked on green at 5 points).
+    if (expect) {
+        EXPECT_LT(st.max_err, 2 * kBound) << "view " << hmd.yaw << " " << hmd.pitch << " " << hmd.roll;
+    }
+    return st;
+}
+}  // namespace
+
+TEST(LensGrid, VerticesCarryTheExactCoordinates) {
+    const HmdProfile h = dk2();
+    const LensGrid g(h, Eye::Right, 32);
+    EXPECT_EQ(g.cols(), 30);
+    EXPECT_EQ(g.rows(), 34);  // 1080 = 33 * 32 + 24: the last row of cells is shorter
+    LensGridFrame f;
+    const Mat3 R = rotation_from_ypr({20, -10, 5});
+    g.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
+    ASSERT_EQ(f.vertices.size(), size_t(31 * 35));
+    const LensGridVertex& last = f.vertices.back();
+    EXPECT_EQ(last.panel_px[0], 960.f);
+    EXPECT_EQ(last.panel_px[1], 1080.f);
+    for (size_t k : {size_t(0), size_t(500), f.vertices.size() - 1}) {
+        const LensGridVertex& v = f.vertices[k];
+        const Vec2 px(v.panel_px[0], v.panel_px[1]);
+        for (int ch = 0; ch < 3; ++ch) {
+            const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+            const Vec2 e = LensGrid::exact_uv(h, Eye::Right, px, ch, R, kOrigin, kRadius);
+            EXPECT_NEAR(wrap_half(p[0] - e.x()) * kAtlas.width, 0, 2e-3) << k << " ch " << ch;
+            EXPECT_NEAR((p[1] - e.y()) * kAtlas.height, 0, 2e-3);
+        }
+    }
+}
+
+TEST(LensGrid, InterpolatedCellsStayWithinTheBound) {
+    const HmdProfile h = dk2();
+    for (int cell : {16, 24, 32}) {
+        const LensGrid g(h, Eye::Left, cell);
+        for (const YprDeg v : {YprDeg{0, 0, 0}, YprDeg{35, 15, -10}, YprDeg{179, 0, 0}, YprDeg{-120, -40, 20},
+                               YprDeg{10, 70, 0}, YprDeg{0, 90, 0}, YprDeg{60, -85, 30}}) {
+            const Stats s = check_view(h, g, Eye::Left, v, 4000, true);
+            std::printf("cell %2d px, view (%4.0f %4.0f %4.0f): %5.1f %% exact, max error %.3f texels\n", cell,
+                        v.yaw, v.pitch, v.roll, 100 * s.frac_exact, s.max_err);
+        }
+    }
+}
+
+TEST(LensGrid, ThePoleAndTheSeamAreHandled) {
+    const HmdProfile h = dk2();
+    const LensGrid g(h, Eye::Left, 24);  // the renderer's default
+    LensGridFrame f;
+    // Straight up: the cell whose pixels look at the pole (the lens centre's) cannot be
+    // interpolated; the equirectangular map is singular there.
+    g.update(rotation_from_ypr({0, 90, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, true, f);
+    const Vec2 c = h.lens[0].centre_m;
+    const int ci = int(c.x() / h.viewport_width_m * h.eye_width_px) / 24;
+    const int cj = int(c.y() / h.viewport_height_m * h.eye_height_px) / 24;
+    const std::uint32_t pole_cell = std::uint32_t(cj * g.stride() + ci);
+    EXPECT_NE(std::find(f.exact.begin(), f.exact.end(), pole_cell), f.exact.end());
+    EXPECT_EQ(std::find(f.interpolated.begin(), f.interpolated.end(), pole_cell), f.interpolated.end());
+    // Looking behind (the +-180 seam runs through the view): the seam is no reason to
+    // leave interpolation; a level view interpolates (almost) everywhere.
+    g.update(rotation_from_ypr({180, 0, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, true, f);
+    EXPECT_LT(f.exact.size(), size_t(g.cell_count() / 50));
+    // Asked for every pixel's own ray: every cell exact.
+    g.update(rotation_from_ypr({180, 0, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, false, f);
+    EXPECT_EQ(f.exact.size(), size_t(g.cell_count()));
+    EXPECT_TRUE(f.interpolated.empty());
+    EXPECT_THROW(LensGrid(h, Eye::Left, 2), panoview::Error);
+}
