@@ -12,3 +12,9 @@ target_compile_definitions(panoview_bench PRIVATE
 add_executable(panoview_bench_net bench_net.cpp)
 target_link_libraries(panoview_bench_net PRIVATE panoview::net panoview::io benchmark::benchmark)
 target_compile_definitions(panoview_bench_net PRIVATE PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}")
+
+add_executable(panoview_bench_memory bench_memory.cpp)
+target_link_libraries(panoview_bench_memory PRIVATE panoview::renderer panoview::io)
+target_compile_definitions(panoview_bench_memory PRIVATE
+  PANOVIEW_BENCH_SHADER_DIR="${PANOVIEW_SHADER_DIR}"
+  PANOVIEW_BENCH_ASSET_DIR="${PANOVIEW_ASSET_DIR}")

@@ -179,6 +179,27 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
 }
 BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Newest pose to finished image with no new camera frame: what every display refresh
+// costs (the frame above adds the splices of a new stereo pair, which arrive at 30 Hz).
+void BM_CompositorFrameDk2NoNewFrame(benchmark::State& st) {
+    Setup s;
+    for (const auto& f : s.frames) s.r->splice(f);
+    renderer::ViewParams v;
+    size_t i = 0;
+    for (auto _ : st) {
+        ++i;
+        v.hmd = {double(i % 40), 5, 0};  // a fresh pose every frame: the grid is rebuilt
+        v.display_time_ns = 10'000'000'000 + TimeNs(i) * 13'333'333;
+        s.r->render(v);
+        gl::finish();
+    }
+    const auto& rs = s.r->stats();
+    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
+}
+BENCHMARK(BM_CompositorFrameDk2NoNewFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+
+
 // The simulated robot's camera: one 640x480 eye of the built-in room (2x supersampled
 // pinhole with depth, then the lens lookup) including the read-back the robot needs.
 void BM_SimulatedEyeCamera(benchmark::State& st) {

@@ -9,7 +9,8 @@ add_library(panoview_io STATIC
   src/orientation_track.cpp
   src/recording.cpp
   src/panorama_export.cpp
-  src/yarp_dump.cpp)
+  src/yarp_dump.cpp
+  src/process_memory.cpp)
 add_library(panoview::io ALIAS panoview_io)
 target_include_directories(panoview_io PUBLIC include)
 target_link_libraries(panoview_io PUBLIC panoview::core nlohmann_json::nlohmann_json

@@ -180,3 +180,29 @@ TEST_F(Stereo, StatusPanelIsDrawnOverBothEyesAndRemovable) {
     EXPECT_EQ(test::compare_rgb(r.read_output(), plain).max_abs, 0);
     EXPECT_THROW(r.set_hud(Image(4, 4, PixelFormat::Bgr8)), std::exception);
 }
+
+// No growth: frames, renders and read-backs reuse the renderer's GL storage, and
+// destroying it gives every byte back.
+TEST_F(Stereo, GlStorageIsFixedWhileRunningAndReleased) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    const std::size_t before = gl::allocated_bytes();
+    {
+        renderer::PanoramaRenderer r(config(1024, 512), cams, dk2());
+        EXPECT_GT(gl::allocated_bytes(), before + 2 * 1024 * 512 * 12);  // both eyes' colour and stamps
+        std::size_t built = 0;
+        for (int i = 0; i < 40; ++i) {
+            if (i == 4) built = gl::allocated_bytes();  // after the first read-back made its buffers
+            const YprDeg P{double(i % 20) - 10, 5, 0};
+            r.splice(frame(Eye(i % 2), 1'000'000 + i, P, test::marker_frame(640, 480, {320, 240}, 3)));
+            renderer::ViewParams v;
+            v.hmd = P;
+            v.overlays = i % 4 == 0 ? renderer::kOverlayFootprint : renderer::kOverlayNone;
+            r.render(v);
+            r.start_output_readback(std::uint64_t(i));
+            r.poll_output_readback();
+        }
+        r.drain_output_readbacks();
+        EXPECT_EQ(gl::allocated_bytes(), built);
+    }
+    EXPECT_EQ(gl::allocated_bytes(), before);
+}

@@ -1,6 +1,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 
 #include "gl_headers.hpp"
@@ -134,6 +135,51 @@ void Texture2D::upload_floats(const std::vector<float>& data) {
     check("Texture2D::upload_floats");
 }
 
+namespace {
+std::atomic<std::size_t> g_allocated_bytes{0};
+
+std::size_t bytes_per_texel(TexFormat f) {
+    switch (f) {
+        case TexFormat::Rgba8: return 4;
+        case TexFormat::Rg32ui: return 8;
+        case TexFormat::Rgba16f: return 8;
+        case TexFormat::Rgba32f: return 16;
+        case TexFormat::Rg32f: return 8;
+        case TexFormat::Depth32f: return 4;
+    }
+    return 4;
+}
+}  // namespace
+
+std::size_t allocated_bytes() { return g_allocated_bytes.load(); }
+
+MemoryTicket::MemoryTicket(std::size_t bytes) : bytes_(bytes) { g_allocated_bytes += bytes; }
+MemoryTicket& MemoryTicket::operator=(MemoryTicket&& o) noexcept {
+    if (this != &o) {
+        g_allocated_bytes -= bytes_;
+        bytes_ = o.bytes_;
+        o.bytes_ = 0;
+    }
+    return *this;
+}
+MemoryTicket::~MemoryTicket() { g_allocated_bytes -= bytes_; }
+
+std::optional<GpuMemoryInfo> gpu_memory_info() {
+    // Both queries are vendor extensions; neither exists on Mesa's software drivers.
+    if (epoxy_has_gl_extension("GL_NVX_gpu_memory_info")) {
+        GLint total = -1, avail = -1;
+        glGetIntegerv(0x9048 /* GPU_MEMORY_INFO_TOTAL_AVAILABLE_MEMORY_NVX */, &total);
+        glGetIntegerv(0x9049 /* GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX */, &avail);
+        return GpuMemoryInfo{total, avail, "GL_NVX_gpu_memory_info"};
+    }
+    if (epoxy_has_gl_extension("GL_ATI_meminfo")) {
+        GLint v[4] = {-1, -1, -1, -1};
+        glGetIntegerv(0x87FC /* TEXTURE_FREE_MEMORY_ATI */, v);
+        return GpuMemoryInfo{-1, v[0], "GL_ATI_meminfo"};
+    }
+    return std::nullopt;
+}
+
 Texture2D::Texture2D(int width, int height, TexFormat format, int levels) : w_(width), h_(height), format_(format) {
     if (width <= 0 || height <= 0) throw Error("gl: Texture2D", "size must be positive");
     GLint max_size = 0;
@@ -147,6 +193,10 @@ Texture2D::Texture2D(int width, int height, TexFormat format, int levels) : w_(w
     glTextureStorage2D(id, std::max(1, levels), format_info(format).internal, width, height);
     set_sampling(Filter::Nearest, Wrap::ClampToEdge);
     check("Texture2D storage");
+    std::size_t bytes = 0;
+    for (int l = 0, lw = width, lh = height; l < std::max(1, levels); ++l, lw = std::max(1, lw / 2), lh = std::max(1, lh / 2))
+        bytes += std::size_t(lw) * std::size_t(lh) * bytes_per_texel(format);
+    ticket_ = MemoryTicket(bytes);
 }
 
 void Texture2D::set_sampling(Filter f, Wrap w) {
@@ -223,6 +273,7 @@ Buffer::Buffer(std::size_t bytes, Usage usage, const void* data) : size_(bytes) 
     if (usage == Usage::PersistentWrite) flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     if (usage == Usage::PersistentRead) flags = GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes), data, flags);
+    ticket_ = MemoryTicket(bytes);
     if (usage == Usage::PersistentWrite || usage == Usage::PersistentRead) {
         mapped_ = static_cast<std::uint8_t*>(glMapNamedBufferRange(id, 0, static_cast<GLsizeiptr>(bytes), flags));
         if (!mapped_) check("Buffer map");

@@ -75,6 +75,34 @@ enum class Access { Read, Write, ReadWrite };
 
 class Buffer;
 
+/// Bytes of GL storage held by this process's Texture2D and Buffer objects (what
+/// panoview asked for; drivers may round up), counted at creation and release: the
+/// memory report's GPU figure, and a leak check that does not depend on the driver.
+std::size_t allocated_bytes();
+
+/// Dedicated GPU memory as the driver reports it (GL_NVX_gpu_memory_info or
+/// GL_ATI_meminfo). nullopt where there is no such query, as on llvmpipe, whose
+/// textures live in system memory and so count in the resident set.
+struct GpuMemoryInfo {
+    std::int64_t total_kb = -1;      ///< -1: not reported
+    std::int64_t available_kb = -1;
+    std::string source;              ///< the extension it came from
+};
+std::optional<GpuMemoryInfo> gpu_memory_info();
+
+/// One object's share of allocated_bytes(); moves with the object.
+class MemoryTicket {
+public:
+    MemoryTicket() = default;
+    explicit MemoryTicket(std::size_t bytes);
+    MemoryTicket(MemoryTicket&& o) noexcept : bytes_(o.bytes_) { o.bytes_ = 0; }
+    MemoryTicket& operator=(MemoryTicket&& o) noexcept;
+    ~MemoryTicket();
+
+private:
+    std::size_t bytes_ = 0;
+};
+
 class Texture2D {
 public:
     Texture2D() = default;
@@ -105,6 +133,7 @@ private:
     Handle h;
     int w_ = 0, h_ = 0;
     TexFormat format_ = TexFormat::Rgba8;
+    MemoryTicket ticket_;
 };
 
 class Buffer {
@@ -125,6 +154,7 @@ private:
     Handle h;
     std::size_t size_ = 0;
     std::uint8_t* mapped_ = nullptr;
+    MemoryTicket ticket_;
 };
 
 /// A GPU fence; waits are bounded so a lost GPU never hangs the caller forever.
