@@ -62,7 +62,16 @@ struct EvalOptions {
     std::string atlas = "2048x1024";
     double fps = 15;
     std::vector<double> stamp_offsets_ms;  ///< beyond the paper: encoder stamp misalignment runs
+    /// The simulated neck encoders' jitter, which reaches the stamps (and so beta_off):
+    /// assumed values, see docs/evaluation.md.
+    double encoder_noise_deg = 0.03;
+    double encoder_quantum_deg = 360.0 / 4096;
+    bool fill_runs = true;  ///< with the warm-up on: also panoramic runs without it, to time filling
 };
+
+// Object distances for beta_off with the eyes' parallax (0 = infinitely far).
+constexpr std::array<double, 5> kDepthsM{0.5, 1.0, 3.0, 10.0, 0.0};
+std::string depth_name(double d) { return d > 0 ? fmt::format("{:g} m", d) : std::string("far"); }
 
 struct Sample {
     TimeNs t;
@@ -84,7 +93,33 @@ struct FrameEval {
     double beta_yaw, beta_pitch, beta;  ///< deg: shown-vs-truth offset (signed components, total angle)
     double age_ms, perceived_ms;
     double speed_deg_s;  ///< the operator's head speed at this display frame
+    /// beta_off of the point on the camera's axis at each of kDepthsM, with the eyes'
+    /// parallax: from where the operator's eye is, shown against true direction.
+    std::array<double, kDepthsM.size()> beta_depth{};
 };
+
+// The angle (deg) between where the point on the capturing eye's optical axis, depth_m
+// away (0: infinitely far), is shown and where it belongs, both seen from the operator's
+// eye position now. The eyes sit off the neck's rotation centre, so every head rotation
+// also moves them: the panorama sphere (radius) is right only for points on it.
+double beta_with_parallax(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
+                          bool direct, double radius_m, double depth_m) {
+    const Vec3 t = cam.extrinsics.t_head_eye_m;
+    const Vec3 axis = rotation_from_ypr(cam.extrinsics.R_head_eye_deg) * Vec3(1, 0, 0);
+    const Mat3 Rt = rotation_from_ypr(truth), Rh = rotation_from_ypr(hmd);
+    const Vec3 eye_now = Rh * t - t;
+    const Vec3 u = Rt * axis;
+    const Vec3 belongs = depth_m > 0 ? Vec3(Rt * t - t + depth_m * u - eye_now) : u;
+    Vec3 drawn;
+    if (direct) {
+        drawn = Rh * axis;  // head-locked, straight along the eye's axis
+    } else {
+        // Spliced from the stamped pose onto the sphere, viewed from the eye now.
+        const Mat3 Rs = rotation_from_ypr(shown);
+        drawn = radius_m * sphere_direction(Rs * t - t, Rs * axis, radius_m) - eye_now;
+    }
+    return rad_to_deg(angle_between(drawn, belongs));
+}
 
 struct Run {
     std::string preset, mode, motion;
@@ -94,6 +129,10 @@ struct Run {
     std::vector<FrameEval> frames;
     std::uint64_t uncovered = 0;  ///< panoramic display frames whose centre no frame covered yet
     double mtp_ms = 0;
+    bool warm_up = true;
+    /// Panoramic: how long the centre of view stayed unseen each time it turned to where
+    /// no frame had reached (ms, from the first such display frame to the first covered one).
+    std::vector<double> fill_ms;
 };
 
 struct Stat {
@@ -118,27 +157,31 @@ Stat stat(const std::vector<double>& v) {
 }
 
 Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, const std::string& motion, double period,
-            int trial, const std::array<CameraModel, 2>& cams, double stamp_offset_ms = 0) {
-    Run run{p.name, mode, motion, period, trial, stamp_offset_ms, {}, 0, 0};
+            int trial, const std::array<CameraModel, 2>& cams, double stamp_offset_ms = 0,
+            std::optional<bool> warm_up = std::nullopt) {
+    Run run{p.name, mode, motion, period, trial, stamp_offset_ms, {}, 0, 0, warm_up.value_or(o.warm_up), {}};
     SimOptions s;
     s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + trial)};
     s.op.link = {p.delay_ms, p.jitter_ms, 0, 0, std::uint64_t(2000 + trial)};
     s.robot.mechanics = p.mechanics;
     s.robot.encoder_offset_ms = stamp_offset_ms;
+    s.robot.encoder_noise_deg = o.encoder_noise_deg;
+    s.robot.encoder_quantum_deg = o.encoder_quantum_deg;
     s.robot.fps = o.fps;
     s.op.mode = mode;
     s.op.motion = motion;
     s.op.amplitude_deg = o.amplitude_deg;
     s.op.period_s = period;
-    s.op.duration_s = o.duration_s + (o.warm_up ? 12 : 0);
-    s.op.warm_up = o.warm_up;
+    s.op.duration_s = o.duration_s + (run.warm_up ? 12 : 0);
+    s.op.warm_up = run.warm_up;
     s.op.hmd = o.hmd;
     s.op.atlas_size = o.atlas;
     s.op.status = false;
     s.op.record_every = 0;
     s.op.video.clear();
-    s.op.render_dir = o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}{}", p.name, mode, motion, period, trial,
-                                                   stamp_offset_ms != 0 ? fmt::format("_offset{:.0f}ms", stamp_offset_ms) : "");
+    s.op.render_dir = o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}{}{}", p.name, mode, motion, period, trial,
+                                                   stamp_offset_ms != 0 ? fmt::format("_offset{:.0f}ms", stamp_offset_ms) : "",
+                                                   run.warm_up == o.warm_up ? "" : "_no_warm_up");
 
     std::mutex mu;
     std::vector<Sample> truth, hmd;
@@ -192,10 +235,16 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
             }
         }
     const TimeNs t0 = shown.front().t;
+    std::optional<TimeNs> unseen_since;
     for (const auto& x : shown) {
         if (!x.frame) {
             ++run.uncovered;
+            if (!unseen_since) unseen_since = x.t;
             continue;
+        }
+        if (unseen_since) {
+            run.fill_ms.push_back(ns_to_ms(x.t - *unseen_since));  // an episode still open at the end is left out
+            unseen_since.reset();
         }
         const TimeNs tc = x.frame->capture_time_ns;
         if (tc < truth.front().t) continue;
@@ -209,6 +258,8 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
         f.beta_pitch = f.shown.pitch - f.truth.pitch;
         f.beta = angle_deg(f.shown, f.truth);
         f.age_ms = ns_to_ms(x.t - tc);
+        for (std::size_t k = 0; k < kDepthsM.size(); ++k)
+            f.beta_depth[k] = beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, direct, radius, kDepthsM[k]);
         {
             const TimeNs dt = 20'000'000;  // the head's speed over the last 20 ms of the HMD track
             f.speed_deg_s = angle_deg(sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
@@ -238,11 +289,16 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
 void write_run_csv(const fs::path& p, const Run& r) {
     std::ofstream f(p);
     f << "t_s,hmd_yaw,hmd_pitch,shown_yaw,shown_pitch,true_yaw,true_pitch,beta_yaw_deg,beta_pitch_deg,beta_deg,age_ms,"
-         "perceived_ms,speed_deg_s\n";
-    for (const auto& x : r.frames)
+         "perceived_ms,speed_deg_s";
+    for (double d : kDepthsM) f << ",beta_" << (d > 0 ? fmt::format("{:g}m", d) : std::string("far")) << "_deg";
+    f << '\n';
+    for (const auto& x : r.frames) {
         f << x.t_s << ',' << x.hmd.yaw << ',' << x.hmd.pitch << ',' << x.shown.yaw << ',' << x.shown.pitch << ','
           << x.truth.yaw << ',' << x.truth.pitch << ',' << x.beta_yaw << ',' << x.beta_pitch << ',' << x.beta << ','
-          << x.age_ms << ',' << x.perceived_ms << ',' << x.speed_deg_s << '\n';
+          << x.age_ms << ',' << x.perceived_ms << ',' << x.speed_deg_s;
+        for (double b : x.beta_depth) f << ',' << b;
+        f << '\n';
+    }
 }
 
 void plot(const fs::path& dir, const std::string& png, const std::string& title, const std::vector<std::pair<fs::path, std::string>>& series,
@@ -295,6 +351,14 @@ void run_eval(const EvalOptions& o) {
         std::fprintf(stderr, "\reval: stamp offset %+.0f ms (panoramic, %s)%40s", off, o.motions.front().c_str(), "");
         offset_runs.push_back(run_one(o, ps.front(), "panoramic", o.motions.front(), o.periods.front(), 0, robot_cfg.cameras, off));
     }
+    // Beyond the paper: how long a newly seen region waits for its first frame. Without the
+    // warm-up the runs themselves turn to unseen regions; with it, extra runs without.
+    std::vector<Run> fill_runs;
+    if (o.warm_up && o.fill_runs)
+        for (const auto& motion : o.motions) {
+            std::fprintf(stderr, "\reval: filling without the warm-up (panoramic, %s)%40s", motion.c_str(), "");
+            fill_runs.push_back(run_one(o, ps.front(), "panoramic", motion, o.periods.front(), 0, robot_cfg.cameras, 0, false));
+        }
     std::fprintf(stderr, "\reval [%s] %zu/%zu runs done%40s\n", std::string(30, '#').c_str(), done, total, "");
     spdlog::set_level(level);
 
@@ -339,6 +403,52 @@ void run_eval(const EvalOptions& o) {
                 summary[p.name][mode]["beta_deg"][motion] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
                 summary[p.name][mode]["age_ms"][motion] = sa.mean;
             }
+    md << "\n## β_off with the eyes' parallax, by object distance (deg)\n\nThe eyes sit off the neck's rotation centre, "
+          "so turning the head also moves them, and the panorama sphere (3 m) is exact only for points on it. For the point "
+          "on the capturing eye's axis at each distance: the angle between where it is drawn and where it belongs, both seen "
+          "from the operator's eye position at display time (the simulated encoders' noise and quantisation are in the "
+          "stamps).\n\n| preset | mode |";
+    for (double d : kDepthsM) md << ' ' << depth_name(d) << " RMS / max |";
+    md << "\n|---|---|";
+    for (std::size_t k = 0; k < kDepthsM.size(); ++k) md << "---|";
+    md << "\n";
+    for (const auto& p : ps)
+        for (const std::string mode : {"direct", "panoramic"}) {
+            md << "| " << p.name << " | " << mode << " |";
+            for (std::size_t k = 0; k < kDepthsM.size(); ++k) {
+                std::vector<double> b;
+                for (const auto& r : runs)
+                    if (r.preset == p.name && r.mode == mode)
+                        for (const auto& f : r.frames) b.push_back(f.beta_depth[k]);
+                const Stat sb = stat(b);
+                md << fmt::format(" {:.2f} / {:.2f} |", sb.rms, sb.max);
+                summary[p.name][mode]["beta_parallax"][depth_name(kDepthsM[k])] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
+            }
+            md << "\n";
+        }
+    {
+        std::vector<const Run*> src;
+        for (const auto& r : fill_runs) src.push_back(&r);
+        if (src.empty())
+            for (const auto& r : runs)
+                if (r.mode == "panoramic") src.push_back(&r);
+        md << "\n## Filling newly seen regions (panoramic)\n\nEach time the centre of view turned to where no frame had "
+              "reached yet: how long until a frame covered it (ms, display time; "
+           << (fill_runs.empty() ? "the runs above" : "runs without the warm-up sweep") << ", " << ps.front().name
+           << " preset).\n\n| motion | episodes | mean | max | unseen display frames |\n|---|---|---|---|---|\n";
+        for (const auto& motion : o.motions) {
+            std::vector<double> v;
+            std::uint64_t unseen = 0;
+            for (const Run* r : src)
+                if (r->motion == motion && (fill_runs.empty() ? r->preset == ps.front().name : true)) {
+                    v.insert(v.end(), r->fill_ms.begin(), r->fill_ms.end());
+                    unseen += r->uncovered;
+                }
+            const Stat sf = stat(v);
+            md << fmt::format("| {} | {} | {:.0f} | {:.0f} | {} |\n", motion, sf.n, sf.mean, sf.max, unseen);
+            summary["fill_ms"][motion] = {{"n", sf.n}, {"mean", sf.mean}, {"max", sf.max}, {"unseen_frames", unseen}};
+        }
+    }
     // Panoramic over direct, the regression test's figures (and a reader's first question).
     for (const auto& p : ps) {
         auto ratio = [&](const nlohmann::json& a, const nlohmann::json& b) {
@@ -399,7 +509,9 @@ void run_eval(const EvalOptions& o) {
     std::ofstream(o.out / "summary.json") << summary.dump(2) << '\n';
     nlohmann::json cfg{{"presets", o.presets}, {"motions", o.motions}, {"periods_s", o.periods}, {"trials", o.trials},
                        {"duration_s", o.duration_s}, {"amplitude_deg", o.amplitude_deg}, {"warm_up", o.warm_up},
-                       {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}, {"stamp_offsets_ms", o.stamp_offsets_ms}};
+                       {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}, {"stamp_offsets_ms", o.stamp_offsets_ms},
+                       {"encoder_noise_deg", o.encoder_noise_deg}, {"encoder_quantum_deg", o.encoder_quantum_deg},
+                       {"fill_runs", o.fill_runs}};
     std::ofstream(o.out / "config.json") << cfg.dump(2) << '\n';
     spdlog::info("eval: wrote {} (report.md, summary.json, config.json, plots, runs/)", o.out.string());
 }
@@ -423,6 +535,12 @@ void add_eval_command(CLI::App& app) {
     c->add_option("--stamp-offsets", o->stamp_offsets_ms,
                   "also panoramic runs with the encoders' stamps this many ms off the truth (e.g. 0,20,50)")
         ->delimiter(',');
+    c->add_option("--encoder-noise", o->encoder_noise_deg, "simulated encoder noise, SD in degrees")->capture_default_str();
+    c->add_option("--encoder-quantum", o->encoder_quantum_deg, "simulated encoder quantisation step, degrees")
+        ->capture_default_str();
+    c->add_flag("--fill-runs,!--no-fill-runs", o->fill_runs,
+                "with the warm-up: also panoramic runs without it, to time how newly seen regions fill")
+        ->capture_default_str();
     c->callback([o] { run_eval(*o); });
 }
 

@@ -94,6 +94,9 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
         r.config.encoders.rate_hz = o.encoder_hz;
         if (!o.mechanics.empty()) r.config.mechanics = robot::MechanicsConfig::preset(o.mechanics);
         if (o.encoder_offset_ms != 0) r.config.encoders.stamp_offset_ns = TimeNs(o.encoder_offset_ms * 1e6);
+        if (o.encoder_noise_deg >= 0) r.config.encoders.noise_deg = o.encoder_noise_deg;
+        if (o.encoder_quantum_deg >= 0) r.config.encoders.quantum_deg = o.encoder_quantum_deg;
+        r.config.encoders.validate("robot: encoders");
         r.source = std::make_unique<sim::SimulatedRobot>(r.config, scene, shader_dir(), start);
     } else if (o.source == "video") {
         robot::VideoSourceConfig v = o.video;

@@ -42,6 +42,10 @@ struct RobotOptions {
     std::function<void(TimeNs, const YprDeg&)> on_truth;
     std::string mechanics;  ///< "stock" or "direct"; empty: the robot config's
     double encoder_offset_ms = 0;  ///< simulator: encoder stamps this much off the truth
+    /// Simulator: encoder noise (Gaussian SD) and quantisation step; < 0 keeps the robot
+    /// configuration's.
+    double encoder_noise_deg = -1;
+    double encoder_quantum_deg = -1;
     net::LinkConfig link;
 };
 

@@ -35,3 +35,13 @@ message(STATUS "panoramic beta_off RMS with the encoder stamps 0 / 40 ms off: ${
 if(NOT a LESS b)
   message(FATAL_ERROR "a 40 ms stamp misalignment did not raise panoramic mode's error (${a} -> ${b} deg)")
 endif()
+# Beyond the paper: the eyes' parallax. The panorama sphere is exact only for points on it;
+# a near object (0.5 m) must show more panoramic error than a far one.
+string(JSON near GET "${j}" lan panoramic beta_parallax "0.5 m" rms)
+string(JSON far GET "${j}" lan panoramic beta_parallax "far" rms)
+message(STATUS "panoramic beta_off RMS with parallax, 0.5 m / far: ${near} / ${far} deg")
+if(NOT far LESS near)
+  message(FATAL_ERROR "near objects show no more parallax error than far ones (${near} vs ${far} deg)")
+endif()
+string(JSON fill_n GET "${j}" fill_ms horizontal n)
+message(STATUS "newly seen regions (horizontal): ${fill_n} episodes")
