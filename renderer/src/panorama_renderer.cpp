@@ -318,10 +318,14 @@ void PanoramaRenderer::render(const ViewParams& v) {
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
 
         LensGridFrame& f = grid_frames_[e];
-        grids_[e].update(R_world_view, origin, direct ? 0.0 : cfg_.sphere_radius_m, cfg_.atlas,
-                         cfg_.lens_grid_max_error_texels, interpolate, f);
-        std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
-                    f.vertices.size() * sizeof(LensGridVertex));
+        if (interpolate) {
+            grids_[e].update(R_world_view, origin, cfg_.sphere_radius_m, cfg_.atlas, cfg_.lens_grid_max_error_texels,
+                             true, f);
+            std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
+                        f.vertices.size() * sizeof(LensGridVertex));
+        } else {
+            f.interpolated.clear();  // no grid needed: the whole viewport per pixel (below)
+        }
         interp_first[e] = int(n_cells);
         std::memcpy(cells + n_cells, f.interpolated.data(), f.interpolated.size() * sizeof(std::uint32_t));
         n_cells += f.interpolated.size();
