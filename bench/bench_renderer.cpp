@@ -2,6 +2,8 @@
 // the stereo pass at DK2 resolution, and one whole compositor frame. Each iteration ends
 // with glFinish so the GPU work is inside the measured time (the display loop itself
 // never waits like this). Run: build/bench/panoview_bench  (see docs/performance.md)
+// PANOVIEW_LENS_GRID_CELL_PX and PANOVIEW_LENS_GRID_ERROR override the lens grid's cell
+// size and error bound (the sweep in performance.md); PANOVIEW_SHADER_BACKEND=glsl|spirv.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -87,6 +89,8 @@ void BM_SpliceOneFrame(benchmark::State& st) {
 }
 BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
+// stereo pass -> finished image): what every display refresh costs.
 void BM_StereoPassDk2(benchmark::State& st) {
     Setup s;
     for (const auto& f : s.frames) s.r->splice(f);
@@ -179,24 +183,6 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
 }
 BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Newest pose to finished image with no new camera frame: what every display refresh
-// costs (the frame above adds the splices of a new stereo pair, which arrive at 30 Hz).
-void BM_CompositorFrameDk2NoNewFrame(benchmark::State& st) {
-    Setup s;
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    size_t i = 0;
-    for (auto _ : st) {
-        ++i;
-        v.hmd = {double(i % 40), 5, 0};  // a fresh pose every frame: the grid is rebuilt
-        v.display_time_ns = 10'000'000'000 + TimeNs(i) * 13'333'333;
-        s.r->render(v);
-        gl::finish();
-    }
-    const auto& rs = s.r->stats();
-    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
-}
-BENCHMARK(BM_CompositorFrameDk2NoNewFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 
 

@@ -189,8 +189,8 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
 
 Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
                         const Mat3& R_world_view, const Vec3& origin, double radius_m) {
-    const Vec3 ray = R_world_view * Vec3(1.0, -lens_tangent(hmd, eye, panel_px, channel).x(),
-                                         lens_tangent(hmd, eye, panel_px, channel).y());
+    const Vec2 t = lens_tangent(hmd, eye, panel_px, channel);
+    const Vec3 ray = R_world_view * Vec3(1.0, -t.x(), t.y());
     const AtlasSize unit{1, 1};
     return atlas_pixel_from_direction(unit, sphere_direction(origin, ray, radius_m));
 }
