@@ -119,6 +119,21 @@ void BM_StereoPassDk2Direct(benchmark::State& st) {
 }
 BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The operator's default view: panoramic with the newest frame's footprint outlined.
+void BM_StereoPassDk2Footprint(benchmark::State& st) {
+    Setup s;
+    for (const auto& f : s.frames) s.r->splice(f);
+    renderer::ViewParams v;
+    v.overlays = renderer::kOverlayFootprint;
+    double yaw = 0;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
+        s.r->render(v);
+        gl::finish();
+    }
+}
+BENCHMARK(BM_StereoPassDk2Footprint)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // One display frame in which a new stereo pair arrived (the busier case at 30 fps
 // frames / 75 Hz display): splice both eyes, then the stereo pass, then finish.
 // Splice cost against atlas size (the footprint grows with the atlas's texels per degree).

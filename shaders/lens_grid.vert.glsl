@@ -4,6 +4,7 @@
 // vertex also hands its exact per-channel atlas coordinates to the fragment stage, which
 // then only interpolates them; without it, the fragment stage computes every pixel's ray.
 #include "eye_pass_block.inc.glsl"
+#include "frames.inc.glsl"
 
 struct GridVertex {
     vec4 px_uv_r;  // panel px (x right, y down), red atlas uv
@@ -19,6 +20,13 @@ const uint kWholeViewport = 0x80000000u;
 layout(location = 0) noperspective out vec2 v_uv_r;
 layout(location = 1) noperspective out vec2 v_uv_g;
 layout(location = 2) noperspective out vec2 v_uv_b;
+#ifdef OVERLAY_FOOTPRINT
+// Where the newest frame's camera sees the green ray, for its outline: smooth across a
+// cell, so interpolated like the atlas coordinates. v_cam_seen < 1 where some corner is
+// behind the camera or outside its calibrated field (no outline there).
+layout(location = 3) noperspective out vec2 v_cam_px;
+layout(location = 4) noperspective out float v_cam_seen;
+#endif
 #endif
 
 // Two triangles per cell, (c00, c10, c11) and (c00, c11, c01), as lens_grid.cpp estimates.
@@ -44,5 +52,9 @@ void main() {
     v_uv_r = vec2(u0 + (v.px_uv_r.z - u0) - round(v.px_uv_r.z - u0), v.px_uv_r.w);
     v_uv_g = vec2(u0 + (v.uv_g_b.x - u0) - round(v.uv_g_b.x - u0), v.uv_g_b.y);
     v_uv_b = vec2(u0 + (v.uv_g_b.z - u0) - round(v.uv_g_b.z - u0), v.uv_g_b.w);
+#ifdef OVERLAY_FOOTPRINT
+    v_cam_seen = camera_pixel(pass.newest, atlas_direction(v.uv_g_b.xy, vec2(1.0)), v_cam_px) ? 1.0 : 0.0;
+    if (v_cam_seen == 0.0) v_cam_px = vec2(0.0);
+#endif
 #endif
 }

@@ -9,7 +9,7 @@
 //   OVERLAY_AGE_TINT   older content turns blue
 //   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
 //                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
-//                      panoramic mode without the footprint outline only
+//                      panoramic mode only
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -21,6 +21,10 @@ layout(location = 0) out vec4 out_color;
 layout(location = 0) noperspective in vec2 v_uv_r;
 layout(location = 1) noperspective in vec2 v_uv_g;
 layout(location = 2) noperspective in vec2 v_uv_b;
+#ifdef OVERLAY_FOOTPRINT
+layout(location = 3) noperspective in vec2 v_cam_px;
+layout(location = 4) noperspective in float v_cam_seen;
+#endif
 #endif
 
 layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
@@ -100,11 +104,16 @@ void main() {
         color = mix(color, vec3(0.15, 0.35, 1.0) * dot(color, vec3(0.333)) * 1.6, k);
     }
 #endif
-#if defined(OVERLAY_FOOTPRINT) && !defined(INTERPOLATED_LOOKUP)
+#ifdef OVERLAY_FOOTPRINT
     if (pass.newest.limits.y != 0.0) {
         // The newest frame's outline (the paper's orange box).
+#ifdef INTERPOLATED_LOOKUP
+        vec2 px = v_cam_px;
+        if (v_cam_seen > 0.999) {
+#else
         vec2 px;
         if (camera_pixel(pass.newest, dir, px)) {
+#endif
             float e = abs(image_edge_distance(pass.newest, px));
             if (e < pass.age.w) color = vec3(1.0, 0.55, 0.0);
         }

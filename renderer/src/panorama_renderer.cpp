@@ -257,9 +257,8 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     const ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0, false};
     const gl::Program& exact_prog = program(stereo_program_key(variant));
-    // Interpolation needs nothing but each pixel's atlas coordinates: not in direct mode
-    // (the newest frame, not the atlas) and not under the footprint outline (each pixel's ray).
-    const bool interpolate = cfg_.lens_grid_interpolation && !direct && !footprint;
+    // Not in direct mode: that draws the newest frame, not the atlas.
+    const bool interpolate = cfg_.lens_grid_interpolation && !direct;
     const gl::Program* interp_prog = nullptr;
     if (interpolate) {
         ProgramVariant iv = variant;

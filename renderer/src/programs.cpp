@@ -12,7 +12,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.chromatic) k += "+CHROMATIC";
     if (v.footprint) k += "+OVERLAY_FOOTPRINT";
     if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
-    if (v.interpolated && !v.direct && !v.footprint) k += "+INTERPOLATED_LOOKUP";
+    if (v.interpolated && !v.direct) k += "+INTERPOLATED_LOOKUP";
     return k;
 }
 
@@ -24,11 +24,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
-        const bool interpolated = key.find("+INTERPOLATED_LOOKUP") != std::string::npos;
-        return {{"lens_grid.vert.glsl", ShaderStage::Vertex,
-                 interpolated ? std::vector<std::pair<std::string, std::string>>{{"INTERPOLATED_LOOKUP", "1"}}
-                              : std::vector<std::pair<std::string, std::string>>{}},
-                {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
+        return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
     throw Error("programs", "unknown program '" + key + "'");
 }
@@ -38,7 +34,7 @@ std::vector<std::string> all_program_keys() {
     for (int bits = 0; bits < 32; ++bits) {
         const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
         if (v.direct && v.age_tint) continue;  // the same program as without the tint
-        if (v.interpolated && (v.direct || v.footprint)) continue;  // likewise without interpolation
+        if (v.interpolated && v.direct) continue;  // likewise without interpolation
         keys.push_back(stereo_program_key(v));
     }
     return keys;

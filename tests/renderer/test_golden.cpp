@@ -54,25 +54,27 @@ TEST_F(Golden, DemoDk2Panoramic) {
     EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic", kTol));
 }
 
-// The lens grid's interpolated lookups (the default without the footprint outline).
-TEST_F(Golden, DemoDk2PanoramicInterpolated) {
-    auto r = demo_renderer("dk2", {4096, 2048});
+// The per-pixel path of the panoramic stereo pass (every pixel its own ray: the reference
+// the lens grid's interpolation is held to); the other panoramic goldens interpolate.
+TEST_F(Golden, DemoDk2PanoramicPerPixel) {
+    auto r = demo_renderer("dk2", {4096, 2048}, false);
     renderer::ViewParams v;
     v.hmd = {10, 5, 0};
     r->render(v);
-    EXPECT_GT(r->stats().grid_cells_interpolated, 0u);
-    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic_interpolated", kTol));
+    EXPECT_EQ(r->stats().grid_cells_interpolated, 0u);
+    EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_panoramic_per_pixel", kTol));
 }
 
 // Interpolating the lens grid's vertices against every pixel's own ray, on the demo
 // scene: a level view, one across the atlas seam, one at the pole (mixed cells) and
-// one with the age tint. A lookup misplaced by at most 0.25 texel changes colours only
+// one with the age tint, one with the footprint outline. A lookup misplaced by at most 0.25 texel changes colours only
 // at sharp edges, and only slightly.
 TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
     auto fast = demo_renderer("dk2", {4096, 2048}, true);
     auto exact = demo_renderer("dk2", {4096, 2048}, false);
     for (const auto& [hmd, overlays] : {std::pair{YprDeg{10, 5, 0}, renderer::kOverlayNone},
                                         std::pair{YprDeg{-25, 12, 8}, renderer::kOverlayAgeTint},
+                                        std::pair{YprDeg{5, -8, 0}, renderer::kOverlayFootprint},
                                         std::pair{YprDeg{150, 0, 0}, renderer::kOverlayNone},
                                         std::pair{YprDeg{0, 80, 0}, renderer::kOverlayNone}}) {
         renderer::ViewParams v;

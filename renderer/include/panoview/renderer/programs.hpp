@@ -14,7 +14,7 @@ struct ProgramVariant {
     bool footprint = false;  ///< OVERLAY_FOOTPRINT
     bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
     /// INTERPOLATED_LOOKUP: atlas coordinates from the lens grid's vertices (panoramic
-    /// mode without the footprint outline; ignored otherwise).
+    /// mode; ignored in direct mode).
     bool interpolated = false;
 };
 
