@@ -28,27 +28,36 @@ std::vector<StereoFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep,
     return frames;
 }
 
-double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& L) {
+CoverageTracker::CoverageTracker(const CameraModel& cam, const HeadLimits& L, double step) : cam_(&cam) {
     const CameraIntrinsics& K = cam.intrinsics;
     const double hx = rad_to_deg(std::atan((K.width / 2.0) / K.fx)), hy = rad_to_deg(std::atan((K.height / 2.0) / K.fy));
     const double lon0 = L.yaw_min - hx, lon1 = L.yaw_max + hx;
     const double lat0 = std::max(-90.0, L.pitch_min - hy), lat1 = std::min(90.0, L.pitch_max + hy);
-    std::vector<PlacedCamera> placed;
-    for (const auto& f : frames) placed.push_back(place_camera(cam, f.eyes[0].stamp.head));
-    long total = 0, seen = 0;
-    for (double lat = lat0; lat <= lat1; lat += 0.5)
-        for (double lon = lon0; lon <= lon1; lon += 0.5) {
-            ++total;
-            const Vec3 d = direction_from_lon_lat(deg_to_rad(lon), deg_to_rad(lat));
-            for (const auto& pc : placed) {
-                const auto px = camera_pixel_for_direction(pc, d, 0.0);
-                if (px && px->x() >= -0.5 && px->y() >= -0.5 && px->x() <= K.width - 0.5 && px->y() <= K.height - 0.5) {
-                    ++seen;
-                    break;
-                }
-            }
+    for (double lat = lat0; lat <= lat1; lat += step)
+        for (double lon = lon0; lon <= lon1; lon += step) cells_.push_back(direction_from_lon_lat(deg_to_rad(lon), deg_to_rad(lat)));
+    covered_.assign(cells_.size(), false);
+    // The image's half diagonal, widened for lens distortion and the eye's offset.
+    cos_reach_ = std::cos(std::min(kPi / 2, std::atan(std::hypot(K.width / 2.0 / K.fx, K.height / 2.0 / K.fy)) * 1.3));
+}
+
+void CoverageTracker::add(const YprDeg& head) {
+    const CameraIntrinsics& K = cam_->intrinsics;
+    const PlacedCamera pc = place_camera(*cam_, head);
+    const Vec3 axis = pc.R_world_cam * Vec3(0, 0, 1);  // OpenCV optical axis
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+        if (covered_[i] || cells_[i].dot(axis) < cos_reach_) continue;
+        const auto px = camera_pixel_for_direction(pc, cells_[i], 0.0);
+        if (px && px->x() >= -0.5 && px->y() >= -0.5 && px->x() <= K.width - 0.5 && px->y() <= K.height - 0.5) {
+            covered_[i] = true;
+            ++seen_;
         }
-    return total ? double(seen) / double(total) : 0.0;
+    }
+}
+
+double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& L) {
+    CoverageTracker t(cam, L);
+    for (const auto& f : frames) t.add(f.eyes[0].stamp.head);
+    return t.fraction();
 }
 
 }  // namespace panoview::robot

@@ -6,6 +6,8 @@
 
 #include "panoview/robot/command_tracker.hpp"
 #include "panoview/robot/head.hpp"
+#include "panoview/robot/source.hpp"
+#include "test_frames.hpp"
 
 using namespace panoview;
 using namespace panoview::robot;
@@ -226,4 +228,32 @@ TEST(CommandTracker, EchoesWhenTheHeadReachesEachCommand) {
     EXPECT_TRUE(t2.sample(20 * kMs, {std::nan(""), 0, 0}).empty());  // a broken sample completes nothing
     EXPECT_TRUE(t2.sample(6000 * kMs, {10, 0, 0}).empty());          // expired meanwhile
     EXPECT_EQ(t2.expired(), 1u);
+}
+
+// Coverage over time: grows with new head poses, never with repeated ones, and ends where
+// the batch computation does.
+TEST(Coverage, GrowsWithNewPosesAndMatchesTheBatchFigure) {
+    const CameraModel cam = test::icub_camera(0, true);
+    const HeadLimits L = HeadLimits::icub();
+    CoverageTracker t(cam, L, 1.0);
+    EXPECT_EQ(t.fraction(), 0.0);
+    t.add({0, 0, 0});
+    const double one = t.fraction();
+    EXPECT_GT(one, 0.1);
+    EXPECT_LT(one, 0.5);
+    t.add({0, 0, 0});
+    EXPECT_EQ(t.fraction(), one);
+    std::vector<StereoFrame> frames;
+    CoverageTracker all(cam, L, 0.5);
+    for (const YprDeg h : {YprDeg{0, 0, 0}, YprDeg{L.yaw_max, L.pitch_max, 0}, YprDeg{L.yaw_min, L.pitch_min, 0},
+                           YprDeg{L.yaw_min, L.pitch_max, 0}, YprDeg{L.yaw_max, L.pitch_min, 0}}) {
+        const double before = all.fraction();
+        all.add(h);
+        EXPECT_GT(all.fraction(), before);
+        StereoFrame f;
+        f.eyes[0].stamp.head = h;
+        frames.push_back(f);
+    }
+    EXPECT_DOUBLE_EQ(reachable_coverage(frames, cam, L), all.fraction());
+    EXPECT_GT(all.fraction(), 0.8);
 }

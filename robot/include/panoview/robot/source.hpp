@@ -62,8 +62,24 @@ struct WarmUpSweep {
 std::vector<StereoFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start_ns,
                                      TimeNs settle_ns = 1'200'000'000);
 
-/// Fraction of the reachable field (every direction some head pose within `limits` lets
-/// an eye see) covered by the given frames: sampled on a 0.5 deg grid, eye 0.
+/// The reachable field (every direction some head pose within `limits` lets an eye see),
+/// sampled on a lon/lat grid, and how much of it frames taken at given head poses have
+/// covered so far: add() one pose at a time for coverage over time.
+class CoverageTracker {
+public:
+    CoverageTracker(const CameraModel& cam, const HeadLimits& limits, double step_deg = 0.5);
+    void add(const YprDeg& head);
+    double fraction() const { return cells_.empty() ? 0.0 : double(seen_) / double(cells_.size()); }
+
+private:
+    const CameraModel* cam_;
+    double cos_reach_ = 0;  ///< cells farther than this from a camera's axis cannot be in its image
+    std::vector<Vec3> cells_;
+    std::vector<bool> covered_;
+    std::size_t seen_ = 0;
+};
+
+/// Fraction of the reachable field covered by the given frames: 0.5 deg grid, eye 0.
 double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& limits);
 
 }  // namespace panoview::robot
