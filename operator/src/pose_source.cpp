@@ -18,12 +18,13 @@ ScriptedMotion::Kind ScriptedMotion::parse_kind(const std::string& s) {
     if (s == "horizontal") return Kind::Horizontal;
     if (s == "vertical") return Kind::Vertical;
     if (s == "freeform") return Kind::Freeform;
-    throw Error("motion", "unknown motion '" + s + "' (still, horizontal, vertical, freeform)");
+    if (s == "step") return Kind::Step;
+    throw Error("motion", "unknown motion '" + s + "' (still, horizontal, vertical, freeform, step)");
 }
 
 std::string ScriptedMotion::name() const {
-    const char* k[] = {"still", "horizontal", "vertical", "freeform"};
-    return std::string(k[int(kind_)]) + " sweep";
+    const char* k[] = {"still", "horizontal", "vertical", "freeform", "step"};
+    return std::string(k[int(kind_)]) + (kind_ == Kind::Step ? " turns" : " sweep");
 }
 
 YprDeg ScriptedMotion::sample(TimeNs now) {
@@ -33,6 +34,18 @@ YprDeg ScriptedMotion::sample(TimeNs now) {
         case Kind::Horizontal: return {amplitude_ * std::sin(w * t), 0, 0};
         case Kind::Vertical: return {0, 0.6 * amplitude_ * std::sin(w * t), 0};
         case Kind::Freeform: return {amplitude_ * std::sin(w * t), 0.6 * amplitude_ * std::sin(w * t / 1.7), 0};
+        case Kind::Step: {
+            if (t < 0) return {0, 0, 0};
+            const double ramp = std::min(kStepTurnS, period_ / 4);
+            auto smooth = [](double x) {
+                x = std::clamp(x, 0.0, 1.0);
+                return x * x * (3 - 2 * x);
+            };
+            const double ph = std::fmod(t, period_);
+            const double at = ph >= period_ / 2 ? smooth((ph - period_ / 2) / ramp)   // turning out
+                                                : (t >= period_ ? 1 - smooth(ph / ramp) : 0.0);  // back
+            return {amplitude_ * at, 0, 0};
+        }
     }
     return {};
 }

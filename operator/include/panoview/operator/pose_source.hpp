@@ -22,11 +22,14 @@ public:
 
 class ScriptedMotion : public PoseSource {
 public:
-    enum class Kind { Still, Horizontal, Vertical, Freeform };
+    enum class Kind { Still, Horizontal, Vertical, Freeform, Step };
     /// Horizontal: yaw = A sin(2 pi t / T); vertical: pitch = 0.6 A sin(...); freeform:
     /// both at incommensurate rates (diagonals included), as in the paper's Fig. 5.
+    /// Step: still at yaw 0 for T/2, a quick turn to yaw A (smoothstep over kStepTurnS),
+    /// still, back at T, and so on: clear motion onsets, as the paper's latency filming used.
     ScriptedMotion(Kind kind, double amplitude_deg, double period_s, TimeNs start_ns);
     static Kind parse_kind(const std::string& s);
+    static constexpr double kStepTurnS = 0.2;
     std::string name() const override;
     YprDeg sample(TimeNs now) override;
 
