@@ -8,6 +8,8 @@
 //   perceived latency: how long ago the operator looked where the shown image looks
 //          (direct), or nothing more (panoramic: the image is placed where it belongs),
 //          plus the run's motion-to-photon in both; and the age of what is shown.
+// Step-turn runs also measure latency the paper's way: the displayed pictures are "filmed"
+// at 60 fps and the frames between a head turn's onset and the picture changing counted.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -22,6 +24,7 @@
 #include "link_options.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/core/panorama_geometry.hpp"
+#include "panoview/robot/source.hpp"
 #include "paths.hpp"
 
 namespace panoview::app {
@@ -67,6 +70,21 @@ struct EvalOptions {
     double encoder_noise_deg = 0.03;
     double encoder_quantum_deg = 360.0 / 4096;
     bool fill_runs = true;  ///< with the warm-up on: also panoramic runs without it, to time filling
+    bool filmed = true;        ///< step-turn runs measured by filming the output (the paper's method)
+    double step_period_s = 6;  ///< a turn every half period; the holds let the robot settle
+    double fill_step_deg = 40; ///< the fill runs' step turns: beyond the cameras' half field
+};
+
+// One run's conditions.
+struct RunSpec {
+    const Preset* preset = nullptr;
+    std::string mode, motion;
+    double period_s = 8;
+    int trial = 0;
+    double amplitude_deg = 30;
+    double stamp_offset_ms = 0;
+    bool warm_up = true;
+    std::string tag;  ///< appended to the run's name
 };
 
 // Object distances for beta_off with the eyes' parallax (0 = infinitely far).
@@ -133,7 +151,92 @@ struct Run {
     /// Panoramic: how long the centre of view stayed unseen each time it turned to where
     /// no frame had reached (ms, from the first such display frame to the first covered one).
     std::vector<double> fill_ms;
+    /// Step runs: each turn's latency by the paper's method (ms, whole 60 fps film frames).
+    std::vector<double> filmed_ms;
+    std::size_t filmed_discarded = 0;  ///< onsets whose picture had not settled before
+    /// Coverage of the reachable field by the left eye's spliced frames, per display frame.
+    std::vector<std::pair<double, double>> coverage;  ///< (t_s, fraction)
+    std::string name;
 };
+
+// A displayed picture reduced to what a film of the HMD would show of the left eye: the
+// central half of its viewport as 16 x 16 mean grey levels (0..255).
+using Signature = std::array<float, 256>;
+Signature signature(const Image& rgba) {
+    Signature sig{};
+    const int ew = rgba.width / 2, eh = rgba.height;
+    const int x0 = ew / 4, y0 = eh / 4, bw = std::max(1, ew / 32), bh = std::max(1, eh / 32);
+    for (int by = 0; by < 16; ++by)
+        for (int bx = 0; bx < 16; ++bx) {
+            double sum = 0;
+            for (int y = y0 + by * bh; y < y0 + (by + 1) * bh; ++y) {
+                const std::uint8_t* row = rgba.pixels.data() + (std::size_t(y) * rgba.width + x0 + bx * bw) * 4;
+                for (int x = 0; x < bw; ++x) sum += 0.299 * row[4 * x] + 0.587 * row[4 * x + 1] + 0.114 * row[4 * x + 2];
+            }
+            sig[std::size_t(by * 16 + bx)] = float(sum / (bw * bh));
+        }
+    return sig;
+}
+double signature_diff(const Signature& a, const Signature& b) {
+    double d = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) d += std::abs(a[i] - b[i]);
+    return d / double(a.size());
+}
+
+struct View {
+    TimeNs t;
+    Signature sig;
+};
+
+// The paper's method on the simulation: film the display at 60 fps (each film frame shows
+// the newest picture displayed by then), find each turn's onset in the film (the head 0.5
+// deg from where it rested for half a second) and count film frames until the picture
+// differs from the one before the onset by clearly more than it changed at rest. Onsets
+// whose picture was still changing a lot before them (the robot still settling) are
+// discarded and counted.
+void film(const std::vector<View>& views, const std::vector<YprDeg>& hmd_at, TimeNs t0, Run& run) {
+    constexpr TimeNs kFilm = 16'666'667;
+    constexpr int kStill = 30;
+    std::vector<const Signature*> shown;
+    std::size_t v = 0;
+    for (std::size_t k = 0; k < hmd_at.size(); ++k) {
+        const TimeNs t = t0 + TimeNs(k) * kFilm;
+        while (v + 1 < views.size() && views[v + 1].t <= t) ++v;
+        shown.push_back(views.empty() || views[v].t > t ? nullptr : &views[v].sig);
+    }
+    std::size_t still = 0;
+    for (std::size_t k = 1; k < hmd_at.size(); ++k) {
+        if (angle_deg(hmd_at[k], hmd_at[k - 1]) < 0.01) {
+            ++still;
+            continue;
+        }
+        if (still < kStill) {
+            still = 0;
+            continue;
+        }
+        const std::size_t rest = k - 1;
+        still = 0;
+        std::size_t onset = k;
+        while (onset < hmd_at.size() && angle_deg(hmd_at[onset], hmd_at[rest]) < 0.5) ++onset;
+        if (onset >= hmd_at.size() || !shown[rest]) continue;
+        double settled = 0;  // the picture's own change over the still half second
+        for (std::size_t j = rest - kStill + 1; j <= rest; ++j)
+            if (shown[j] && shown[j - 1]) settled = std::max(settled, signature_diff(*shown[j], *shown[j - 1]));
+        // Panoramic pictures shimmer a little at rest (about 1 grey level here: frames keep
+        // arriving, each placed by its own slightly noisy encoder stamp); a robot still
+        // turning changes them far more.
+        if (settled > 4.0) {
+            ++run.filmed_discarded;
+            continue;
+        }
+        const double threshold = std::max(2.0, 3 * settled);
+        for (std::size_t j = onset; j < std::min(hmd_at.size(), onset + 180); ++j)
+            if (shown[j] && signature_diff(*shown[j], *shown[rest]) > threshold) {
+                run.filmed_ms.push_back(double(j - onset) * 1000.0 / 60.0);
+                break;
+            }
+    }
+}
 
 struct Stat {
     double mean = 0, sd = 0, min = 0, max = 0, rms = 0;
@@ -156,22 +259,31 @@ Stat stat(const std::vector<double>& v) {
     return s;
 }
 
-Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, const std::string& motion, double period,
-            int trial, const std::array<CameraModel, 2>& cams, double stamp_offset_ms = 0,
-            std::optional<bool> warm_up = std::nullopt) {
-    Run run{p.name, mode, motion, period, trial, stamp_offset_ms, {}, 0, 0, warm_up.value_or(o.warm_up), {}};
+Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg) {
+    const Preset& p = *spec.preset;
+    const std::string& mode = spec.mode;
+    const std::array<CameraModel, 2>& cams = robot_cfg.cameras;
+    Run run;
+    run.preset = p.name;
+    run.mode = mode;
+    run.motion = spec.motion;
+    run.period_s = spec.period_s;
+    run.trial = spec.trial;
+    run.stamp_offset_ms = spec.stamp_offset_ms;
+    run.warm_up = spec.warm_up;
+    run.name = fmt::format("{}_{}_{}_{:.0f}s_{}{}", p.name, mode, spec.motion, spec.period_s, spec.trial, spec.tag);
     SimOptions s;
-    s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + trial)};
-    s.op.link = {p.delay_ms, p.jitter_ms, 0, 0, std::uint64_t(2000 + trial)};
+    s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + spec.trial)};
+    s.op.link = {p.delay_ms, p.jitter_ms, 0, 0, std::uint64_t(2000 + spec.trial)};
     s.robot.mechanics = p.mechanics;
-    s.robot.encoder_offset_ms = stamp_offset_ms;
+    s.robot.encoder_offset_ms = spec.stamp_offset_ms;
     s.robot.encoder_noise_deg = o.encoder_noise_deg;
     s.robot.encoder_quantum_deg = o.encoder_quantum_deg;
     s.robot.fps = o.fps;
     s.op.mode = mode;
-    s.op.motion = motion;
-    s.op.amplitude_deg = o.amplitude_deg;
-    s.op.period_s = period;
+    s.op.motion = spec.motion;
+    s.op.amplitude_deg = spec.amplitude_deg;
+    s.op.period_s = spec.period_s;
     s.op.duration_s = o.duration_s + (run.warm_up ? 12 : 0);
     s.op.warm_up = run.warm_up;
     s.op.hmd = o.hmd;
@@ -179,9 +291,7 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
     s.op.status = false;
     s.op.record_every = 0;
     s.op.video.clear();
-    s.op.render_dir = o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}{}{}", p.name, mode, motion, period, trial,
-                                                   stamp_offset_ms != 0 ? fmt::format("_offset{:.0f}ms", stamp_offset_ms) : "",
-                                                   run.warm_up == o.warm_up ? "" : "_no_warm_up");
+    s.op.render_dir = o.out / "runs" / run.name;
 
     std::mutex mu;
     std::vector<Sample> truth, hmd;
@@ -202,7 +312,15 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
     };
     const bool direct = mode == "direct";
     const double radius = 3.0;
+    // Filming (step runs): every displayed picture, reduced on the display thread.
+    std::vector<TimeNs> display_ns;  ///< by display-loop index
+    std::vector<std::pair<std::uint64_t, Signature>> pictures;
+    if (o.filmed && spec.motion == "step") {
+        s.op.view_every = 1;
+        s.op.on_view = [&](std::uint64_t n, const Image& img) { pictures.emplace_back(n, signature(img)); };
+    }
     s.op.on_frame = [&](const op::DisplayFrame& d) {
+        display_ns.push_back(d.display_ns);
         if (d.warm_up) return;
         Shown x{d.display_ns, d.hmd, std::nullopt};
         hmd.push_back({d.display_ns, d.hmd});
@@ -235,6 +353,23 @@ Run run_one(const EvalOptions& o, const Preset& p, const std::string& mode, cons
             }
         }
     const TimeNs t0 = shown.front().t;
+    if (!pictures.empty()) {
+        std::vector<View> views;
+        for (const auto& [n, sig] : pictures)
+            if (n < display_ns.size() && display_ns[n] >= t0) views.push_back({display_ns[n], sig});
+        std::sort(views.begin(), views.end(), [](const View& a, const View& b) { return a.t < b.t; });
+        std::vector<YprDeg> hmd_at;
+        for (TimeNs t = t0; t <= hmd.back().t; t += 16'666'667) hmd_at.push_back(sample_at(hmd, t));
+        film(views, hmd_at, t0, run);
+    }
+    {
+        robot::CoverageTracker cover(cams[0], robot_cfg.guard.limits, 1.0);
+        std::size_t added = 0;
+        for (const auto& x : shown) {
+            for (; added < x.spliced && added < spliced.size(); ++added) cover.add(spliced[added].head);
+            run.coverage.emplace_back(double(x.t - t0) * 1e-9, cover.fraction());
+        }
+    }
     std::optional<TimeNs> unseen_since;
     for (const auto& x : shown) {
         if (!x.frame) {
@@ -305,8 +440,12 @@ void plot(const fs::path& dir, const std::string& png, const std::string& title,
           int column, const std::string& ylabel) {
     const fs::path script = dir / (png + ".gp");
     std::ofstream g(script);
+    auto quoted = [](std::string t) {  // gnuplot's single-quoted strings double a quote
+        for (std::size_t i = t.find('\''); i != std::string::npos; i = t.find('\'', i + 2)) t.insert(i, 1, '\'');
+        return t;
+    };
     g << "set terminal png size 1000,420 noenhanced\nset output '" << (dir / (png + ".png")).string() << "'\n"
-      << "set datafile separator ','\nset title '" << title << "'\nset xlabel 'time (s)'\nset ylabel '" << ylabel
+      << "set datafile separator ','\nset title '" << quoted(title) << "'\nset xlabel 'time (s)'\nset ylabel '" << ylabel
       << "'\nset grid\nset key outside right\nplot ";
     for (std::size_t i = 0; i < series.size(); ++i)
         g << (i ? ", " : "") << "'" << series[i].first.string() << "' using 1:" << column << " skip 1 with lines lw 2 title '"
@@ -326,40 +465,57 @@ void run_eval(const EvalOptions& o) {
     if (o.trials < 1) throw Error("--trials", "must be at least 1");
     const auto robot_cfg = robot::load_robot_config(asset_dir() / "robots/icub.json");
     fs::create_directories(o.out / "runs");
-    const std::size_t total = ps.size() * 2 * o.motions.size() * o.periods.size() * std::size_t(o.trials);
-    std::size_t done = 0;
-    std::vector<Run> runs;
-    const auto level = spdlog::get_level();
-    spdlog::set_level(spdlog::level::warn);  // the runs' own logs would bury the progress bar
+    // Every run, planned first so the progress bar knows the whole.
+    struct Planned {
+        RunSpec spec;
+        std::vector<Run>* into;
+    };
+    std::vector<Run> runs, filmed_runs, offset_runs, fill_runs;
+    std::vector<Planned> plan;
     for (const auto& p : ps)
-        for (const std::string mode : {"direct", "panoramic"})
+        for (const std::string mode : {"direct", "panoramic"}) {
             for (const auto& motion : o.motions)
                 for (double period : o.periods)
-                    for (int trial = 0; trial < o.trials; ++trial) {
-                        const int w = 30, filled = int(double(done) / double(total) * w);
-                        std::fprintf(stderr, "\reval [%s%s] %zu/%zu  %s %s %s %.0fs #%d        ", std::string(filled, '#').c_str(),
-                                     std::string(w - filled, '.').c_str(), done, total, p.name.c_str(), mode.c_str(),
-                                     motion.c_str(), period, trial + 1);
-                        runs.push_back(run_one(o, p, mode, motion, period, trial, robot_cfg.cameras));
-                        ++done;
-                        const Run& r = runs.back();
-                        write_run_csv(o.out / "runs" / fmt::format("{}_{}_{}_{:.0f}s_{}.csv", r.preset, r.mode, r.motion, r.period_s, r.trial), r);
-                    }
-    // Beyond the paper: panoramic mode with the encoders' stamps off the truth.
-    std::vector<Run> offset_runs;
-    for (double off : o.stamp_offsets_ms) {
-        std::fprintf(stderr, "\reval: stamp offset %+.0f ms (panoramic, %s)%40s", off, o.motions.front().c_str(), "");
-        offset_runs.push_back(run_one(o, ps.front(), "panoramic", o.motions.front(), o.periods.front(), 0, robot_cfg.cameras, off));
-    }
-    // Beyond the paper: how long a newly seen region waits for its first frame. Without the
-    // warm-up the runs themselves turn to unseen regions; with it, extra runs without.
-    std::vector<Run> fill_runs;
-    if (o.warm_up && o.fill_runs)
-        for (const auto& motion : o.motions) {
-            std::fprintf(stderr, "\reval: filling without the warm-up (panoramic, %s)%40s", motion.c_str(), "");
-            fill_runs.push_back(run_one(o, ps.front(), "panoramic", motion, o.periods.front(), 0, robot_cfg.cameras, 0, false));
+                    for (int trial = 0; trial < o.trials; ++trial)
+                        plan.push_back({{&p, mode, motion, period, trial, o.amplitude_deg, 0, o.warm_up, ""}, &runs});
+            // The paper's own latency method: step turns, the output filmed.
+            if (o.filmed)
+                for (int trial = 0; trial < o.trials; ++trial)
+                    plan.push_back({{&p, mode, "step", o.step_period_s, trial, o.amplitude_deg, 0, o.warm_up, ""}, &filmed_runs});
         }
-    std::fprintf(stderr, "\reval [%s] %zu/%zu runs done%40s\n", std::string(30, '#').c_str(), done, total, "");
+    const std::size_t total = plan.size() - (o.filmed ? ps.size() * 2 * std::size_t(o.trials) : 0);
+    // Beyond the paper: panoramic mode with the encoders' stamps off the truth.
+    for (double off : o.stamp_offsets_ms)
+        plan.push_back({{&ps.front(), "panoramic", o.motions.front(), o.periods.front(), 0, o.amplitude_deg, off, o.warm_up,
+                         fmt::format("_offset{:.0f}ms", off)},
+                        &offset_runs});
+    // Beyond the paper: how long a newly seen region waits for its first frame. Without the
+    // warm-up the runs themselves turn to unseen regions; with it, extra runs without, and
+    // step turns wider than the cameras' half field.
+    if (o.warm_up && o.fill_runs) {
+        for (const auto& motion : o.motions)
+            plan.push_back({{&ps.front(), "panoramic", motion, o.periods.front(), 0, o.amplitude_deg, 0, false, "_no_warm_up"},
+                            &fill_runs});
+        plan.push_back({{&ps.front(), "panoramic", "step", o.step_period_s, 0, o.fill_step_deg, 0, false, "_no_warm_up"},
+                        &fill_runs});
+    }
+    std::size_t done = 0;
+    const auto level = spdlog::get_level();
+    spdlog::set_level(spdlog::level::warn);  // the runs' own logs would bury the progress bar
+    for (const auto& [spec, into] : plan) {
+        const int w = 30, filled = int(double(done) / double(plan.size()) * w);
+        std::fprintf(stderr, "\reval [%s%s] %zu/%zu  %s %s %s %.0fs #%d%s        ", std::string(filled, '#').c_str(),
+                     std::string(w - filled, '.').c_str(), done, plan.size(), spec.preset->name.c_str(), spec.mode.c_str(),
+                     spec.motion.c_str(), spec.period_s, spec.trial + 1, spec.tag.c_str());
+        into->push_back(run_one(o, spec, robot_cfg));
+        ++done;
+        const Run& r = into->back();
+        write_run_csv(o.out / "runs" / (r.name + ".csv"), r);
+        std::ofstream cov(o.out / "runs" / (r.name + "_coverage.csv"));
+        cov << "t_s,reachable_covered_pct\n";
+        for (const auto& [t, f] : r.coverage) cov << t << ',' << 100 * f << '\n';
+    }
+    std::fprintf(stderr, "\reval [%s] %zu/%zu runs done%60s\n", std::string(30, '#').c_str(), done, plan.size(), "");
     spdlog::set_level(level);
 
     // The report.
@@ -381,6 +537,31 @@ void run_eval(const EvalOptions& o) {
             md << fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {} |\n", p.name, mode, s.mean, s.sd, s.min, s.max, s.n);
             summary[p.name][mode]["perceived_ms"] = {{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}, {"n", s.n}};
         }
+    if (o.filmed) {
+        md << "\n### The same by the paper's method\n\nStep turns of " << o.amplitude_deg << " deg every "
+           << o.step_period_s / 2 << " s; the displayed pictures filmed at 60 fps; film frames counted from the turn's "
+              "onset (the head 0.5 deg from rest) to the first picture that differs from the one before it by more than "
+              "3x its change at rest (and 2 grey levels). Onsets whose picture was still changing a lot (the robot still "
+              "settling) are left out.\n\n"
+              "| preset | mode | mean | SD | min | max | turns (left out) |\n|---|---|---|---|---|---|---|\n";
+        md << "| paper (filmed HMD) | direct | 702 | 155 | 510 | 1080 | 10 trials |\n| paper (filmed HMD) | panoramic | 55.4 | "
+              "27.4 | 5 | 165 | 10 trials |\n";
+        for (const auto& p : ps)
+            for (const std::string mode : {"direct", "panoramic"}) {
+                std::vector<double> v;
+                std::size_t discarded = 0;
+                for (const auto& r : filmed_runs)
+                    if (r.preset == p.name && r.mode == mode) {
+                        v.insert(v.end(), r.filmed_ms.begin(), r.filmed_ms.end());
+                        discarded += r.filmed_discarded;
+                    }
+                const Stat sf = stat(v);
+                md << fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {} ({}) |\n", p.name, mode, sf.mean, sf.sd,
+                                  sf.min, sf.max, sf.n, discarded);
+                summary[p.name][mode]["filmed_ms"] = {{"mean", sf.mean}, {"sd", sf.sd}, {"min", sf.min},
+                                                      {"max", sf.max}, {"n", sf.n}, {"left_out", discarded}};
+            }
+    }
     md << "\n## Net rotation error β_off (deg)\n\nThe angle between where the image at the centre of view is shown and "
           "where it belongs. The paper: about ±15 in direct mode, about ±2.5 in panoramic mode.\n\n"
           "| preset | motion | mode | RMS | max abs | mean age of what is shown (ms) | frames |\n|---|---|---|---|---|---|---|\n";
@@ -430,23 +611,48 @@ void run_eval(const EvalOptions& o) {
         std::vector<const Run*> src;
         for (const auto& r : fill_runs) src.push_back(&r);
         if (src.empty())
-            for (const auto& r : runs)
-                if (r.mode == "panoramic") src.push_back(&r);
+            for (const auto* set : {&runs, &filmed_runs})
+                for (const auto& r : *set)
+                    if (r.mode == "panoramic" && r.preset == ps.front().name) src.push_back(&r);
         md << "\n## Filling newly seen regions (panoramic)\n\nEach time the centre of view turned to where no frame had "
               "reached yet: how long until a frame covered it (ms, display time; "
            << (fill_runs.empty() ? "the runs above" : "runs without the warm-up sweep") << ", " << ps.front().name
            << " preset).\n\n| motion | episodes | mean | max | unseen display frames |\n|---|---|---|---|---|\n";
-        for (const auto& motion : o.motions) {
+        std::vector<std::string> fill_motions = o.motions;
+        if (o.filmed || !fill_runs.empty()) fill_motions.push_back("step");
+        for (const auto& motion : fill_motions) {
             std::vector<double> v;
             std::uint64_t unseen = 0;
             for (const Run* r : src)
-                if (r->motion == motion && (fill_runs.empty() ? r->preset == ps.front().name : true)) {
+                if (r->motion == motion) {
                     v.insert(v.end(), r->fill_ms.begin(), r->fill_ms.end());
                     unseen += r->uncovered;
                 }
             const Stat sf = stat(v);
             md << fmt::format("| {} | {} | {:.0f} | {:.0f} | {} |\n", motion, sf.n, sf.mean, sf.max, unseen);
             summary["fill_ms"][motion] = {{"n", sf.n}, {"mean", sf.mean}, {"max", sf.max}, {"unseen_frames", unseen}};
+        }
+        // Coverage of the reachable field over time in the same runs.
+        md << "\nCoverage of the reachable field (every direction the head's limits let the left eye see, 1 deg grid) by the "
+              "left eye's spliced frames, in the same runs (`runs/*_coverage.csv`):\n\n| run | at 1 s | at 5 s | at the end |\n"
+              "|---|---|---|---|\n";
+        auto at = [](const Run& r, double t) {
+            double f = 0;
+            for (const auto& [ts, c] : r.coverage)
+                if (ts <= t) f = c;
+            return 100 * f;
+        };
+        for (const Run* r : src) {
+            if (r->coverage.empty()) continue;
+            md << fmt::format("| {} | {:.0f} % | {:.0f} % | {:.0f} % |\n", r->name, at(*r, 1), at(*r, 5), 100 * r->coverage.back().second);
+            summary["coverage_pct"][r->name] = {{"1s", at(*r, 1)}, {"5s", at(*r, 5)}, {"end", 100 * r->coverage.back().second}};
+        }
+        std::vector<std::pair<fs::path, std::string>> series;
+        for (const Run* r : src)
+            if (!r->coverage.empty()) series.push_back({o.out / "runs" / (r->name + "_coverage.csv"), r->motion});
+        if (!series.empty()) {
+            plot(o.out, "coverage", "reachable field covered by the left eye's frames", series, 2, "covered (%)");
+            md << "\n![coverage](coverage.png)\n";
         }
     }
     // Panoramic over direct, the regression test's figures (and a reader's first question).
@@ -460,6 +666,9 @@ void run_eval(const EvalOptions& o) {
                 ratio(summary[p.name]["panoramic"]["beta_deg"][motion]["rms"], summary[p.name]["direct"]["beta_deg"][motion]["rms"]);
         summary[p.name]["panoramic_over_direct"]["perceived_mean"] =
             ratio(summary[p.name]["panoramic"]["perceived_ms"]["mean"], summary[p.name]["direct"]["perceived_ms"]["mean"]);
+        if (o.filmed)
+            summary[p.name]["panoramic_over_direct"]["filmed_mean"] =
+                ratio(summary[p.name]["panoramic"]["filmed_ms"]["mean"], summary[p.name]["direct"]["filmed_ms"]["mean"]);
     }
     md << "\n## β_off against head speed (all motions)\n\n| preset | mode | speed (deg/s) | RMS | max | frames |\n|---|---|---|---|---|---|\n";
     const std::vector<std::pair<double, double>> bins{{0, 10}, {10, 20}, {20, 30}, {30, 45}, {45, 1e9}};
@@ -523,7 +732,7 @@ void add_eval_command(CLI::App& app) {
     CLI::App* c = app.add_subcommand("eval", "Direct against panoramic in the simulator: latency and rotation error from ground truth");
     c->add_option("--out", o->out, "report directory")->capture_default_str();
     c->add_option("--preset", o->presets, "paper, lan, long, wifi or all (repeatable)")->delimiter(',')->capture_default_str();
-    c->add_option("--motion", o->motions, "horizontal, vertical, freeform (repeatable)")->delimiter(',')->capture_default_str();
+    c->add_option("--motion", o->motions, "horizontal, vertical, freeform, step (repeatable)")->delimiter(',')->capture_default_str();
     c->add_option("--period", o->periods, "motion periods in seconds: the speeds (repeatable)")->delimiter(',')->capture_default_str();
     c->add_option("--trials", o->trials, "trials per condition (different link seeds)")->capture_default_str();
     c->add_option("--duration", o->duration_s, "seconds per run after the warm-up")->capture_default_str();
@@ -541,6 +750,12 @@ void add_eval_command(CLI::App& app) {
     c->add_flag("--fill-runs,!--no-fill-runs", o->fill_runs,
                 "with the warm-up: also panoramic runs without it, to time how newly seen regions fill")
         ->capture_default_str();
+    c->add_flag("--filmed,!--no-filmed", o->filmed,
+                "also step-turn runs whose latency is measured the paper's way (the output filmed at 60 fps)")
+        ->capture_default_str();
+    c->add_option("--step-period", o->step_period_s, "step-turn runs: a turn every half of this many seconds")
+        ->capture_default_str();
+    c->add_option("--fill-step", o->fill_step_deg, "fill runs: the step turns' size (degrees)")->capture_default_str();
     c->callback([o] { run_eval(*o); });
 }
 

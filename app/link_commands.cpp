@@ -379,6 +379,11 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         recorder = std::make_unique<op::ViewRecorder>(ro);
     }
     std::uint64_t recording_skipped = 0;
+    // A copied-back picture goes to the in-process viewer and, on its cadence, the recorder.
+    auto hand_over = [&](std::uint64_t tag, Image img) {
+        if (o.on_view && tag % std::uint64_t(std::max(1, o.view_every)) == 0) o.on_view(tag, img);
+        if (recorder && tag % std::uint64_t(o.record_every) == 0) recorder->add(tag, std::move(img));
+    };
     const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
     std::uint64_t n = 0, missed = 0;
     spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms", hmd.refresh_hz,
@@ -439,9 +444,11 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             window->swap();
         }
         comp.presented();
-        if (recorder) {
-            while (auto done = r.poll_output_readback()) recorder->add(done->tag, std::move(done->image));
-            if (n % std::uint64_t(o.record_every) == 0 && !r.start_output_readback(n)) ++recording_skipped;
+        if (recorder || o.on_view) {
+            while (auto done = r.poll_output_readback()) hand_over(done->tag, std::move(done->image));
+            const bool record = recorder && n % std::uint64_t(o.record_every) == 0;
+            const bool view = o.on_view && n % std::uint64_t(std::max(1, o.view_every)) == 0;
+            if ((record || view) && !r.start_output_readback(n)) ++recording_skipped;
         }
         next += period;
         const TimeNs now = monotonic_now_ns();
@@ -462,8 +469,8 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
                      recording->error().empty() ? "" : " until: " + recording->error());
         recording.reset();
     }
+    for (auto& done : r.drain_output_readbacks()) hand_over(done.tag, std::move(done.image));
     if (recorder) {
-        for (auto& done : r.drain_output_readbacks()) recorder->add(done.tag, std::move(done.image));
         const std::uint64_t dropped = recorder->dropped();
         recorder.reset();  // writes what is queued
         if (dropped + recording_skipped)
@@ -627,7 +634,7 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--record-every", sim->op.record_every, "record every Nth refresh")->capture_default_str();
     sc->add_option("--hmd", sim->op.hmd, "HMD profile")->capture_default_str();
     sc->add_option("--mode", sim->op.mode, "panoramic or direct")->capture_default_str();
-    sc->add_option("--motion", sim->op.motion, "still, horizontal, vertical, freeform")->capture_default_str();
+    sc->add_option("--motion", sim->op.motion, "still, horizontal, vertical, freeform, step")->capture_default_str();
     sc->add_option("--amplitude", sim->op.amplitude_deg, "motion amplitude (degrees)")->capture_default_str();
     sc->add_option("--period", sim->op.period_s, "motion period (seconds)")->capture_default_str();
     sc->add_flag("--warm-up,!--no-warm-up", sim->op.warm_up, "the robot's warm-up sweep first")->capture_default_str();
@@ -712,7 +719,7 @@ void add_link_commands(CLI::App& app) {
     oc->add_option("--render", o->render_dir, "headless display loop: render at the HMD's refresh into this directory");
     oc->add_option("--hmd", o->hmd, "--render: HMD profile")->capture_default_str();
     oc->add_option("--mode", o->mode, "--render: panoramic or direct")->capture_default_str();
-    oc->add_option("--motion", o->motion, "--render: still, horizontal, vertical, freeform")->capture_default_str();
+    oc->add_option("--motion", o->motion, "--render: still, horizontal, vertical, freeform, step")->capture_default_str();
     oc->add_option("--amplitude", o->amplitude_deg, "--render: motion amplitude (degrees)")->capture_default_str();
     oc->add_option("--period", o->period_s, "--render: motion period (seconds)")->capture_default_str();
     oc->add_option("--track", o->track, "--render: HMD track CSV (time_ms,yaw,pitch,roll) instead of a motion");

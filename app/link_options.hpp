@@ -78,6 +78,11 @@ struct OperatorOptions {
     std::string atlas_size = "4096x2048";
     std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     std::function<void(const op::DisplayFrame&)> on_frame;   ///< in-process users (panoview eval)
+    /// In-process users (panoview eval): every view_every-th displayed picture (RGBA, top
+    /// row first) with its display-loop index, copied back without stalling the loop;
+    /// called on the display thread a refresh or two later, so keep it brief.
+    std::function<void(std::uint64_t, const Image&)> on_view;
+    int view_every = 1;
     std::function<void(const FrameStamp&)> on_spliced;
     std::function<void(const op::LatencyLog&)> on_finish;
     bool warm_up = false;

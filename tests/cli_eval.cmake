@@ -3,7 +3,7 @@
 set(dir "${OUT}/cli_eval")
 file(REMOVE_RECURSE "${dir}")
 execute_process(COMMAND "${PANOVIEW}" eval --out "${dir}" --preset lan --no-warm-up --duration 3 --period 4 --trials 1
-  --motion horizontal,vertical,freeform --stamp-offsets 0,40
+  --motion horizontal,vertical,freeform --stamp-offsets 0,40 --step-period 2
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "panoview eval failed (${rc}):\n${out}${err}")
@@ -45,3 +45,16 @@ if(NOT far LESS near)
 endif()
 string(JSON fill_n GET "${j}" fill_ms horizontal n)
 message(STATUS "newly seen regions (horizontal): ${fill_n} episodes")
+# The paper's own method: step turns, the output filmed at 60 fps, frames counted.
+string(JSON nd GET "${j}" lan direct filmed_ms n)
+string(JSON np GET "${j}" lan panoramic filmed_ms n)
+string(JSON fd GET "${j}" lan direct filmed_ms mean)
+string(JSON fp GET "${j}" lan panoramic filmed_ms mean)
+message(STATUS "filmed latency direct ${fd} ms (${nd} turns), panoramic ${fp} ms (${np} turns)")
+if(nd LESS 1 OR np LESS 1)
+  message(FATAL_ERROR "the filmed method measured no turn (direct ${nd}, panoramic ${np})")
+endif()
+string(JSON r GET "${j}" lan panoramic_over_direct filmed_mean)
+if(NOT r LESS 0.34)
+  message(FATAL_ERROR "filmed: panoramic latency is not a third of direct's or less (${fp} vs ${fd} ms)")
+endif()
