@@ -1,4 +1,4 @@
-// Renderer stages at the default sizes: upload of one 640x480 frame, splice of one frame,
+// Renderer stages at the default sizes: upload of one eye frame, splice of one frame,
 // the stereo pass at DK2 resolution, and one whole compositor frame. Each iteration ends
 // with glFinish so the GPU work is inside the measured time (the display loop itself
 // never waits like this). Run: build/bench/panoview_bench  (see docs/performance.md)
@@ -60,20 +60,23 @@ struct Setup {
     }
 };
 
-void BM_Upload640x480(benchmark::State& st) {
+// One eye frame from a persistent-mapped buffer into its texture, at the paper's camera
+// size and at 1920x1080.
+void BM_Upload(benchmark::State& st) {
     context();
-    Image img(640, 480, PixelFormat::Bgr8);
+    const int w = int(st.range(0)), h = int(st.range(1));
+    Image img(w, h, PixelFormat::Bgr8);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 31);
-    gl::Buffer pbo(640 * 480 * 4, gl::Buffer::Usage::PersistentWrite);
-    gl::Texture2D tex(640, 480, gl::TexFormat::Rgba8);
+    gl::Buffer pbo(std::size_t(w) * h * 4, gl::Buffer::Usage::PersistentWrite);
+    gl::Texture2D tex(w, h, gl::TexFormat::Rgba8);
     for (auto _ : st) {
         std::memcpy(pbo.mapped(), img.pixels.data(), img.pixels.size());
-        tex.upload_from(pbo, 0, img.format, 640, 480);
+        tex.upload_from(pbo, 0, img.format, w, h);
         gl::finish();
     }
     st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
 }
-BENCHMARK(BM_Upload640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Upload)->Args({640, 480})->Args({1920, 1080})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SpliceOneFrame(benchmark::State& st) {
     Setup s;
