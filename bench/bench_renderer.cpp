@@ -122,6 +122,23 @@ void BM_StereoPassDk2Direct(benchmark::State& st) {
 }
 BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The lens grid's worst case: looking far up, where the equirectangular map bends hardest
+// and most cells fall back to per-pixel rays.
+void BM_StereoPassDk2LookingUp(benchmark::State& st) {
+    Setup s;
+    for (const auto& f : s.frames) s.r->splice(f);
+    renderer::ViewParams v;
+    double yaw = 0;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), double(st.range(0)), 0};
+        s.r->render(v);
+        gl::finish();
+    }
+    const auto& rs = s.r->stats();
+    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
+}
+BENCHMARK(BM_StereoPassDk2LookingUp)->Arg(45)->Arg(70)->Arg(90)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The operator's default view: panoramic with the newest frame's footprint outlined.
 void BM_StereoPassDk2Footprint(benchmark::State& st) {
     Setup s;

@@ -2,7 +2,9 @@
 // The stereo pass's vertex stage: cells of the lens grid (core/lens_grid.hpp) pulled from
 // storage buffers by gl_VertexID, six vertices per cell. With INTERPOLATED_LOOKUP each
 // vertex also hands its exact per-channel atlas coordinates to the fragment stage, which
-// then only interpolates them; without it, the fragment stage computes every pixel's ray.
+// then only interpolates them; with INTERPOLATED_DIRECTION it hands on their directions
+// (cells near the poles, where coordinates bend too hard to interpolate); with neither,
+// the fragment stage computes every pixel's ray.
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 
@@ -28,6 +30,11 @@ layout(location = 3) noperspective out vec2 v_cam_px;
 layout(location = 4) noperspective out float v_cam_seen;
 #endif
 #endif
+#ifdef INTERPOLATED_DIRECTION
+layout(location = 0) noperspective out vec3 v_dir_r;
+layout(location = 1) noperspective out vec3 v_dir_g;
+layout(location = 2) noperspective out vec3 v_dir_b;
+#endif
 
 // Two triangles per cell, (c00, c10, c11) and (c00, c11, c01), as lens_grid.cpp estimates.
 const ivec2 kCorner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0, 0), ivec2(1, 1), ivec2(0, 1));
@@ -35,7 +42,7 @@ const ivec2 kCorner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0
 void main() {
     const uint cell = grid_cells[gl_VertexID / 6];
     const ivec2 c = kCorner[gl_VertexID % 6];
-#ifndef INTERPOLATED_LOOKUP
+#if !defined(INTERPOLATED_LOOKUP) && !defined(INTERPOLATED_DIRECTION)
     if (cell == kWholeViewport) {
         gl_Position = vec4(vec2(c.x, -c.y) * 2.0 - vec2(1.0, -1.0), 0.0, 1.0);
         return;
@@ -56,5 +63,10 @@ void main() {
     v_cam_seen = camera_pixel(pass.newest, atlas_direction(v.uv_g_b.xy, vec2(1.0)), v_cam_px) ? 1.0 : 0.0;
     if (v_cam_seen == 0.0) v_cam_px = vec2(0.0);
 #endif
+#endif
+#ifdef INTERPOLATED_DIRECTION
+    v_dir_r = atlas_direction(v.px_uv_r.zw, vec2(1.0));
+    v_dir_g = atlas_direction(v.uv_g_b.xy, vec2(1.0));
+    v_dir_b = atlas_direction(v.uv_g_b.zw, vec2(1.0));
 #endif
 }

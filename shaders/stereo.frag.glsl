@@ -10,6 +10,8 @@
 //   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
 //                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
 //                      panoramic mode only
+//   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
+//                      each pixel maps its own to the atlas (near the poles)
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -25,6 +27,11 @@ layout(location = 2) noperspective in vec2 v_uv_b;
 layout(location = 3) noperspective in vec2 v_cam_px;
 layout(location = 4) noperspective in float v_cam_seen;
 #endif
+#endif
+#ifdef INTERPOLATED_DIRECTION
+layout(location = 0) noperspective in vec3 v_dir_r;
+layout(location = 1) noperspective in vec3 v_dir_g;
+layout(location = 2) noperspective in vec3 v_dir_b;
 #endif
 
 layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
@@ -60,13 +67,18 @@ vec4 view_sample(vec3 ray, out vec3 dir) {
 }
 
 void main() {
-#ifdef INTERPOLATED_LOOKUP
-    vec4 g = textureLod(atlas_color, v_uv_g, 0.0);
-#ifdef CHROMATIC
-    vec4 r = textureLod(atlas_color, v_uv_r, 0.0);
-    vec4 b = textureLod(atlas_color, v_uv_b, 0.0);
+#if defined(INTERPOLATED_LOOKUP) || defined(INTERPOLATED_DIRECTION)
+#ifdef INTERPOLATED_DIRECTION
+    vec3 dir = normalize(v_dir_g);
+    vec2 uv_g = atlas_uv(dir), uv_r = atlas_uv(v_dir_r), uv_b = atlas_uv(v_dir_b);
+#else
+    vec2 uv_g = v_uv_g, uv_r = v_uv_r, uv_b = v_uv_b;
 #endif
-    vec2 uv_g = v_uv_g;
+    vec4 g = textureLod(atlas_color, uv_g, 0.0);
+#ifdef CHROMATIC
+    vec4 r = textureLod(atlas_color, uv_r, 0.0);
+    vec4 b = textureLod(atlas_color, uv_b, 0.0);
+#endif
     vec2 ll_deg = vec2((0.5 - uv_g.x) * 360.0, (0.5 - uv_g.y) * 180.0);
 #else
     // Panel pixel of this eye (x right, y down): the viewport origin is bottom-left.
@@ -95,7 +107,7 @@ void main() {
     if (g.a > 0.0) {
         // Older content turns blue: how long ago this texel was captured.
         ivec2 size = pass.atlas_flags.xy;
-#ifndef INTERPOLATED_LOOKUP
+#if !defined(INTERPOLATED_LOOKUP) && !defined(INTERPOLATED_DIRECTION)
         vec2 uv_g = atlas_uv(dir);
 #endif
         ivec2 t = ivec2(mod(uv_g * vec2(size), vec2(size)));

@@ -48,20 +48,34 @@ inline float grid_atan2(float y, float x) {
     return y < 0 ? -r : r;
 }
 
-inline void uv_of(const View& v, const float* ray, float* uv) {
+// The ray's direction from the panorama sphere's centre (unit; through the sphere point
+// the ray meets when the sphere is finite).
+inline void dir_of(const View& v, const float* ray, float* d) {
     float x = v.m[0] * ray[0] + v.m[3] * ray[1] + v.m[6] * ray[2];
     float y = v.m[1] * ray[0] + v.m[4] * ray[1] + v.m[7] * ray[2];
     float z = v.m[2] * ray[0] + v.m[5] * ray[1] + v.m[8] * ray[2];
+    float n = 1.0f / std::sqrt(x * x + y * y + z * z);
+    x *= n, y *= n, z *= n;
     if (v.sphere) {
-        const float n = 1.0f / std::sqrt(x * x + y * y + z * z);
-        x *= n, y *= n, z *= n;
         const float b = v.o[0] * x + v.o[1] * y + v.o[2] * z;
         const float s = -b + std::sqrt(std::max(0.0f, b * b - v.o2_minus_r2));
         x = v.o[0] + s * x, y = v.o[1] + s * y, z = v.o[2] + s * z;
+        n = 1.0f / std::sqrt(x * x + y * y + z * z);
+        x *= n, y *= n, z *= n;
     }
+    d[0] = x, d[1] = y, d[2] = z;
+}
+
+inline void uv_from_dir(const float* d, float* uv) {
     constexpr float kInv2Pi = float(0.5 / kPi), kInvPi = float(1.0 / kPi);
-    uv[0] = 0.5f - grid_atan2(y, x) * kInv2Pi;
-    uv[1] = 0.5f - grid_atan2(z, std::sqrt(x * x + y * y)) * kInvPi;
+    uv[0] = 0.5f - grid_atan2(d[1], d[0]) * kInv2Pi;
+    uv[1] = 0.5f - grid_atan2(d[2], std::sqrt(d[0] * d[0] + d[1] * d[1])) * kInvPi;
+}
+
+inline void uv_of(const View& v, const float* ray, float* uv) {
+    float d[3];
+    dir_of(v, ray, d);
+    uv_from_dir(d, uv);
 }
 
 inline float wrap_half(float d) { return d - std::round(d); }
@@ -76,6 +90,15 @@ inline float midpoint_error(const float* a, const float* b, const float* exact, 
     const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
     const float du = wrap_half(exact[0] - mu) * W * cos_lat, dv = (exact[1] - mv) * H;
     return std::sqrt(du * du + dv * dv);
+}
+
+// Angle between an exact direction and the normalised midpoint of two unit directions, in
+// texels at the equator (the chord stands for the angle: both are tiny where it matters).
+inline float direction_error(const float* a, const float* b, const float* exact, float W) {
+    float m[3] = {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+    const float n = 1.0f / std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    const float dx = m[0] * n - exact[0], dy = m[1] * n - exact[1], dz = m[2] * n - exact[2];
+    return std::sqrt(dx * dx + dy * dy + dz * dz) * W * float(0.5 / kPi);
 }
 
 void bake_ray(const HmdProfile& hmd, Eye eye, const Vec2& px, int channel, float* out) {
@@ -127,11 +150,13 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
     const View v = make_view(R_world_view, origin, radius_m);
     const int nv = stride() * (rows_ + 1);
     out.vertices.resize(nv);
+    vertex_dirs_.resize(3 * std::size_t(nv));
     for (int k = 0; k < nv; ++k) {
         LensGridVertex& gv = out.vertices[k];
         gv.panel_px[0] = vertex_pos_[2 * k];
         gv.panel_px[1] = vertex_pos_[2 * k + 1];
-        uv_of(v, &vertex_rays_[9 * k + 3], gv.uv_g);
+        dir_of(v, &vertex_rays_[9 * k + 3], &vertex_dirs_[3 * k]);
+        uv_from_dir(&vertex_dirs_[3 * k], gv.uv_g);
         if (chromatic_) {
             uv_of(v, &vertex_rays_[9 * k], gv.uv_r);
             uv_of(v, &vertex_rays_[9 * k + 6], gv.uv_b);
@@ -141,6 +166,7 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
         }
     }
     out.interpolated.clear();
+    out.direction.clear();
     out.exact.clear();
     out.max_interpolated_error_texels = 0;
     if (!interpolate) {
@@ -150,10 +176,11 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
     }
     const float W = float(atlas.width), H = float(atlas.height);
     auto uvg = [&](int k) { return out.vertices[k].uv_g; };
+    auto dirg = [&](int k) { return &vertex_dirs_[3 * std::size_t(k)]; };
     // Edge midpoint errors first: each edge is shared by two cells.
     const int nh = cols_ * (rows_ + 1), nvm = stride() * rows_;
-    scratch_.resize(nh + nvm);
-    float e[2];
+    scratch_.resize(std::size_t(nh + nvm));
+    float d[3], e[2];
     for (int j = 0; j <= rows_; ++j)
         for (int i = 0; i < cols_; ++i) {
             uv_of(v, &hmid_rays_[3 * (j * cols_ + i)], e);
@@ -162,25 +189,39 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
     for (int j = 0; j < rows_; ++j)
         for (int i = 0; i <= cols_; ++i) {
             uv_of(v, &vmid_rays_[3 * (j * stride() + i)], e);
-            scratch_[nh + j * stride() + i] =
-                midpoint_error(uvg(j * stride() + i), uvg((j + 1) * stride() + i), e, W, H);
+            scratch_[nh + j * stride() + i] = midpoint_error(uvg(j * stride() + i), uvg((j + 1) * stride() + i), e, W, H);
         }
     const float bound = float(max_error_texels);
     for (int j = 0; j < rows_; ++j)
         for (int i = 0; i < cols_; ++i) {
-            const int k00 = j * stride() + i;
+            const int k00 = j * stride() + i, k10 = k00 + 1, k01 = k00 + stride(), k11 = k01 + 1;
             // The centre lies on the drawn diagonal c00-c11.
-            uv_of(v, &centre_rays_[3 * (j * cols_ + i)], e);
-            float err = midpoint_error(uvg(k00), uvg(k00 + stride() + 1), e, W, H);
-            err = std::max({err, scratch_[j * cols_ + i], scratch_[(j + 1) * cols_ + i],
-                            scratch_[nh + j * stride() + i], scratch_[nh + j * stride() + i + 1]});
+            const float* centre_ray = &centre_rays_[3 * (j * cols_ + i)];
+            uv_of(v, centre_ray, e);
+            float err = midpoint_error(uvg(k00), uvg(k11), e, W, H);
+            err = std::max({err, scratch_[j * cols_ + i], scratch_[(j + 1) * cols_ + i], scratch_[nh + j * stride() + i],
+                            scratch_[nh + j * stride() + i + 1]});
             // A vertex pair more than half the atlas apart in u is no interpolation at all.
             const float* a = uvg(k00);
-            for (int k : {k00 + 1, k00 + stride(), k00 + stride() + 1})
+            for (int k : {k10, k01, k11})
                 if (std::abs(wrap_half(uvg(k)[0] - a[0])) > 0.25f) err = INFINITY;
             if (err <= bound) {
                 out.interpolated.push_back(std::uint32_t(k00));
                 out.max_interpolated_error_texels = std::max(out.max_interpolated_error_texels, double(err));
+                continue;
+            }
+            // Only for the (few) cells that fail: would interpolating directions do?
+            auto dir_err = [&](int ka, int kb, const float* ray) {
+                dir_of(v, ray, d);
+                return direction_error(dirg(ka), dirg(kb), d, W);
+            };
+            const float err_dir = std::max({dir_err(k00, k11, centre_ray), dir_err(k00, k10, &hmid_rays_[3 * (j * cols_ + i)]),
+                                            dir_err(k01, k11, &hmid_rays_[3 * ((j + 1) * cols_ + i)]),
+                                            dir_err(k00, k01, &vmid_rays_[3 * (j * stride() + i)]),
+                                            dir_err(k10, k11, &vmid_rays_[3 * (j * stride() + i + 1)])});
+            if (err_dir <= bound) {
+                out.direction.push_back(std::uint32_t(k00));
+                out.max_interpolated_error_texels = std::max(out.max_interpolated_error_texels, double(err_dir));
             } else {
                 out.exact.push_back(std::uint32_t(k00));
             }

@@ -94,8 +94,9 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     clear();
     // Build the programs now: a broken shader is reported at start, not at first use.
     program(splice_program_key());
-    program(stereo_program_key({false, hmd_.has_aberration(), false, false}));
-    program(stereo_program_key({false, hmd_.has_aberration(), false, false, true}));
+    using Lookup = ProgramVariant::Lookup;
+    for (Lookup l : {Lookup::PerPixel, Lookup::Coordinates, Lookup::Directions})
+        program(stereo_program_key({false, hmd_.has_aberration(), false, false, l}));
     program(stereo_program_key({true, hmd_.has_aberration(), false, false}));
 }
 
@@ -255,15 +256,17 @@ void PanoramaRenderer::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
-    const ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0, false};
+    ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
     const gl::Program& exact_prog = program(stereo_program_key(variant));
     // Not in direct mode: that draws the newest frame, not the atlas.
     const bool interpolate = cfg_.lens_grid_interpolation && !direct;
     const gl::Program* interp_prog = nullptr;
+    const gl::Program* direction_prog = nullptr;
     if (interpolate) {
-        ProgramVariant iv = variant;
-        iv.interpolated = true;
-        interp_prog = &program(stereo_program_key(iv));
+        variant.lookup = ProgramVariant::Lookup::Coordinates;
+        interp_prog = &program(stereo_program_key(variant));
+        variant.lookup = ProgramVariant::Lookup::Directions;
+        direction_prog = &program(stereo_program_key(variant));
     }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
@@ -276,10 +279,15 @@ void PanoramaRenderer::render(const ViewParams& v) {
         gs.fence.wait(std::int64_t(1'000'000'000));
     }
     const std::size_t eye_vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
-    std::array<int, 2> interp_first{}, exact_first{};
+    // Per eye: interpolated coordinates, interpolated directions, per pixel.
+    struct Batch {
+        const gl::Program* prog = nullptr;
+        int first = 0, count = 0;
+    };
+    std::array<std::array<Batch, 3>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
-    stats_.grid_cells_interpolated = stats_.grid_cells_exact = 0;
+    stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -324,20 +332,23 @@ void PanoramaRenderer::render(const ViewParams& v) {
                         f.vertices.size() * sizeof(LensGridVertex));
         } else {
             f.interpolated.clear();  // no grid needed: the whole viewport per pixel (below)
+            f.direction.clear();
         }
-        interp_first[e] = int(n_cells);
-        std::memcpy(cells + n_cells, f.interpolated.data(), f.interpolated.size() * sizeof(std::uint32_t));
-        n_cells += f.interpolated.size();
-        exact_first[e] = int(n_cells);
-        if (f.interpolated.empty()) {
+        if (f.interpolated.empty() && f.direction.empty()) {
             // Every pixel computes its ray: one whole-viewport cell (lens_grid.vert.glsl's
             // kWholeViewport) instead of thousands of small triangles.
             f.exact.assign(1, 0x80000000u);
         }
-        std::memcpy(cells + n_cells, f.exact.data(), f.exact.size() * sizeof(std::uint32_t));
-        n_cells += f.exact.size();
+        const std::vector<std::uint32_t>* lists[3] = {&f.interpolated, &f.direction, &f.exact};
+        const gl::Program* progs[3] = {interp_prog, direction_prog, &exact_prog};
+        for (int i = 0; i < 3; ++i) {
+            batches[e][i] = {progs[i], int(n_cells), int(lists[i]->size())};
+            std::memcpy(cells + n_cells, lists[i]->data(), lists[i]->size() * sizeof(std::uint32_t));
+            n_cells += lists[i]->size();
+        }
         stats_.grid_cells_interpolated += std::uint32_t(f.interpolated.size());
-        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count() - f.interpolated.size());
+        stats_.grid_cells_direction += std::uint32_t(f.direction.size());
+        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count() - f.interpolated.size() - f.direction.size());
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 
@@ -351,15 +362,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         s.atlas_color.bind_sampler(0);
         s.atlas_stamp.bind_sampler(1);
         s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
-        const LensGridFrame& f = grid_frames_[e];
-        if (!f.interpolated.empty()) {
-            interp_prog->use();
-            no_attributes_.draw_triangles(6 * interp_first[e], 6 * int(f.interpolated.size()));
-        }
-        if (!f.exact.empty()) {
-            exact_prog.use();
-            no_attributes_.draw_triangles(6 * exact_first[e], 6 * int(f.exact.size()));
-        }
+        for (const Batch& b : batches[e])
+            if (b.count > 0) {
+                b.prog->use();
+                no_attributes_.draw_triangles(6 * b.first, 6 * b.count);
+            }
     }
     gs.fence.insert();
     if (hud_on_) {

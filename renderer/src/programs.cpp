@@ -12,7 +12,8 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.chromatic) k += "+CHROMATIC";
     if (v.footprint) k += "+OVERLAY_FOOTPRINT";
     if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
-    if (v.interpolated && !v.direct) k += "+INTERPOLATED_LOOKUP";
+    if (!v.direct && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+INTERPOLATED_LOOKUP";
+    if (!v.direct && v.lookup == ProgramVariant::Lookup::Directions) k += "+INTERPOLATED_DIRECTION";
     return k;
 }
 
@@ -22,7 +23,8 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key == "hud") return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}}, {"hud.frag.glsl", ShaderStage::Fragment, {}}};
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
-        for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP"})
+        for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
+                              "INTERPOLATED_DIRECTION"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
@@ -31,12 +33,13 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
-    for (int bits = 0; bits < 32; ++bits) {
-        const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
-        if (v.direct && v.age_tint) continue;  // the same program as without the tint
-        if (v.interpolated && v.direct) continue;  // likewise without interpolation
-        keys.push_back(stereo_program_key(v));
-    }
+    using L = ProgramVariant::Lookup;
+    for (int bits = 0; bits < 16; ++bits)
+        for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
+            const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), lookup};
+            if (v.direct && (v.age_tint || lookup != L::PerPixel)) continue;  // the same program as without
+            keys.push_back(stereo_program_key(v));
+        }
     return keys;
 }
 

@@ -40,6 +40,19 @@ Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, d
     return a + t * (c - a) + s * (d - c);              // triangle c00, c11, c01
 }
 
+// Direction cells: the corners' directions (from their exact coordinates) interpolated on
+// the same triangles, then mapped to the atlas as each pixel does.
+Vec2 interpolate_direction(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, double s, double t, int ch) {
+    auto dir = [&](std::uint32_t k) {
+        const LensGridVertex& v = f.vertices[k];
+        const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+        return atlas_direction_from_pixel({1, 1}, Vec2(p[0], p[1]));
+    };
+    const Vec3 a = dir(k00), b = dir(k00 + 1), c = dir(k00 + g.stride()), d = dir(k00 + g.stride() + 1);
+    const Vec3 m = s >= t ? Vec3(a + s * (b - a) + t * (d - b)) : Vec3(a + t * (c - a) + s * (d - c));
+    return atlas_pixel_from_direction({1, 1}, m);
+}
+
 Vec2 cell_px(const LensGridFrame& f, std::uint32_t k00, const LensGrid& g, double s, double t) {
     const LensGridVertex& a = f.vertices[k00];
     const LensGridVertex& d = f.vertices[k00 + g.stride() + 1];
@@ -47,19 +60,33 @@ Vec2 cell_px(const LensGridFrame& f, std::uint32_t k00, const LensGrid& g, doubl
 }
 
 struct Stats {
-    double max_err = 0, frac_exact = 0;
+    double max_err = 0, max_err_dir = 0, frac_exact = 0, frac_dir = 0;
 };
 
 Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& hmd, int samples, bool expect) {
     LensGridFrame f;
     const Mat3 R = rotation_from_ypr(hmd);
     g.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
-    EXPECT_EQ(f.interpolated.size() + f.exact.size(), size_t(g.cell_count()));
+    Stats st;
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u01(0, 1);
     std::uniform_int_distribution<size_t> pick(0, std::max<size_t>(1, f.interpolated.size()) - 1);
-    Stats st;
+    EXPECT_EQ(f.interpolated.size() + f.direction.size() + f.exact.size(), size_t(g.cell_count()));
     st.frac_exact = double(f.exact.size()) / g.cell_count();
+    st.frac_dir = double(f.direction.size()) / g.cell_count();
+    std::uniform_int_distribution<size_t> pick_dir(0, std::max<size_t>(1, f.direction.size()) - 1);
+    for (int n = 0; n < samples && !f.direction.empty(); ++n) {
+        const std::uint32_t k00 = f.direction[pick_dir(rng)];
+        const double s = u01(rng), t = u01(rng);
+        const Vec2 px = cell_px(f, k00, g, s, t);
+        for (int ch = 0; ch < 3; ++ch) {
+            const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
+            const Vec2 got = interpolate_direction(f, g, k00, s, t, ch);
+            const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
+            st.max_err_dir = std::max(st.max_err_dir, std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
+                                                                 (exact.y() - got.y()) * kAtlas.height));
+        }
+    }
     for (int n = 0; n < samples && !f.interpolated.empty(); ++n) {
         const std::uint32_t k00 = f.interpolated[pick(rng)];
         const double s = u01(rng), t = u01(rng);
@@ -77,6 +104,7 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
     // channel stays within twice the bound (the bound is checked on green at 5 points).
     if (expect) {
         EXPECT_LT(st.max_err, 2 * kBound) << "view " << hmd.yaw << " " << hmd.pitch << " " << hmd.roll;
+        EXPECT_LT(st.max_err_dir, 2 * kBound) << "view " << hmd.yaw << " " << hmd.pitch << " " << hmd.roll;
     }
     return st;
 }
@@ -113,8 +141,11 @@ TEST(LensGrid, InterpolatedCellsStayWithinTheBound) {
         for (const YprDeg v : {YprDeg{0, 0, 0}, YprDeg{35, 15, -10}, YprDeg{179, 0, 0}, YprDeg{-120, -40, 20},
                                YprDeg{10, 70, 0}, YprDeg{0, 90, 0}, YprDeg{60, -85, 30}}) {
             const Stats s = check_view(h, g, Eye::Left, v, 4000, true);
-            std::printf("cell %2d px, view (%4.0f %4.0f %4.0f): %5.1f %% exact, max error %.3f texels\n", cell,
-                        v.yaw, v.pitch, v.roll, 100 * s.frac_exact, s.max_err);
+            std::printf("cell %2d px, view (%4.0f %4.0f %4.0f): %5.1f %% directions, %5.1f %% exact, max error "
+                        "%.3f / %.3f texels\n",
+                        cell, v.yaw, v.pitch, v.roll, 100 * s.frac_dir, 100 * s.frac_exact, s.max_err, s.max_err_dir);
+            // Directions carry every view the operator can take: hardly a cell per pixel.
+            EXPECT_LT(s.frac_exact, 0.05);
         }
     }
 }
@@ -123,22 +154,24 @@ TEST(LensGrid, ThePoleAndTheSeamAreHandled) {
     const HmdProfile h = dk2();
     const LensGrid g(h, Eye::Left, 24);  // the renderer's default
     LensGridFrame f;
-    // Straight up: the cell whose pixels look at the pole (the lens centre's) cannot be
-    // interpolated; the equirectangular map is singular there.
+    // Straight up: the cell whose pixels look at the pole (the lens centre's) cannot
+    // interpolate atlas coordinates (the equirectangular map is singular there), but its
+    // directions.
     g.update(rotation_from_ypr({0, 90, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, true, f);
     const Vec2 c = h.lens[0].centre_m;
     const int ci = int(c.x() / h.viewport_width_m * h.eye_width_px) / 24;
     const int cj = int(c.y() / h.viewport_height_m * h.eye_height_px) / 24;
     const std::uint32_t pole_cell = std::uint32_t(cj * g.stride() + ci);
-    EXPECT_NE(std::find(f.exact.begin(), f.exact.end(), pole_cell), f.exact.end());
+    EXPECT_NE(std::find(f.direction.begin(), f.direction.end(), pole_cell), f.direction.end());
     EXPECT_EQ(std::find(f.interpolated.begin(), f.interpolated.end(), pole_cell), f.interpolated.end());
     // Looking behind (the +-180 seam runs through the view): the seam is no reason to
     // leave interpolation; a level view interpolates (almost) everywhere.
     g.update(rotation_from_ypr({180, 0, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, true, f);
-    EXPECT_LT(f.exact.size(), size_t(g.cell_count() / 50));
+    EXPECT_LT(f.exact.size() + f.direction.size(), size_t(g.cell_count() / 50));
     // Asked for every pixel's own ray: every cell exact.
     g.update(rotation_from_ypr({180, 0, 0}), Vec3::Zero(), 0.0, kAtlas, kBound, false, f);
     EXPECT_EQ(f.exact.size(), size_t(g.cell_count()));
     EXPECT_TRUE(f.interpolated.empty());
+    EXPECT_TRUE(f.direction.empty());
     EXPECT_THROW(LensGrid(h, Eye::Left, 2), panoview::Error);
 }

@@ -66,9 +66,10 @@ TEST_F(Golden, DemoDk2PanoramicPerPixel) {
 }
 
 // Interpolating the lens grid's vertices against every pixel's own ray, on the demo
-// scene: a level view, one across the atlas seam, one at the pole (mixed cells) and
-// one with the age tint, one with the footprint outline. A lookup misplaced by at most 0.25 texel changes colours only
-// at sharp edges, and only slightly.
+// scene: a level view, one across the atlas seam, one near the pole (most cells there
+// interpolate directions), one with the age tint, one with the footprint outline. A
+// lookup misplaced by at most 0.25 texel changes colours only at sharp edges, and only
+// slightly.
 TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
     auto fast = demo_renderer("dk2", {4096, 2048}, true);
     auto exact = demo_renderer("dk2", {4096, 2048}, false);
@@ -84,13 +85,19 @@ TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
         fast->render(v);
         exact->render(v);
         EXPECT_GT(fast->stats().grid_cells_interpolated, 0u);
-        EXPECT_EQ(exact->stats().grid_cells_interpolated, 0u);
+        EXPECT_EQ(exact->stats().grid_cells_interpolated + exact->stats().grid_cells_direction, 0u);
+        if (hmd.pitch > 60) {
+            EXPECT_GT(fast->stats().grid_cells_direction, fast->stats().grid_cells_interpolated);
+        }
         const test::ImageDiff d = test::compare_rgb(fast->read_output(), exact->read_output());
         EXPECT_GE(d.psnr_db, 40.0) << hmd.yaw << " " << hmd.pitch;
         EXPECT_LT(d.mean, 0.3) << hmd.yaw << " " << hmd.pitch;
-        std::printf("view (%g %g %g): max %d, mean %.3f, PSNR %.1f dB; %u of %u cells interpolated\n", hmd.yaw,
-                    hmd.pitch, hmd.roll, d.max_abs, d.mean, d.psnr_db, fast->stats().grid_cells_interpolated,
-                    fast->stats().grid_cells_interpolated + fast->stats().grid_cells_exact);
+        const auto& st = fast->stats();
+        std::printf("view (%g %g %g): max %d, mean %.3f, PSNR %.1f dB; of %u cells %u interpolate coordinates, %u "
+                    "directions\n",
+                    hmd.yaw, hmd.pitch, hmd.roll, d.max_abs, d.mean, d.psnr_db,
+                    st.grid_cells_interpolated + st.grid_cells_direction + st.grid_cells_exact, st.grid_cells_interpolated,
+                    st.grid_cells_direction);
     }
 }
 

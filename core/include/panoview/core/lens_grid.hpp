@@ -2,10 +2,11 @@
 // The stereo pass's lookup grid: a coarse grid over one eye's viewport whose vertices
 // carry exact atlas coordinates (per colour channel) for the current pose, so most
 // pixels interpolate them instead of evaluating lens, rotation, parallax and the
-// equirectangular projection (two atan per channel) themselves. Cells where linear
-// interpolation would misplace a lookup by more than a bound (near the poles, where the
-// equirectangular map is singular, and wherever the lens map bends hard) are marked
-// exact and drawn with the per-pixel path. Pure: the CPU reference and the producer of
+// equirectangular projection (two atan per channel) themselves. Where interpolating
+// atlas coordinates would misplace a lookup by more than a bound (toward the poles, where
+// the equirectangular map is singular), a cell interpolates the rays' directions instead
+// and each pixel maps its direction to the atlas (the two atan, no lens or rotation);
+// where even that fails (hard lens bends), the cell is exact and drawn per pixel. Pure: the CPU reference and the producer of
 // the shader's vertex data (docs/performance.md says why and what it buys).
 //
 // Grid vertex (i, j) sits at panel pixel (min(i*cell, w), min(j*cell, h)) of the eye's
@@ -29,13 +30,14 @@ struct LensGridVertex {
 };
 static_assert(sizeof(LensGridVertex) == 32, "LensGridVertex must match std430");
 
-/// The per-frame result: vertices and two cell lists (each cell named by its top-left
-/// vertex index).
+/// The per-frame result: vertices and three cell lists (each cell named by its top-left
+/// vertex index): atlas coordinates interpolated, directions interpolated, per pixel.
 struct LensGridFrame {
     std::vector<LensGridVertex> vertices;
     std::vector<std::uint32_t> interpolated;
+    std::vector<std::uint32_t> direction;
     std::vector<std::uint32_t> exact;
-    /// Largest estimated interpolation error among the interpolated cells: the angle a
+    /// Largest estimated interpolation error among the interpolated and direction cells: the angle a
     /// lookup is misplaced by, in atlas texels at the equator (360 deg / atlas width).
     double max_interpolated_error_texels = 0;
 };
@@ -55,7 +57,8 @@ public:
     /// R_world_view and meet the panorama sphere (radius_m, 0 = infinitely far) from
     /// `origin` (relative to its centre). A cell is interpolated when the linear
     /// interpolation of its green-channel coordinates, checked at its centre and edge
-    /// midpoints, stays within max_error_texels (angle, in texels at the equator); `interpolate` = false marks every cell
+    /// midpoints, stays within max_error_texels (angle, in texels at the equator), a
+    /// direction cell when interpolating its green ray's direction does; `interpolate` = false marks every cell
     /// exact (passes that need each pixel's own ray). Reuses `out`'s storage.
     void update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
                 double max_error_texels, bool interpolate, LensGridFrame& out) const;
@@ -73,7 +76,8 @@ private:
     std::vector<float> centre_rays_;  ///< green ray at each cell centre, 3 per cell
     std::vector<float> hmid_rays_;    ///< green ray at each horizontal edge's midpoint: cols x (rows+1)
     std::vector<float> vmid_rays_;    ///< ... each vertical edge's midpoint: (cols+1) x rows
-    mutable std::vector<float> scratch_;  ///< per-edge errors, reused
+    mutable std::vector<float> scratch_;      ///< per-edge errors, reused
+    mutable std::vector<float> vertex_dirs_;  ///< green directions this frame, reused
 };
 
 }  // namespace panoview

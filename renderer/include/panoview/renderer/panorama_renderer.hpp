@@ -64,8 +64,10 @@ struct RendererStats {
     std::uint64_t texels_dispatched = 0;
     std::uint64_t upload_waits = 0;  ///< times an upload slot was still in use
     std::uint64_t grid_waits = 0;    ///< times a lens-grid buffer was still in use
-    /// The last render()'s lens-grid cells, both eyes: interpolated and per-pixel ones.
+    /// The last render()'s lens-grid cells, both eyes: interpolated coordinates,
+    /// interpolated directions, per pixel.
     std::uint32_t grid_cells_interpolated = 0;
+    std::uint32_t grid_cells_direction = 0;
     std::uint32_t grid_cells_exact = 0;
 };
 

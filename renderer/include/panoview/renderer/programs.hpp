@@ -13,9 +13,12 @@ struct ProgramVariant {
     bool chromatic = false;  ///< CHROMATIC: one lookup per colour channel
     bool footprint = false;  ///< OVERLAY_FOOTPRINT
     bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
-    /// INTERPOLATED_LOOKUP: atlas coordinates from the lens grid's vertices (panoramic
-    /// mode; ignored in direct mode).
-    bool interpolated = false;
+    /// Where the stereo pass's atlas coordinates come from (core/lens_grid.hpp): each
+    /// pixel's own ray, INTERPOLATED_LOOKUP (the grid vertices' coordinates) or
+    /// INTERPOLATED_DIRECTION (the vertices' directions, mapped per pixel). Panoramic
+    /// mode only; ignored in direct mode.
+    enum class Lookup { PerPixel, Coordinates, Directions };
+    Lookup lookup = Lookup::PerPixel;
 };
 
 std::string splice_program_key();
