@@ -92,22 +92,29 @@ void BM_SpliceOneFrame(benchmark::State& st) {
 }
 BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
-// stereo pass -> finished image): what every display refresh costs.
-void BM_StereoPassDk2(benchmark::State& st) {
+// The DK2 stereo pass over the demo atlas, the view turning 1 deg per frame at `pitch_deg`
+// (a fresh pose every frame: the lens grid is rebuilt), with the lens grid's cell mix.
+void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays) {
     Setup s;
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
+    v.overlays = overlays;
     double yaw = 0;
     for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), pitch_deg, 0};
         s.r->render(v);
         gl::finish();
     }
-    st.counters["pixels"] = 1920 * 1080;
+    st.counters["pixels"] = 2.0 * s.r->hmd().eye_width_px * s.r->hmd().eye_height_px;
     const auto& rs = s.r->stats();
-    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
+    const double cells = rs.grid_cells_exact + rs.grid_cells_direction + rs.grid_cells_interpolated;
+    st.counters["direction_cells"] = rs.grid_cells_direction / cells;
+    st.counters["per_pixel_cells"] = rs.grid_cells_exact / cells;
 }
+
+// Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
+// stereo pass -> finished image): what every display refresh costs.
+void BM_StereoPassDk2(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayNone); }
 BENCHMARK(BM_StereoPassDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StereoPassDk2Direct(benchmark::State& st) {
@@ -123,35 +130,12 @@ void BM_StereoPassDk2Direct(benchmark::State& st) {
 BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The lens grid's worst case: looking far up, where the equirectangular map bends hardest
-// and most cells fall back to per-pixel rays.
-void BM_StereoPassDk2LookingUp(benchmark::State& st) {
-    Setup s;
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    double yaw = 0;
-    for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), double(st.range(0)), 0};
-        s.r->render(v);
-        gl::finish();
-    }
-    const auto& rs = s.r->stats();
-    st.counters["exact_cells"] = double(rs.grid_cells_exact) / (rs.grid_cells_exact + rs.grid_cells_interpolated);
-}
+// and most cells interpolate directions.
+void BM_StereoPassDk2LookingUp(benchmark::State& st) { stereo_pass_turning(st, double(st.range(0)), renderer::kOverlayNone); }
 BENCHMARK(BM_StereoPassDk2LookingUp)->Arg(45)->Arg(70)->Arg(90)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The operator's default view: panoramic with the newest frame's footprint outlined.
-void BM_StereoPassDk2Footprint(benchmark::State& st) {
-    Setup s;
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    v.overlays = renderer::kOverlayFootprint;
-    double yaw = 0;
-    for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
-        s.r->render(v);
-        gl::finish();
-    }
-}
+void BM_StereoPassDk2Footprint(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayFootprint); }
 BENCHMARK(BM_StereoPassDk2Footprint)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One display frame in which a new stereo pair arrived (the busier case at 30 fps

@@ -23,12 +23,15 @@ double wrap_half(double d) { return d - std::round(d); }
 
 // Linear interpolation on the cell's two triangles (c00, c10, c11) and (c00, c11, c01),
 // u unwrapped from c00 as the vertex shader does; s, t in [0,1] across the cell.
+// A grid vertex's atlas coordinates for one colour channel.
+Vec2 corner_uv(const LensGridFrame& f, std::uint32_t k, int ch) {
+    const LensGridVertex& v = f.vertices[k];
+    const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+    return {p[0], p[1]};
+}
+
 Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, double s, double t, int ch) {
-    auto uv = [&](std::uint32_t k) {
-        const LensGridVertex& v = f.vertices[k];
-        const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
-        return Vec2(p[0], p[1]);
-    };
+    auto uv = [&](std::uint32_t k) { return corner_uv(f, k, ch); };
     const Vec2 a = uv(k00);
     auto unwrapped = [&](std::uint32_t k) {
         Vec2 b = uv(k);
@@ -43,11 +46,7 @@ Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, d
 // Direction cells: the corners' directions (from their exact coordinates) interpolated on
 // the same triangles, then mapped to the atlas as each pixel does.
 Vec2 interpolate_direction(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, double s, double t, int ch) {
-    auto dir = [&](std::uint32_t k) {
-        const LensGridVertex& v = f.vertices[k];
-        const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
-        return atlas_direction_from_pixel({1, 1}, Vec2(p[0], p[1]));
-    };
+    auto dir = [&](std::uint32_t k) { return atlas_direction_from_pixel({1, 1}, corner_uv(f, k, ch)); };
     const Vec3 a = dir(k00), b = dir(k00 + 1), c = dir(k00 + g.stride()), d = dir(k00 + g.stride() + 1);
     const Vec3 m = s >= t ? Vec3(a + s * (b - a) + t * (d - b)) : Vec3(a + t * (c - a) + s * (d - c));
     return atlas_pixel_from_direction({1, 1}, m);
