@@ -2,11 +2,11 @@
 // the stereo pass at DK2 resolution, and one whole compositor frame. Each iteration ends
 // with glFinish so the GPU work is inside the measured time (the display loop itself
 // never waits like this). Run: build/bench/panoview_bench  (see docs/performance.md)
-// PANOVIEW_LENS_GRID_CELL_PX and PANOVIEW_LENS_GRID_ERROR override the lens grid's cell
-// size and error bound (the sweep in performance.md); PANOVIEW_SHADER_BACKEND=glsl|spirv.
+// PANOVIEW_LENS_GRID_CELL_PX, PANOVIEW_LENS_GRID_ERROR and PANOVIEW_LENS_GRID_MERGE
+// override the lens grid's cell size, error bound and merge levels (the sweeps in
+// performance.md); PANOVIEW_SHADER_BACKEND=glsl|spirv.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <cstdlib>
 #include <memory>
 
@@ -50,6 +50,7 @@ struct Setup {
         if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
+        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;
@@ -110,6 +111,7 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     const double cells = rs.grid_cells_exact + rs.grid_cells_direction + rs.grid_cells_interpolated;
     st.counters["direction_cells"] = rs.grid_cells_direction / cells;
     st.counters["per_pixel_cells"] = rs.grid_cells_exact / cells;
+    st.counters["drawn_cells"] = rs.grid_cells_drawn / cells;
 }
 
 // Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->

@@ -13,8 +13,10 @@ struct GridVertex {
     vec4 uv_g_b;   // green, blue atlas uv
 };
 layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_vertices[]; };
-// Top-left vertex per cell; kWholeViewport instead draws the eye's whole viewport as one
-// cell (an eye without interpolated cells: fewer, larger triangles cost less).
+// Top-left vertex per cell (bits 0-27) and its merge level (bits 28-29: the cell spans
+// 2^level grid cells each way, core/lens_grid.hpp); kWholeViewport instead draws the eye's
+// whole viewport as one cell (an eye without interpolated cells: fewer, larger triangles
+// cost less).
 layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
 const uint kWholeViewport = 0x80000000u;
 
@@ -48,8 +50,9 @@ void main() {
         return;
     }
 #endif
-    const uint k00 = uint(pass.grid.y) + cell;
-    const GridVertex v = grid_vertices[k00 + uint(c.x + c.y * pass.grid.x)];
+    const uint k00 = uint(pass.grid.y) + (cell & 0x0fffffffu);
+    const int span = 1 << int((cell >> 28) & 3u);
+    const GridVertex v = grid_vertices[k00 + uint((c.x + c.y * pass.grid.x) * span)];
     const vec2 px = v.px_uv_r.xy;
     gl_Position = vec4(px.x / pass.viewport.z * 2.0 - 1.0, 1.0 - px.y / pass.viewport.w * 2.0, 0.0, 1.0);
 #ifdef INTERPOLATED_LOOKUP

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "panoview/core/error.hpp"
 
@@ -110,8 +111,11 @@ void bake_ray(const HmdProfile& hmd, Eye eye, const Vec2& px, int channel, float
 
 }  // namespace
 
-LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px) : cell_(cell_px) {
+LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level)
+    : cell_(cell_px), max_level_(max_merge_level) {
     if (cell_px < 4) throw Error("lens grid", "cell size must be at least 4 pixels");
+    if (max_merge_level < 0 || max_merge_level > kLensGridMaxMergeLevel)
+        throw Error("lens grid", "merge level must be 0.." + std::to_string(kLensGridMaxMergeLevel));
     if (hmd.eye_width_px <= 0 || hmd.eye_height_px <= 0) throw Error("lens grid", "eye viewport is empty");
     const int w = hmd.eye_width_px, h = hmd.eye_height_px;
     cols_ = (w + cell_ - 1) / cell_;
@@ -120,6 +124,8 @@ LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px) : cell_(cell_px)
     auto x_of = [&](int i) { return double(std::min(i * cell_, w)); };
     auto y_of = [&](int j) { return double(std::min(j * cell_, h)); };
     const int nv = stride() * (rows_ + 1);
+    if (std::int64_t(nv) >= (std::int64_t(1) << kLensGridLevelShift))
+        throw Error("lens grid", "too many cells for the cell list's encoding");
     vertex_pos_.resize(2 * nv);
     vertex_rays_.resize(9 * nv);
     for (int j = 0; j <= rows_; ++j)
@@ -146,7 +152,8 @@ LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px) : cell_(cell_px)
 }
 
 void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
-                      double max_error_texels, bool interpolate, LensGridFrame& out) const {
+                      double max_error_texels, bool interpolate, LensGridFrame& out,
+                      const std::function<std::uint8_t(const LensGridVertex&)>& region) const {
     const View v = make_view(R_world_view, origin, radius_m);
     const int nv = stride() * (rows_ + 1);
     out.vertices.resize(nv);
@@ -177,28 +184,35 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
     const float W = float(atlas.width), H = float(atlas.height);
     auto uvg = [&](int k) { return out.vertices[k].uv_g; };
     auto dirg = [&](int k) { return &vertex_dirs_[3 * std::size_t(k)]; };
-    // Edge midpoint errors first: each edge is shared by two cells.
+    // Exact coordinates at every check point, then the edge midpoint errors (each edge is
+    // shared by two cells).
     const int nh = cols_ * (rows_ + 1), nvm = stride() * rows_;
+    centre_uv_.resize(2 * std::size_t(cell_count()));
+    hmid_uv_.resize(2 * std::size_t(nh));
+    vmid_uv_.resize(2 * std::size_t(nvm));
+    for (int c = 0; c < cell_count(); ++c) uv_of(v, &centre_rays_[3 * c], &centre_uv_[2 * c]);
+    for (int m = 0; m < nh; ++m) uv_of(v, &hmid_rays_[3 * m], &hmid_uv_[2 * m]);
+    for (int m = 0; m < nvm; ++m) uv_of(v, &vmid_rays_[3 * m], &vmid_uv_[2 * m]);
     scratch_.resize(std::size_t(nh + nvm));
-    float d[3], e[2];
     for (int j = 0; j <= rows_; ++j)
-        for (int i = 0; i < cols_; ++i) {
-            uv_of(v, &hmid_rays_[3 * (j * cols_ + i)], e);
-            scratch_[j * cols_ + i] = midpoint_error(uvg(j * stride() + i), uvg(j * stride() + i + 1), e, W, H);
-        }
+        for (int i = 0; i < cols_; ++i)
+            scratch_[j * cols_ + i] =
+                midpoint_error(uvg(j * stride() + i), uvg(j * stride() + i + 1), &hmid_uv_[2 * (j * cols_ + i)], W, H);
     for (int j = 0; j < rows_; ++j)
-        for (int i = 0; i <= cols_; ++i) {
-            uv_of(v, &vmid_rays_[3 * (j * stride() + i)], e);
-            scratch_[nh + j * stride() + i] = midpoint_error(uvg(j * stride() + i), uvg((j + 1) * stride() + i), e, W, H);
-        }
+        for (int i = 0; i <= cols_; ++i)
+            scratch_[nh + j * stride() + i] = midpoint_error(uvg(j * stride() + i), uvg((j + 1) * stride() + i),
+                                                             &vmid_uv_[2 * (j * stride() + i)], W, H);
     const float bound = float(max_error_texels);
+    kind_.assign(std::size_t(cell_count()), 2);
+    std::vector<float>& cell_err = scratch_;  // per-cell errors after the edge errors
+    cell_err.resize(std::size_t(nh + nvm + cell_count()));
+    float d[3];
     for (int j = 0; j < rows_; ++j)
         for (int i = 0; i < cols_; ++i) {
             const int k00 = j * stride() + i, k10 = k00 + 1, k01 = k00 + stride(), k11 = k01 + 1;
+            const int c = j * cols_ + i;
             // The centre lies on the drawn diagonal c00-c11.
-            const float* centre_ray = &centre_rays_[3 * (j * cols_ + i)];
-            uv_of(v, centre_ray, e);
-            float err = midpoint_error(uvg(k00), uvg(k11), e, W, H);
+            float err = midpoint_error(uvg(k00), uvg(k11), &centre_uv_[2 * c], W, H);
             err = std::max({err, scratch_[j * cols_ + i], scratch_[(j + 1) * cols_ + i], scratch_[nh + j * stride() + i],
                             scratch_[nh + j * stride() + i + 1]});
             // A vertex pair more than half the atlas apart in u is no interpolation at all.
@@ -206,11 +220,12 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
             for (int k : {k10, k01, k11})
                 if (std::abs(wrap_half(uvg(k)[0] - a[0])) > 0.25f) err = INFINITY;
             if (err <= bound) {
-                out.interpolated.push_back(std::uint32_t(k00));
-                out.max_interpolated_error_texels = std::max(out.max_interpolated_error_texels, double(err));
+                kind_[c] = 0;
+                cell_err[nh + nvm + c] = err;
                 continue;
             }
             // Only for the (few) cells that fail: would interpolating directions do?
+            const float* centre_ray = &centre_rays_[3 * c];
             auto dir_err = [&](int ka, int kb, const float* ray) {
                 dir_of(v, ray, d);
                 return direction_error(dirg(ka), dirg(kb), d, W);
@@ -220,12 +235,102 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                                             dir_err(k00, k01, &vmid_rays_[3 * (j * stride() + i)]),
                                             dir_err(k10, k11, &vmid_rays_[3 * (j * stride() + i + 1)])});
             if (err_dir <= bound) {
-                out.direction.push_back(std::uint32_t(k00));
+                kind_[c] = 1;
                 out.max_interpolated_error_texels = std::max(out.max_interpolated_error_texels, double(err_dir));
-            } else {
-                out.exact.push_back(std::uint32_t(k00));
             }
         }
+    // Merge interpolated cells into 2x2 and then 4x4 blocks where the larger cell still
+    // meets the bound: level L heads a block of 2^L cells each way, -1 lies inside one.
+    level_.assign(std::size_t(cell_count()), 0);
+    if (region && max_level_ > 0) {
+        region_.resize(std::size_t(nv));
+        for (int k = 0; k < nv; ++k) region_[k] = region(out.vertices[k]);
+    }
+    for (int L = 1; L <= max_level_; ++L) {
+        const int span = 1 << L, half = span / 2;
+        for (int j = 0; j + span <= rows_; j += span)
+            for (int i = 0; i + span <= cols_; i += span) {
+                bool whole = true;  // four blocks of the level below, all interpolated
+                for (int q = 0; q < 4 && whole; ++q) {
+                    const int c = (j + (q / 2) * half) * cols_ + i + (q % 2) * half;
+                    whole = kind_[c] == 0 && level_[c] == L - 1;
+                }
+                if (!whole) continue;
+                if (region) {  // every vertex of the block in one region
+                    const std::uint8_t r0 = region_[j * stride() + i];
+                    for (int b = 0; b <= span && whole; ++b)
+                        for (int a = 0; a <= span && whole; ++a) whole = region_[(j + b) * stride() + i + a] == r0;
+                    if (!whole || r0 == kLensGridNoMerge) continue;
+                }
+                const float err = merged_error(out, i, j, span, W, H);
+                if (err > bound) continue;
+                for (int b = 0; b < span; ++b)
+                    for (int a = 0; a < span; ++a) level_[(j + b) * cols_ + i + a] = -1;
+                level_[j * cols_ + i] = std::int8_t(L);
+                cell_err[nh + nvm + j * cols_ + i] = err;
+            }
+    }
+    for (int j = 0; j < rows_; ++j)
+        for (int i = 0; i < cols_; ++i) {
+            const int c = j * cols_ + i;
+            const std::uint32_t k00 = std::uint32_t(j * stride() + i);
+            if (kind_[c] == 0) {
+                if (level_[c] < 0) continue;
+                out.interpolated.push_back(k00 | (std::uint32_t(level_[c]) << kLensGridLevelShift));
+                out.max_interpolated_error_texels =
+                    std::max(out.max_interpolated_error_texels, double(cell_err[nh + nvm + c]));
+            } else {
+                (kind_[c] == 1 ? out.direction : out.exact).push_back(k00);
+            }
+        }
+}
+
+// The interpolation error of a block of span x span cells drawn as one cell, at every
+// check point inside it: the covered cells' vertices, centres and edge midpoints.
+float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const {
+    auto k_of = [&](int a, int b) { return (j + b) * stride() + i + a; };
+    const float* c00 = f.vertices[k_of(0, 0)].uv_g;
+    float c[4][2];  // c00, c10, c01, c11, u unwrapped from c00 as the shader does
+    const int ks[4] = {k_of(0, 0), k_of(span, 0), k_of(0, span), k_of(span, span)};
+    for (int q = 0; q < 4; ++q) {
+        const float* p = f.vertices[ks[q]].uv_g;
+        const float du = wrap_half(p[0] - c00[0]);
+        if (std::abs(du) > 0.25f) return INFINITY;
+        c[q][0] = c00[0] + du;
+        c[q][1] = p[1];
+    }
+    const float x0 = vertex_pos_[2 * ks[0]], y0 = vertex_pos_[2 * ks[0] + 1];
+    const float sx = 1.0f / (vertex_pos_[2 * ks[3]] - x0), sy = 1.0f / (vertex_pos_[2 * ks[3] + 1] - y0);
+    float worst = 0;
+    auto check = [&](float x, float y, const float* exact) {
+        const float s = (x - x0) * sx, t = (y - y0) * sy;
+        float m[2];
+        for (int a = 0; a < 2; ++a)  // triangles (c00, c10, c11) and (c00, c11, c01)
+            m[a] = s >= t ? c[0][a] + s * (c[1][a] - c[0][a]) + t * (c[3][a] - c[1][a])
+                          : c[0][a] + t * (c[2][a] - c[0][a]) + s * (c[3][a] - c[2][a]);
+        const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
+        const float du = wrap_half(exact[0] - m[0]) * W * cos_lat, dv = (exact[1] - m[1]) * H;
+        worst = std::max(worst, du * du + dv * dv);
+    };
+    for (int b = 0; b <= span; ++b)
+        for (int a = 0; a <= span; ++a) {
+            const int k = k_of(a, b);
+            check(vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
+            if (a < span) {  // the horizontal edge to the right of this vertex
+                const int m = (j + b) * cols_ + i + a;
+                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
+            }
+            if (b < span) {  // the vertical edge below it
+                check(vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
+                      &vmid_uv_[2 * k]);
+            }
+            if (a < span && b < span) {
+                const int cc = (j + b) * cols_ + i + a;
+                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
+                      0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]), &centre_uv_[2 * cc]);
+            }
+        }
+    return std::sqrt(worst);
 }
 
 Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 
 #include "panoview/core/error.hpp"
 #include "panoview/renderer/programs.hpp"
@@ -13,6 +14,9 @@ namespace panoview::renderer {
 namespace {
 
 constexpr int kGroupX = 16, kGroupY = 8;  // splice.comp.glsl local size
+// Camera pixels beyond the outline's width that keep merged lens-grid cells off the newest
+// frame's border (their interpolated camera pixels stay well within this over a cell).
+constexpr double kOutlineMergeMarginPx = 24.0;
 constexpr std::int64_t kSlotWaitNs = 200'000'000;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
@@ -67,6 +71,8 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
     if (cfg_.lens_grid_cell_px < 4 || cfg_.lens_grid_cell_px > 512)
         throw Error("renderer", "lens grid cell size must be 4..512 pixels");
+    if (cfg_.lens_grid_merge_levels < 0 || cfg_.lens_grid_merge_levels > kLensGridMaxMergeLevel)
+        throw Error("renderer", "lens grid merge levels must be 0.." + std::to_string(kLensGridMaxMergeLevel));
     if (!(cfg_.lens_grid_max_error_texels >= 0) || !std::isfinite(cfg_.lens_grid_max_error_texels))
         throw Error("renderer", "lens grid error bound must be a finite number >= 0");
     hmd_.validate("renderer: hmd profile " + hmd_.name);
@@ -114,7 +120,7 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
 
 void PanoramaRenderer::build_lens_grids() {
     grids_.clear();
-    for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px);
+    for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
     const std::size_t vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
     const std::size_t cells = std::size_t(grids_[0].cell_count());
     for (GridSlot& g : grid_slots_) {
@@ -288,6 +294,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
+    stats_.grid_cells_drawn = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -326,8 +333,22 @@ void PanoramaRenderer::render(const ViewParams& v) {
 
         LensGridFrame& f = grid_frames_[e];
         if (interpolate) {
+            // The outline's camera pixels are interpolated too, and bend more than the atlas
+            // coordinates over a merged cell: cells merge only well inside or well outside
+            // the newest frame, never across its border.
+            const double margin = v.outline_px + kOutlineMergeMarginPx;
+            const double radius = cfg_.sphere_radius_m, w = cam.intrinsics.width, h = cam.intrinsics.height;
+            const auto outline_side = [&](const LensGridVertex& gv) -> std::uint8_t {
+                const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(gv.uv_g[0], gv.uv_g[1]));
+                const auto px = camera_pixel_for_direction(pc, dir, radius);
+                if (!px) return 1;
+                const double edge = std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()});
+                return edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
+            };
+            std::function<std::uint8_t(const LensGridVertex&)> region;  // by reference: no allocation per frame
+            if (footprint && has) region = std::cref(outline_side);
             grids_[e].update(R_world_view, origin, cfg_.sphere_radius_m, cfg_.atlas, cfg_.lens_grid_max_error_texels,
-                             true, f);
+                             true, f, region);
             std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
                         f.vertices.size() * sizeof(LensGridVertex));
         } else {
@@ -346,9 +367,12 @@ void PanoramaRenderer::render(const ViewParams& v) {
             std::memcpy(cells + n_cells, lists[i]->data(), lists[i]->size() * sizeof(std::uint32_t));
             n_cells += lists[i]->size();
         }
-        stats_.grid_cells_interpolated += std::uint32_t(f.interpolated.size());
+        std::uint32_t interpolated = 0;
+        for (std::uint32_t c : f.interpolated) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
+        stats_.grid_cells_interpolated += interpolated;
         stats_.grid_cells_direction += std::uint32_t(f.direction.size());
-        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count() - f.interpolated.size() - f.direction.size());
+        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated - std::uint32_t(f.direction.size());
+        stats_.grid_cells_drawn += std::uint32_t(f.interpolated.size() + f.direction.size() + f.exact.size());
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 

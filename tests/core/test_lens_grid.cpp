@@ -30,15 +30,17 @@ Vec2 corner_uv(const LensGridFrame& f, std::uint32_t k, int ch) {
     return {p[0], p[1]};
 }
 
-Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t k00, double s, double t, int ch) {
+// `cell` is a list entry: a merged cell spans several grid cells each way.
+Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, double s, double t, int ch) {
     auto uv = [&](std::uint32_t k) { return corner_uv(f, k, ch); };
+    const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
     const Vec2 a = uv(k00);
     auto unwrapped = [&](std::uint32_t k) {
         Vec2 b = uv(k);
         b.x() = a.x() + wrap_half(b.x() - a.x());
         return b;
     };
-    const Vec2 b = unwrapped(k00 + 1), c = unwrapped(k00 + g.stride()), d = unwrapped(k00 + g.stride() + 1);
+    const Vec2 b = unwrapped(k00 + n), c = unwrapped(k00 + n * g.stride()), d = unwrapped(k00 + n * (g.stride() + 1));
     if (s >= t) return a + s * (b - a) + t * (d - b);  // triangle c00, c10, c11
     return a + t * (c - a) + s * (d - c);              // triangle c00, c11, c01
 }
@@ -52,15 +54,24 @@ Vec2 interpolate_direction(const LensGridFrame& f, const LensGrid& g, std::uint3
     return atlas_pixel_from_direction({1, 1}, m);
 }
 
-Vec2 cell_px(const LensGridFrame& f, std::uint32_t k00, const LensGrid& g, double s, double t) {
+Vec2 cell_px(const LensGridFrame& f, std::uint32_t cell, const LensGrid& g, double s, double t) {
+    const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
     const LensGridVertex& a = f.vertices[k00];
-    const LensGridVertex& d = f.vertices[k00 + g.stride() + 1];
+    const LensGridVertex& d = f.vertices[k00 + n * (g.stride() + 1)];
     return {a.panel_px[0] + s * (d.panel_px[0] - a.panel_px[0]), a.panel_px[1] + t * (d.panel_px[1] - a.panel_px[1])};
 }
 
 struct Stats {
-    double max_err = 0, max_err_dir = 0, frac_exact = 0, frac_dir = 0;
+    double max_err = 0, max_err_dir = 0, frac_exact = 0, frac_dir = 0, frac_merged = 0;
+    size_t drawn = 0;
 };
+
+// Grid cells an interpolated list covers (merged entries count every cell they span).
+size_t covered(const std::vector<std::uint32_t>& list) {
+    size_t n = 0;
+    for (std::uint32_t c : list) n += size_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
+    return n;
+}
 
 Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& hmd, int samples, bool expect) {
     LensGridFrame f;
@@ -70,7 +81,11 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u01(0, 1);
     std::uniform_int_distribution<size_t> pick(0, std::max<size_t>(1, f.interpolated.size()) - 1);
-    EXPECT_EQ(f.interpolated.size() + f.direction.size() + f.exact.size(), size_t(g.cell_count()));
+    EXPECT_EQ(covered(f.interpolated) + f.direction.size() + f.exact.size(), size_t(g.cell_count()));
+    st.drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
+    st.frac_merged = double(covered(f.interpolated) - std::count_if(f.interpolated.begin(), f.interpolated.end(), [](std::uint32_t c) {
+                         return lens_grid_cell_span(c) == 1;
+                     })) / g.cell_count();
     st.frac_exact = double(f.exact.size()) / g.cell_count();
     st.frac_dir = double(f.direction.size()) / g.cell_count();
     std::uniform_int_distribution<size_t> pick_dir(0, std::max<size_t>(1, f.direction.size()) - 1);
@@ -87,12 +102,12 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
         }
     }
     for (int n = 0; n < samples && !f.interpolated.empty(); ++n) {
-        const std::uint32_t k00 = f.interpolated[pick(rng)];
+        const std::uint32_t cell = f.interpolated[pick(rng)];
         const double s = u01(rng), t = u01(rng);
-        const Vec2 px = cell_px(f, k00, g, s, t);
+        const Vec2 px = cell_px(f, cell, g, s, t);
         for (int ch = 0; ch < 3; ++ch) {
             const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
-            const Vec2 got = interpolate(f, g, k00, s, t, ch);
+            const Vec2 got = interpolate(f, g, cell, s, t, ch);
             const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
             const double err = std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
                                           (exact.y() - got.y()) * kAtlas.height);
@@ -140,9 +155,10 @@ TEST(LensGrid, InterpolatedCellsStayWithinTheBound) {
         for (const YprDeg v : {YprDeg{0, 0, 0}, YprDeg{35, 15, -10}, YprDeg{179, 0, 0}, YprDeg{-120, -40, 20},
                                YprDeg{10, 70, 0}, YprDeg{0, 90, 0}, YprDeg{60, -85, 30}}) {
             const Stats s = check_view(h, g, Eye::Left, v, 4000, true);
-            std::printf("cell %2d px, view (%4.0f %4.0f %4.0f): %5.1f %% directions, %5.1f %% exact, max error "
-                        "%.3f / %.3f texels\n",
-                        cell, v.yaw, v.pitch, v.roll, 100 * s.frac_dir, 100 * s.frac_exact, s.max_err, s.max_err_dir);
+            std::printf("cell %2d px, view (%4.0f %4.0f %4.0f): %5.1f %% directions, %5.1f %% exact, %5.1f %% merged, "
+                        "%zu drawn of %d, max error %.3f / %.3f texels\n",
+                        cell, v.yaw, v.pitch, v.roll, 100 * s.frac_dir, 100 * s.frac_exact, 100 * s.frac_merged, s.drawn,
+                        g.cell_count(), s.max_err, s.max_err_dir);
             // Directions carry every view the operator can take: hardly a cell per pixel.
             EXPECT_LT(s.frac_exact, 0.05);
         }
@@ -173,4 +189,63 @@ TEST(LensGrid, ThePoleAndTheSeamAreHandled) {
     EXPECT_TRUE(f.interpolated.empty());
     EXPECT_TRUE(f.direction.empty());
     EXPECT_THROW(LensGrid(h, Eye::Left, 2), panoview::Error);
+}
+
+TEST(LensGrid, MergedCellsMeetTheSameBoundWithFewerTriangles) {
+    const HmdProfile h = dk2();
+    const LensGrid merged(h, Eye::Left, 24), single(h, Eye::Left, 24, 0);
+    EXPECT_EQ(merged.max_merge_level(), kLensGridMaxMergeLevel);
+    LensGridFrame f, f1;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u01(0, 1);
+    for (const YprDeg v : {YprDeg{0, 0, 0}, YprDeg{35, 15, -10}, YprDeg{179, 0, 0}, YprDeg{-120, -40, 20}}) {
+        const Mat3 R = rotation_from_ypr(v);
+        merged.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
+        single.update(R, kOrigin, kRadius, kAtlas, kBound, true, f1);
+        // The same cells are interpolated, directions or per pixel either way.
+        EXPECT_EQ(covered(f.interpolated), f1.interpolated.size());
+        EXPECT_EQ(f.direction, f1.direction);
+        EXPECT_EQ(f.exact, f1.exact);
+        for (std::uint32_t c : f1.interpolated) EXPECT_EQ(lens_grid_cell_span(c), 1);
+        // Near the lens centre the map is nearly linear: a view near the horizon merges
+        // a good part, and fewer cells are drawn.
+        std::vector<std::uint32_t> big;
+        std::copy_if(f.interpolated.begin(), f.interpolated.end(), std::back_inserter(big),
+                     [](std::uint32_t c) { return lens_grid_cell_span(c) > 1; });
+        ASSERT_FALSE(big.empty());
+        const size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
+        if (std::abs(v.pitch) <= 15) {
+            EXPECT_GT(covered(big), size_t(merged.cell_count() / 5)) << v.yaw << " " << v.pitch;
+            EXPECT_LT(drawn, size_t(merged.cell_count() * 85 / 100)) << v.yaw << " " << v.pitch;
+        }
+        // Blocks are aligned to their span and inside the grid.
+        for (std::uint32_t c : big) {
+            const int n = lens_grid_cell_span(c), k = int(lens_grid_cell_vertex(c));
+            const int i = k % merged.stride(), j = k / merged.stride();
+            EXPECT_EQ(i % n, 0);
+            EXPECT_EQ(j % n, 0);
+            EXPECT_LE(i + n, merged.cols());
+            EXPECT_LE(j + n, merged.rows());
+        }
+        // Anywhere inside a merged cell, every channel within twice the bound (as for
+        // single cells: the bound is checked on green at the check points).
+        double worst = 0;
+        for (int n = 0; n < 4000; ++n) {
+            const std::uint32_t cell = big[std::uniform_int_distribution<size_t>(0, big.size() - 1)(rng)];
+            const double s = u01(rng), t = u01(rng);
+            const Vec2 px = cell_px(f, cell, merged, s, t);
+            for (int ch = 0; ch < 3; ++ch) {
+                const Vec2 exact = LensGrid::exact_uv(h, Eye::Left, px, ch, R, kOrigin, kRadius);
+                const Vec2 got = interpolate(f, merged, cell, s, t, ch);
+                const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
+                worst = std::max(worst, std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
+                                                   (exact.y() - got.y()) * kAtlas.height));
+            }
+        }
+        EXPECT_LT(worst, 2 * kBound) << v.yaw << " " << v.pitch;
+        EXPECT_LE(f.max_interpolated_error_texels, kBound);
+        std::printf("view (%4.0f %4.0f %4.0f): %zu cells drawn instead of %zu, merged cells' worst error %.3f texels\n",
+                    v.yaw, v.pitch, v.roll, drawn, f1.interpolated.size() + f1.direction.size() + f1.exact.size(), worst);
+    }
+    EXPECT_THROW(LensGrid(h, Eye::Left, 24, 3), panoview::Error);
 }

@@ -13,6 +13,7 @@
 // viewport (x right, y down, continuous coordinates: pixel centres at +0.5); each cell is
 // drawn as the triangles (c00, c10, c11) and (c00, c11, c01).
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "panoview/core/hmd_profile.hpp"
@@ -32,6 +33,10 @@ static_assert(sizeof(LensGridVertex) == 32, "LensGridVertex must match std430");
 
 /// The per-frame result: vertices and three cell lists (each cell named by its top-left
 /// vertex index): atlas coordinates interpolated, directions interpolated, per pixel.
+/// Interpolated cells may be merged blocks of 2x2 or 4x4 grid cells where the larger cell
+/// still meets the bound (near the lens centre): fewer triangles, which is what the grid
+/// costs on a CPU rasteriser. Use lens_grid_cell_vertex / lens_grid_cell_span to read an
+/// entry.
 struct LensGridFrame {
     std::vector<LensGridVertex> vertices;
     std::vector<std::uint32_t> interpolated;
@@ -42,16 +47,26 @@ struct LensGridFrame {
     double max_interpolated_error_texels = 0;
 };
 
+/// An entry of a cell list: bits 0-27 the top-left vertex index, bits 28-29 the merge
+/// level (the cell spans 2^level grid cells each way; lens_grid.vert.glsl reads the same).
+constexpr std::uint32_t kLensGridLevelShift = 28;
+constexpr int kLensGridMaxMergeLevel = 2;
+constexpr std::uint8_t kLensGridNoMerge = 255;
+inline std::uint32_t lens_grid_cell_vertex(std::uint32_t cell) { return cell & ((1u << kLensGridLevelShift) - 1); }
+inline int lens_grid_cell_span(std::uint32_t cell) { return 1 << ((cell >> kLensGridLevelShift) & 3u); }
+
 class LensGrid {
 public:
-    /// cell_px >= 4. Bakes every sample ray in the eye's frame (pose-independent).
-    LensGrid(const HmdProfile& hmd, Eye eye, int cell_px);
+    /// cell_px >= 4; max_merge_level 0..2 (0: every cell its own size). Bakes every
+    /// sample ray in the eye's frame (pose-independent).
+    LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level = kLensGridMaxMergeLevel);
 
     int cols() const { return cols_; }
     int rows() const { return rows_; }
     int stride() const { return cols_ + 1; }  ///< vertices per row
     int cell_px() const { return cell_; }
     int cell_count() const { return cols_ * rows_; }
+    int max_merge_level() const { return max_level_; }
 
     /// Vertex data and cell classification for a view: eye rays (REP-103) are rotated by
     /// R_world_view and meet the panorama sphere (radius_m, 0 = infinitely far) from
@@ -59,9 +74,15 @@ public:
     /// interpolation of its green-channel coordinates, checked at its centre and edge
     /// midpoints, stays within max_error_texels (angle, in texels at the equator), a
     /// direction cell when interpolating its green ray's direction does; `interpolate` = false marks every cell
-    /// exact (passes that need each pixel's own ray). Reuses `out`'s storage.
+    /// exact (passes that need each pixel's own ray). A merged cell is checked at every
+    /// check point of the grid cells it covers (their vertices, centres and edge
+    /// midpoints). Reuses `out`'s storage.
+    /// `region` (optional) names each vertex's region for something else the pass
+    /// interpolates across a cell (the footprint outline's camera pixels): cells merge
+    /// only over vertices of one region, never over kLensGridNoMerge.
     void update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
-                double max_error_texels, bool interpolate, LensGridFrame& out) const;
+                double max_error_texels, bool interpolate, LensGridFrame& out,
+                const std::function<std::uint8_t(const LensGridVertex&)>& region = {}) const;
 
     /// Exact normalised atlas coordinates of one colour channel's ray through a panel
     /// pixel (what the per-pixel path computes), for tests and the error bound.
@@ -69,7 +90,9 @@ public:
                          const Mat3& R_world_view, const Vec3& origin, double radius_m);
 
 private:
-    int cols_ = 0, rows_ = 0, cell_ = 0;
+    float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const;
+
+    int cols_ = 0, rows_ = 0, cell_ = 0, max_level_ = 0;
     bool chromatic_ = false;
     std::vector<float> vertex_pos_;   ///< panel px, 2 per vertex
     std::vector<float> vertex_rays_;  ///< 3 channels x 3 floats per vertex
@@ -77,6 +100,10 @@ private:
     std::vector<float> hmid_rays_;    ///< green ray at each horizontal edge's midpoint: cols x (rows+1)
     std::vector<float> vmid_rays_;    ///< ... each vertical edge's midpoint: (cols+1) x rows
     mutable std::vector<float> scratch_;      ///< per-edge errors, reused
+    mutable std::vector<float> centre_uv_, hmid_uv_, vmid_uv_;  ///< exact check-point coordinates this frame
+    mutable std::vector<std::uint8_t> kind_;   ///< per cell: 0 interpolated, 1 direction, 2 exact
+    mutable std::vector<std::int8_t> level_;   ///< per cell: merge level of the block it heads, -1 covered
+    mutable std::vector<std::uint8_t> region_; ///< per vertex, when update() is given regions
     mutable std::vector<float> vertex_dirs_;  ///< green directions this frame, reused
 };
 

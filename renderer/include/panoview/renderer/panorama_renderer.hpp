@@ -42,9 +42,12 @@ struct RendererConfig {
     /// the largest lookup misplacement (atlas texels at the equator) a cell may
     /// interpolate with; cells beyond it compute each pixel's ray. Interpolation off:
     /// every pixel computes its ray (the reference the interpolation is tested against).
+    /// Merge levels: interpolated cells merge into blocks of up to 2^levels cells each way
+    /// where the larger cell still meets the bound (0: none).
     int lens_grid_cell_px = 24;
     double lens_grid_max_error_texels = 0.25;
     bool lens_grid_interpolation = true;
+    int lens_grid_merge_levels = 2;
 };
 
 struct ViewParams {
@@ -65,10 +68,12 @@ struct RendererStats {
     std::uint64_t upload_waits = 0;  ///< times an upload slot was still in use
     std::uint64_t grid_waits = 0;    ///< times a lens-grid buffer was still in use
     /// The last render()'s lens-grid cells, both eyes: interpolated coordinates,
-    /// interpolated directions, per pixel.
+    /// interpolated directions, per pixel (grid cells, merged or not); and the cells
+    /// drawn (a merged block is one).
     std::uint32_t grid_cells_interpolated = 0;
     std::uint32_t grid_cells_direction = 0;
     std::uint32_t grid_cells_exact = 0;
+    std::uint32_t grid_cells_drawn = 0;
 };
 
 class PanoramaRenderer {
