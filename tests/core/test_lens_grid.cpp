@@ -61,6 +61,12 @@ Vec2 cell_px(const LensGridFrame& f, std::uint32_t cell, const LensGrid& g, doub
     return {a.panel_px[0] + s * (d.panel_px[0] - a.panel_px[0]), a.panel_px[1] + t * (d.panel_px[1] - a.panel_px[1])};
 }
 
+// The angle between two atlas coordinates, in texels at the equator (as the bound counts).
+double error_texels(const Vec2& exact, const Vec2& got) {
+    const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
+    return std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat, (exact.y() - got.y()) * kAtlas.height);
+}
+
 struct Stats {
     double max_err = 0, max_err_dir = 0, frac_exact = 0, frac_dir = 0, frac_merged = 0;
     size_t drawn = 0;
@@ -95,10 +101,7 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
         const Vec2 px = cell_px(f, k00, g, s, t);
         for (int ch = 0; ch < 3; ++ch) {
             const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
-            const Vec2 got = interpolate_direction(f, g, k00, s, t, ch);
-            const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
-            st.max_err_dir = std::max(st.max_err_dir, std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
-                                                                 (exact.y() - got.y()) * kAtlas.height));
+            st.max_err_dir = std::max(st.max_err_dir, error_texels(exact, interpolate_direction(f, g, k00, s, t, ch)));
         }
     }
     for (int n = 0; n < samples && !f.interpolated.empty(); ++n) {
@@ -107,11 +110,7 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
         const Vec2 px = cell_px(f, cell, g, s, t);
         for (int ch = 0; ch < 3; ++ch) {
             const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
-            const Vec2 got = interpolate(f, g, cell, s, t, ch);
-            const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
-            const double err = std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
-                                          (exact.y() - got.y()) * kAtlas.height);
-            st.max_err = std::max(st.max_err, err);
+            st.max_err = std::max(st.max_err, error_texels(exact, interpolate(f, g, cell, s, t, ch)));
         }
     }
     // The check points bound the error well: anywhere inside an interpolated cell, any
@@ -236,10 +235,7 @@ TEST(LensGrid, MergedCellsMeetTheSameBoundWithFewerTriangles) {
             const Vec2 px = cell_px(f, cell, merged, s, t);
             for (int ch = 0; ch < 3; ++ch) {
                 const Vec2 exact = LensGrid::exact_uv(h, Eye::Left, px, ch, R, kOrigin, kRadius);
-                const Vec2 got = interpolate(f, merged, cell, s, t, ch);
-                const double cos_lat = std::cos((0.5 - exact.y()) * kPi);
-                worst = std::max(worst, std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat,
-                                                   (exact.y() - got.y()) * kAtlas.height));
+                worst = std::max(worst, error_texels(exact, interpolate(f, merged, cell, s, t, ch)));
             }
         }
         EXPECT_LT(worst, 2 * kBound) << v.yaw << " " << v.pitch;
