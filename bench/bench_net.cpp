@@ -3,11 +3,13 @@
 // Run: build/bench/panoview_bench_net  (see docs/performance.md)
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <thread>
 
 #include "panoview/io/image_io.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/net/jpeg_codec.hpp"
+#include "bandwidth.hpp"
 
 using namespace panoview;
 
@@ -28,9 +30,10 @@ void BM_JpegEncode(benchmark::State& st) {
     const Image img = frame_of_size(int(st.range(0)));
     net::JpegCodec c;
     std::vector<std::uint8_t> out;
+    const bench::StageTimer timer;
     for (auto _ : st) c.encode(img, 85, out);
     st.counters["bytes/frame"] = double(out.size());
-    st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
+    timer.report(st, double(img.pixels.size() + out.size()));  // at least: read the frame, write the JPEG
 }
 BENCHMARK(BM_JpegEncode)->Arg(640)->Arg(1920)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -39,8 +42,9 @@ void BM_JpegDecode(benchmark::State& st) {
     net::JpegCodec c;
     std::vector<std::uint8_t> jpg;
     c.encode(img, 85, jpg);
+    const bench::StageTimer timer;
     for (auto _ : st) benchmark::DoNotOptimize(c.decode(jpg.data(), jpg.size(), img.width, img.height));
-    st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
+    timer.report(st, double(jpg.size() + img.pixels.size()));  // at least: read the JPEG, write the frame
 }
 BENCHMARK(BM_JpegDecode)->Arg(640)->Arg(1920)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -87,4 +91,10 @@ BENCHMARK(BM_LoopbackCaptureToDecoded)->Unit(benchmark::kMillisecond)->UseRealTi
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -1,7 +1,10 @@
 // Renderer stages at the default sizes: upload of one eye frame, splice of one frame,
-// the stereo pass at DK2 resolution, and one whole compositor frame. Each iteration ends
-// with glFinish so the GPU work is inside the measured time (the display loop itself
-// never waits like this). Run: build/bench/panoview_bench  (see docs/performance.md)
+// the stereo pass at DK2 resolution, and one whole compositor frame; then the same stages
+// across atlas sizes and headsets, and the OpenCV peer. Each iteration ends with glFinish
+// so the GPU work is inside the measured time (the display loop itself never waits like
+// this). Every stage reports the bytes it must at least move and that bandwidth against
+// the copy bandwidth measured in the same run (bandwidth.hpp).
+// Run: build/bench/panoview_bench  (see docs/performance.md)
 // PANOVIEW_LENS_GRID_CELL_PX, PANOVIEW_LENS_GRID_ERROR and PANOVIEW_LENS_GRID_MERGE
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
 // performance.md); PANOVIEW_SHADER_BACKEND=glsl|spirv.
@@ -17,6 +20,7 @@
 #include "panoview/io/image_io.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "panoview/sim/scene_renderer.hpp"
+#include "bandwidth.hpp"
 #include "cpu_peer.hpp"
 
 #include <chrono>
@@ -70,12 +74,14 @@ void BM_Upload(benchmark::State& st) {
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 31);
     gl::Buffer pbo(std::size_t(w) * h * 4, gl::Buffer::Usage::PersistentWrite);
     gl::Texture2D tex(w, h, gl::TexFormat::Rgba8);
+    const bench::StageTimer timer;
     for (auto _ : st) {
         std::memcpy(pbo.mapped(), img.pixels.data(), img.pixels.size());
         tex.upload_from(pbo, 0, img.format, w, h);
         gl::finish();
     }
-    st.SetBytesProcessed(st.iterations() * int64_t(img.pixels.size()));
+    // At least: read the BGR frame (3 B per pixel), write the RGBA texture (4 B).
+    timer.report(st, double(w) * h * (3 + 4));
 }
 BENCHMARK(BM_Upload)->Args({640, 480})->Args({1920, 1080})->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -83,13 +89,16 @@ void BM_SpliceOneFrame(benchmark::State& st) {
     Setup s;
     size_t i = 0;
     TimeNs t = 10'000'000'000;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         StampedFrame f = s.frames[i++ % s.frames.size()];
         f.stamp.capture_time_ns = t += 1'000'000;  // always newest: every texel is written
         s.r->splice(f);
         gl::finish();
     }
-    st.counters["texels/frame"] = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
+    const double texels = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
+    st.counters["texels/frame"] = texels;
+    timer.report(st, bench::splice_min_bytes(640.0 * 480, texels));
 }
 BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -101,12 +110,14 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     renderer::ViewParams v;
     v.overlays = overlays;
     double yaw = 0;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), pitch_deg, 0};
         s.r->render(v);
         gl::finish();
     }
     st.counters["pixels"] = 2.0 * s.r->hmd().eye_width_px * s.r->hmd().eye_height_px;
+    timer.report(st, bench::stereo_min_bytes(st.counters["pixels"]));
     const auto& rs = s.r->stats();
     const double cells = rs.grid_cells_exact + rs.grid_cells_direction + rs.grid_cells_interpolated;
     st.counters["direction_cells"] = rs.grid_cells_direction / cells;
@@ -124,10 +135,13 @@ void BM_StereoPassDk2Direct(benchmark::State& st) {
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
     v.mode = renderer::ViewMode::Direct;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         s.r->render(v);
         gl::finish();
     }
+    // The same least bytes: one texel of the newest frame per colour channel.
+    timer.report(st, bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()));
 }
 BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -140,13 +154,12 @@ BENCHMARK(BM_StereoPassDk2LookingUp)->Arg(45)->Arg(70)->Arg(90)->Unit(benchmark:
 void BM_StereoPassDk2Footprint(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayFootprint); }
 BENCHMARK(BM_StereoPassDk2Footprint)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One display frame in which a new stereo pair arrived (the busier case at 30 fps
-// frames / 75 Hz display): splice both eyes, then the stereo pass, then finish.
 // Splice cost against atlas size (the footprint grows with the atlas's texels per degree).
 void BM_SpliceAtlasSize(benchmark::State& st) {
     Setup s("dk2", {int(st.range(0)), int(st.range(0) / 2)});
     TimeNs t = 10'000'000'000;
     size_t i = 0;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         StampedFrame f = s.frames[i++ % s.frames.size()];
         f.stamp.capture_time_ns = t += 1'000'000;
@@ -155,11 +168,26 @@ void BM_SpliceAtlasSize(benchmark::State& st) {
     }
     const double texels = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
     st.counters["texels/frame"] = texels;
-    // At least: read the frame, read + write colour (4 B) and stamp (8 B) per footprint texel.
-    st.counters["min_bytes"] = 640.0 * 480 * 4 + texels * 24;
-    st.counters["min_bytes/s"] = benchmark::Counter(st.counters["min_bytes"], benchmark::Counter::kIsIterationInvariantRate);
+    timer.report(st, bench::splice_min_bytes(640.0 * 480, texels));
 }
 BENCHMARK(BM_SpliceAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The DK2 stereo pass against atlas size (the 8192 atlas is minified 1.7-2.3x on the DK2:
+// its lookups spread over more memory).
+void BM_StereoPassAtlasSize(benchmark::State& st) {
+    Setup s("dk2", {int(st.range(0)), int(st.range(0) / 2)});
+    for (const auto& f : s.frames) s.r->splice(f);
+    renderer::ViewParams v;
+    double yaw = 0;
+    const bench::StageTimer timer;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
+        s.r->render(v);
+        gl::finish();
+    }
+    timer.report(st, bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()));
+}
+BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The stereo pass per headset.
 void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
@@ -167,6 +195,7 @@ void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
     double yaw = 0;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
         s.r->render(v);
@@ -174,20 +203,22 @@ void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
     }
     const double px = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
     st.counters["pixels"] = px;
-    // At least: write every output pixel (4 B) and read one atlas texel per colour channel.
-    st.counters["min_bytes"] = px * (4 + 3 * 4);
-    st.counters["min_bytes/s"] = benchmark::Counter(st.counters["min_bytes"], benchmark::Counter::kIsIterationInvariantRate);
+    timer.report(st, bench::stereo_min_bytes(px));
 }
 BENCHMARK_CAPTURE(BM_StereoPassHeadset, dk2, "dk2")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_StereoPassHeadset, valve_index, "valve_index")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_StereoPassHeadset, meta_quest3, "meta_quest3")->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// One display frame in which a new stereo pair arrived (the busier case at 30 fps
+// frames / 75 Hz display): splice both eyes, then the stereo pass, then finish.
 void BM_CompositorFrameDk2(benchmark::State& st) {
     Setup s;
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
     size_t i = 0;
     TimeNs t = 10'000'000'000;
+    const std::uint64_t texels0 = s.r->stats().texels_dispatched, frames0 = s.r->stats().frames_spliced;
+    const bench::StageTimer timer;
     for (auto _ : st) {
         t += 33'000'000;
         for (int e = 0; e < 2; ++e) {
@@ -201,6 +232,10 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
         s.r->render(v);
         gl::finish();
     }
+    const double texels = double(s.r->stats().texels_dispatched - texels0) /
+                          double(std::max<std::uint64_t>(1, s.r->stats().frames_spliced - frames0));
+    timer.report(st, 2 * bench::splice_min_bytes(640.0 * 480, texels) +
+                         bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()));
 }
 BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -274,6 +309,8 @@ void BM_SpliceShaderVsOpenCv(benchmark::State& st) {
     st.counters["opencv_ms"] = cv_ms / double(st.iterations());
     st.counters["shader/opencv"] = gpu / cv_ms;
     st.counters["same_image_psnr_db"] = psnr;
+    const double texels = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
+    bench::StageTimer().report(st, bench::splice_min_bytes(double(f.image->width) * f.image->height, texels), gpu * 1e-3);
 }
 BENCHMARK(BM_SpliceShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(20);
 
@@ -308,33 +345,11 @@ void BM_StereoPassShaderVsOpenCv(benchmark::State& st) {
     st.counters["opencv_ms"] = cv_ms / double(st.iterations());
     st.counters["shader/opencv"] = gpu / cv_ms;
     st.counters["same_image_psnr_db"] = psnr;
+    bench::StageTimer().report(st, bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()),
+                               gpu * 1e-3);
 }
 BENCHMARK(BM_StereoPassShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(8);
 
-// The machine's copy bandwidth, measured in the same run, so the stages' bandwidths can
-// be read against it.
-void BM_MemcpyBandwidth(benchmark::State& st) {
-    std::vector<std::uint8_t> a(256u << 20, 1), b(256u << 20);
-    for (auto _ : st) {
-        std::memcpy(b.data(), a.data(), a.size());
-        benchmark::DoNotOptimize(b.data());
-    }
-    st.SetBytesProcessed(st.iterations() * int64_t(2 * a.size()));  // read + write
-}
-BENCHMARK(BM_MemcpyBandwidth)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-}  // namespace
-
-int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("gl_renderer", context().info().renderer);
-    benchmark::AddCustomContext("gl_version", context().info().version);
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-    return 0;
-}
-
-namespace {
 // The CPU side of the stereo pass: both eyes' lens grids for a new pose.
 void BM_LensGridUpdateDk2(benchmark::State& st) {
     const HmdProfile h = io::load_hmd_profile(kAssets + "/hmd/dk2.json");
@@ -352,3 +367,14 @@ void BM_LensGridUpdateDk2(benchmark::State& st) {
 }
 BENCHMARK(BM_LensGridUpdateDk2)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
 }  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("gl_renderer", context().info().renderer);
+    benchmark::AddCustomContext("gl_version", context().info().version);
+    benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
+
