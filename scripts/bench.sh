@@ -10,6 +10,7 @@ out="$build/bench-results"
 mkdir -p "$out"
 "$build/app/panoview" info | tee "$out/info.txt"
 "$build/bench/panoview_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_enable_random_interleaving=true \
   --benchmark_out="$out/renderer.json" --benchmark_out_format=json "$@" | tee "$out/renderer.txt"
 "$build/bench/panoview_bench_net" --benchmark_out="$out/net.json" --benchmark_out_format=json | tee "$out/net.txt"
 "$build/bench/panoview_bench_memory" --frames 1000 | tee "$out/memory.md"
