@@ -204,8 +204,7 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                                                              &vmid_uv_[2 * (j * stride() + i)], W, H);
     const float bound = float(max_error_texels);
     kind_.assign(std::size_t(cell_count()), 2);
-    std::vector<float>& cell_err = scratch_;  // per-cell errors after the edge errors
-    cell_err.resize(std::size_t(nh + nvm + cell_count()));
+    cell_err_.resize(std::size_t(cell_count()));
     float d[3];
     for (int j = 0; j < rows_; ++j)
         for (int i = 0; i < cols_; ++i) {
@@ -221,7 +220,7 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                 if (std::abs(wrap_half(uvg(k)[0] - a[0])) > 0.25f) err = INFINITY;
             if (err <= bound) {
                 kind_[c] = 0;
-                cell_err[nh + nvm + c] = err;
+                cell_err_[c] = err;
                 continue;
             }
             // Only for the (few) cells that fail: would interpolating directions do?
@@ -267,7 +266,7 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                 for (int b = 0; b < span; ++b)
                     for (int a = 0; a < span; ++a) level_[(j + b) * cols_ + i + a] = -1;
                 level_[j * cols_ + i] = std::int8_t(L);
-                cell_err[nh + nvm + j * cols_ + i] = err;
+                cell_err_[j * cols_ + i] = err;
             }
     }
     for (int j = 0; j < rows_; ++j)
@@ -278,7 +277,7 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                 if (level_[c] < 0) continue;
                 out.interpolated.push_back(k00 | (std::uint32_t(level_[c]) << kLensGridLevelShift));
                 out.max_interpolated_error_texels =
-                    std::max(out.max_interpolated_error_texels, double(cell_err[nh + nvm + c]));
+                    std::max(out.max_interpolated_error_texels, double(cell_err_[c]));
             } else {
                 (kind_[c] == 1 ? out.direction : out.exact).push_back(k00);
             }

@@ -102,6 +102,7 @@ private:
     mutable std::vector<float> scratch_;      ///< per-edge errors, reused
     mutable std::vector<float> centre_uv_, hmid_uv_, vmid_uv_;  ///< exact check-point coordinates this frame
     mutable std::vector<std::uint8_t> kind_;   ///< per cell: 0 interpolated, 1 direction, 2 exact
+    mutable std::vector<float> cell_err_;      ///< per cell (or block head): its estimated error
     mutable std::vector<std::int8_t> level_;   ///< per cell: merge level of the block it heads, -1 covered
     mutable std::vector<std::uint8_t> region_; ///< per vertex, when update() is given regions
     mutable std::vector<float> vertex_dirs_;  ///< green directions this frame, reused
