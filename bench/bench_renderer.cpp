@@ -372,6 +372,7 @@ int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
     benchmark::AddCustomContext("gl_renderer", context().info().renderer);
     benchmark::AddCustomContext("gl_version", context().info().version);
+    benchmark::AddCustomContext("egl_platform", context().platform());
     benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

@@ -15,6 +15,25 @@ TEST_F(GlLayer, ContextIsOpenGl45CoreWithCompute) {
     RecordProperty("gl_renderer", i.renderer);
 }
 
+TEST_F(GlLayer, HeadlessPlatformIsNamedAndChosen) {
+    const std::string& p = context().platform();
+    EXPECT_TRUE(p == "surfaceless" || p.rfind("device ", 0) == 0) << p;
+    // A hardware EGL device is preferred; llvmpipe comes through the surfaceless platform.
+    if (context().info().renderer.find("llvmpipe") != std::string::npos) {
+        EXPECT_EQ(p, "surfaceless");
+    }
+    RecordProperty("egl_platform", p);
+    // A platform that does not exist is refused by name, before any EGL state changes.
+    gl::HeadlessContext::Options o;
+    o.platform = "wayland";
+    try {
+        gl::HeadlessContext c(o);
+        ADD_FAILURE() << "an unknown EGL platform was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'wayland'"), std::string::npos) << e.what();
+    }
+}
+
 TEST_F(GlLayer, TextureRoundTrip) {
     Image img(7, 5, PixelFormat::Rgba8);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 13);

@@ -12,11 +12,13 @@ namespace panoview::test {
 
 class GlTest : public ::testing::Test {
 public:
-    static void SetUpTestSuite() {
+    static void SetUpTestSuite() { context(); }
+
+    static gl::HeadlessContext& context() {
         // Deliberately never destroyed: tearing EGL down during static destruction races
         // the driver's own atexit handlers; the process exit reclaims it.
         static gl::HeadlessContext* ctx = new gl::HeadlessContext();
-        (void)ctx;
+        return *ctx;
     }
 
     static renderer::RendererConfig config(int atlas_w = 4096, int atlas_h = 2048, double radius = 3.0) {

@@ -1,6 +1,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,32 +39,53 @@ bool has_extension(const char* list, const char* name) {
     return s.find(std::string(" ") + name + " ") != std::string::npos;
 }
 
-// Surfaceless first (Mesa: llvmpipe or a GPU driver); then each EGL device (NVIDIA).
-EGLDisplay open_display(std::string& platform) {
+EGLDisplay try_surfaceless(const char* client, std::string& platform) {
+    if (!has_extension(client, "EGL_MESA_platform_surfaceless")) return EGL_NO_DISPLAY;
+    EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (d == EGL_NO_DISPLAY || !eglInitialize(d, nullptr, nullptr)) return EGL_NO_DISPLAY;
+    platform = "surfaceless";
+    return d;
+}
+
+// The first EGL device that is hardware: Mesa also lists its software rasteriser as a
+// device (EGL_MESA_device_software), which the surfaceless platform reaches anyway.
+EGLDisplay try_hardware_device(const char* client, std::string& platform) {
+    if (!has_extension(client, "EGL_EXT_platform_device") || !has_extension(client, "EGL_EXT_device_enumeration"))
+        return EGL_NO_DISPLAY;
+    EGLint n = 0;
+    if (!eglQueryDevicesEXT(0, nullptr, &n) || n <= 0) return EGL_NO_DISPLAY;
+    std::vector<EGLDeviceEXT> devices(static_cast<std::size_t>(n));
+    if (!eglQueryDevicesEXT(n, devices.data(), &n)) return EGL_NO_DISPLAY;
+    const bool can_query = has_extension(client, "EGL_EXT_device_query");
+    for (EGLint i = 0; i < n; ++i) {
+        const char* ext = can_query ? eglQueryDeviceStringEXT(devices[i], EGL_EXTENSIONS) : nullptr;
+        if (has_extension(ext, "EGL_MESA_device_software")) continue;
+        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+        if (d == EGL_NO_DISPLAY || !eglInitialize(d, nullptr, nullptr)) continue;
+        platform = "device " + std::to_string(i) +
+                   (has_extension(ext, "EGL_NV_device_cuda") ? " (NVIDIA)" : has_extension(ext, "EGL_EXT_device_drm") ? " (DRM)" : "");
+        return d;
+    }
+    return EGL_NO_DISPLAY;
+}
+
+// A hardware EGL device first: with GLVND, Mesa's surfaceless platform would hand a
+// machine with an NVIDIA GPU (whose driver has no surfaceless platform) to llvmpipe.
+EGLDisplay open_display(const std::optional<std::string>& wanted, std::string& platform) {
+    std::string want = wanted.value_or("");
+    if (!wanted) {
+        if (const char* env = std::getenv("PANOVIEW_EGL_PLATFORM")) want = env;
+    }
+    if (!want.empty() && want != "device" && want != "surfaceless")
+        throw Error("egl", "unknown EGL platform '" + want + "' (device, surfaceless)");
     const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-    if (has_extension(client, "EGL_MESA_platform_surfaceless")) {
-        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-        if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
-            platform = "surfaceless";
-            return d;
-        }
+    if (want != "surfaceless") {
+        if (EGLDisplay d = try_hardware_device(client, platform); d != EGL_NO_DISPLAY) return d;
+        if (want == "device") throw Error("egl", "no hardware EGL device could be initialised (asked for platform 'device')");
     }
-    if (has_extension(client, "EGL_EXT_platform_device")) {
-        EGLint n = 0;
-        eglQueryDevicesEXT(0, nullptr, &n);
-        std::vector<EGLDeviceEXT> devices(std::max(n, 0));
-        if (n > 0 && eglQueryDevicesEXT(n, devices.data(), &n)) {
-            for (EGLint i = 0; i < n; ++i) {
-                EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
-                if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
-                    platform = "device " + std::to_string(i);
-                    return d;
-                }
-            }
-        }
-    }
-    throw Error("egl", "no headless EGL display: neither EGL_MESA_platform_surfaceless nor an "
-                       "EGL device could be initialised (is Mesa's libegl-mesa0 installed?)");
+    if (EGLDisplay d = try_surfaceless(client, platform); d != EGL_NO_DISPLAY) return d;
+    throw Error("egl", "no headless EGL display: neither an EGL device nor EGL_MESA_platform_surfaceless "
+                       "could be initialised (is Mesa's libegl-mesa0 installed?)");
 }
 
 }  // namespace
@@ -76,7 +98,7 @@ HeadlessContext::HeadlessContext(const Options& opts) {
 #endif
     const char* env = std::getenv("PANOVIEW_GL_DEBUG");
     const bool debug = opts.debug.value_or(build_debug || (env && std::string(env) == "1"));
-    EGLDisplay dpy = open_display(platform_);
+    EGLDisplay dpy = open_display(opts.platform, platform_);
     display_ = dpy;
     if (!eglBindAPI(EGL_OPENGL_API)) egl_fail("eglBindAPI(EGL_OPENGL_API)");
     // EGL's default surface type is "window", which a headless display has none of.

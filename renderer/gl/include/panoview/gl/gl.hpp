@@ -28,6 +28,10 @@ public:
         /// Debug context with GL debug messages routed to the log. Unset: on in debug
         /// builds of the GL layer, or when PANOVIEW_GL_DEBUG=1.
         std::optional<bool> debug;
+        /// Which EGL platform: "device" (a hardware EGL device: NVIDIA, or a DRM GPU),
+        /// "surfaceless" (Mesa: llvmpipe, or a Mesa GPU driver), or unset: a hardware
+        /// device if there is one, else surfaceless; PANOVIEW_EGL_PLATFORM sets it too.
+        std::optional<std::string> platform;
     };
     explicit HeadlessContext(const Options& opts);
     HeadlessContext() : HeadlessContext(Options{}) {}
@@ -35,6 +39,7 @@ public:
     HeadlessContext(const HeadlessContext&) = delete;
     HeadlessContext& operator=(const HeadlessContext&) = delete;
     const ContextInfo& info() const { return info_; }
+    /// The EGL platform in use: "surfaceless", or "device <i> (<its extensions' vendor hint>)".
     const std::string& platform() const { return platform_; }
 
 private:
