@@ -27,7 +27,10 @@ layout(location = 2) noperspective out vec2 v_uv_b;
 #ifdef OVERLAY_FOOTPRINT
 // Where the newest frame's camera sees the green ray, for its outline: smooth across a
 // cell, so interpolated like the atlas coordinates. v_cam_seen < 1 where some corner is
-// behind the camera or outside its calibrated field (no outline there).
+// behind the camera or outside its calibrated field (no outline there). Computed once per
+// grid vertex on the CPU (panorama_renderer.cpp, the same model as camera_pixel): xy the
+// camera pixel, z 1 where seen.
+layout(std430, binding = 4) readonly buffer GridCamera { vec4 grid_camera[]; };
 layout(location = 3) noperspective out vec2 v_cam_px;
 layout(location = 4) noperspective out float v_cam_seen;
 #endif
@@ -52,7 +55,8 @@ void main() {
 #endif
     const uint k00 = uint(pass.grid.y) + (cell & 0x0fffffffu);
     const int span = 1 << int((cell >> 28) & 3u);
-    const GridVertex v = grid_vertices[k00 + uint((c.x + c.y * pass.grid.x) * span)];
+    const uint k = k00 + uint((c.x + c.y * pass.grid.x) * span);
+    const GridVertex v = grid_vertices[k];
     const vec2 px = v.px_uv_r.xy;
     gl_Position = vec4(px.x / pass.viewport.z * 2.0 - 1.0, 1.0 - px.y / pass.viewport.w * 2.0, 0.0, 1.0);
 #ifdef INTERPOLATED_LOOKUP
@@ -63,8 +67,8 @@ void main() {
     v_uv_g = vec2(u0 + (v.uv_g_b.x - u0) - round(v.uv_g_b.x - u0), v.uv_g_b.y);
     v_uv_b = vec2(u0 + (v.uv_g_b.z - u0) - round(v.uv_g_b.z - u0), v.uv_g_b.w);
 #ifdef OVERLAY_FOOTPRINT
-    v_cam_seen = camera_pixel(pass.newest, atlas_direction(v.uv_g_b.xy, vec2(1.0)), v_cam_px) ? 1.0 : 0.0;
-    if (v_cam_seen == 0.0) v_cam_px = vec2(0.0);
+    v_cam_px = grid_camera[k].xy;
+    v_cam_seen = grid_camera[k].z;
 #endif
 #endif
 #ifdef INTERPOLATED_DIRECTION

@@ -152,8 +152,15 @@ LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_le
 }
 
 void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
-                      double max_error_texels, bool interpolate, LensGridFrame& out,
-                      const std::function<std::uint8_t(const LensGridVertex&)>& region) const {
+                      double max_error_texels, bool interpolate, LensGridFrame& out) const {
+    update_vertices(R_world_view, origin, radius_m, out);
+    classify(atlas, max_error_texels, interpolate, out);
+}
+
+void LensGrid::update_vertices(const Mat3& R_world_view, const Vec3& origin, double radius_m, LensGridFrame& out) const {
+    view_R_ = R_world_view;
+    view_origin_ = origin;
+    view_radius_ = radius_m;
     const View v = make_view(R_world_view, origin, radius_m);
     const int nv = stride() * (rows_ + 1);
     out.vertices.resize(nv);
@@ -172,6 +179,13 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
             std::copy_n(gv.uv_g, 2, gv.uv_b);
         }
     }
+}
+
+void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool interpolate, LensGridFrame& out,
+                        const std::uint8_t* region) const {
+    const int nv = stride() * (rows_ + 1);
+    if (int(out.vertices.size()) != nv) throw Error("lens grid", "classify() needs this grid's update_vertices() first");
+    const View v = make_view(view_R_, view_origin_, view_radius_);
     out.interpolated.clear();
     out.direction.clear();
     out.exact.clear();
@@ -241,10 +255,6 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
     // Merge interpolated cells into 2x2 and then 4x4 blocks where the larger cell still
     // meets the bound: level L heads a block of 2^L cells each way, -1 lies inside one.
     level_.assign(std::size_t(cell_count()), 0);
-    if (region && max_level_ > 0) {
-        region_.resize(std::size_t(nv));
-        for (int k = 0; k < nv; ++k) region_[k] = region(out.vertices[k]);
-    }
     for (int L = 1; L <= max_level_; ++L) {
         const int span = 1 << L, half = span / 2;
         for (int j = 0; j + span <= rows_; j += span)
@@ -256,9 +266,9 @@ void LensGrid::update(const Mat3& R_world_view, const Vec3& origin, double radiu
                 }
                 if (!whole) continue;
                 if (region) {  // every vertex of the block in one region
-                    const std::uint8_t r0 = region_[j * stride() + i];
+                    const std::uint8_t r0 = region[j * stride() + i];
                     for (int b = 0; b <= span && whole; ++b)
-                        for (int a = 0; a <= span && whole; ++a) whole = region_[(j + b) * stride() + i + a] == r0;
+                        for (int a = 0; a <= span && whole; ++a) whole = region[(j + b) * stride() + i + a] == r0;
                     if (!whole || r0 == kLensGridNoMerge) continue;
                 }
                 const float err = merged_error(out, i, j, span, W, H);

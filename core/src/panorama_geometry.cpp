@@ -37,10 +37,12 @@ PlacedCamera place_camera(const CameraModel& cam, const YprDeg& head) {
     return pc;
 }
 
-std::optional<Vec2> camera_pixel_for_direction(const PlacedCamera& pc, const Vec3& dir,
-                                               double radius) {
+std::optional<Vec2> camera_pixel_for_direction(const PlacedCamera& pc, const Vec3& dir, double radius,
+                                               double r2_limit) {
     const Vec3 p_world = radius > 0 ? Vec3(radius * dir.normalized() - pc.centre_rel_m) : Vec3(dir);
-    return project_point(pc.camera->intrinsics, pc.R_world_cam.transpose() * p_world);
+    const Vec3 p = pc.R_world_cam.transpose() * p_world;
+    if (p.z() > 1e-12 && (p.x() * p.x() + p.y() * p.y()) > r2_limit * p.z() * p.z()) return std::nullopt;
+    return project_point(pc.camera->intrinsics, p);
 }
 
 Vec3 direction_for_camera_pixel(const PlacedCamera& pc, const Vec2& px, double radius) {

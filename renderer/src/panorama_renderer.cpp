@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <functional>
 
 #include "panoview/core/error.hpp"
 #include "panoview/renderer/programs.hpp"
@@ -127,6 +126,7 @@ void PanoramaRenderer::build_lens_grids() {
         g.fence = gl::Fence();  // the old buffers go with their draws
         g.vertices = gl::Buffer(2 * vertices * sizeof(LensGridVertex), gl::Buffer::Usage::PersistentWrite);
         g.cells = gl::Buffer(2 * cells * sizeof(std::uint32_t), gl::Buffer::Usage::PersistentWrite);
+        g.camera = gl::Buffer(2 * vertices * 4 * sizeof(float), gl::Buffer::Usage::PersistentWrite);
     }
 }
 
@@ -333,22 +333,33 @@ void PanoramaRenderer::render(const ViewParams& v) {
 
         LensGridFrame& f = grid_frames_[e];
         if (interpolate) {
-            // The outline's camera pixels are interpolated too, and bend more than the atlas
-            // coordinates over a merged cell: cells merge only well inside or well outside
-            // the newest frame, never across its border.
-            const double margin = v.outline_px + kOutlineMergeMarginPx;
-            const double radius = cfg_.sphere_radius_m, w = cam.intrinsics.width, h = cam.intrinsics.height;
-            const auto outline_side = [&](const LensGridVertex& gv) -> std::uint8_t {
-                const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(gv.uv_g[0], gv.uv_g[1]));
-                const auto px = camera_pixel_for_direction(pc, dir, radius);
-                if (!px) return 1;
-                const double edge = std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()});
-                return edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
-            };
-            std::function<std::uint8_t(const LensGridVertex&)> region;  // by reference: no allocation per frame
-            if (footprint && has) region = std::cref(outline_side);
-            grids_[e].update(R_world_view, origin, cfg_.sphere_radius_m, cfg_.atlas, cfg_.lens_grid_max_error_texels,
-                             true, f, region);
+            grids_[e].update_vertices(R_world_view, origin, cfg_.sphere_radius_m, f);
+            const std::uint8_t* regions = nullptr;
+            if (footprint && has) {
+                // The outline's camera pixels, once per grid vertex (not per drawn vertex in
+                // the vertex stage), interpolated across each cell like the atlas
+                // coordinates. They bend more than those over a merged cell: cells merge only
+                // well inside or well outside the newest frame, never across its border.
+                const double margin = v.outline_px + kOutlineMergeMarginPx;
+                const double w = cam.intrinsics.width, h = cam.intrinsics.height;
+                grid_camera_.resize(4 * f.vertices.size());
+                grid_regions_.resize(f.vertices.size());
+                for (std::size_t k = 0; k < f.vertices.size(); ++k) {
+                    const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(f.vertices[k].uv_g[0], f.vertices[k].uv_g[1]));
+                    const auto px = camera_pixel_for_direction(pc, dir, cfg_.sphere_radius_m, s.r2_limit);
+                    float* c = &grid_camera_[4 * k];
+                    c[0] = px ? float(px->x()) : 0.0f;
+                    c[1] = px ? float(px->y()) : 0.0f;
+                    c[2] = px ? 1.0f : 0.0f;
+                    c[3] = 0.0f;
+                    const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
+                    grid_regions_[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
+                }
+                std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera_.data(),
+                            grid_camera_.size() * sizeof(float));
+                regions = grid_regions_.data();
+            }
+            grids_[e].classify(cfg_.atlas, cfg_.lens_grid_max_error_texels, true, f, regions);
             std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
                         f.vertices.size() * sizeof(LensGridVertex));
         } else {
@@ -379,6 +390,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     output_fb_.bind();
     gs.vertices.bind_storage(2);
     gs.cells.bind_storage(3);
+    gs.camera.bind_storage(4);
     for (int e = 0; e < 2; ++e) {
         const EyeState& s = eyes_[e];
         gl::viewport(e * hmd_.eye_width_px, 0, hmd_.eye_width_px, hmd_.eye_height_px);

@@ -245,3 +245,37 @@ TEST(LensGrid, MergedCellsMeetTheSameBoundWithFewerTriangles) {
     }
     EXPECT_THROW(LensGrid(h, Eye::Left, 24, 3), panoview::Error);
 }
+
+TEST(LensGrid, RegionsKeepMergedCellsOffABorder) {
+    const HmdProfile h = dk2();
+    const LensGrid g(h, Eye::Left, 24);
+    LensGridFrame whole, split, none;
+    g.update(rotation_from_ypr({0, 0, 0}), kOrigin, kRadius, kAtlas, kBound, true, whole);
+    // A border down the middle of the panel: vertices left of it region 0, right 1, on it
+    // (one column of vertices) kLensGridNoMerge.
+    g.update_vertices(rotation_from_ypr({0, 0, 0}), kOrigin, kRadius, split);
+    std::vector<std::uint8_t> region(split.vertices.size());
+    const int border = g.cols() / 2;
+    for (size_t k = 0; k < region.size(); ++k) {
+        const int i = int(k) % g.stride();
+        region[k] = i < border ? 0 : i > border ? 1 : kLensGridNoMerge;
+    }
+    g.classify(kAtlas, kBound, true, split, region.data());
+    for (std::uint32_t c : split.interpolated) {
+        const int n = lens_grid_cell_span(c), i = int(lens_grid_cell_vertex(c)) % g.stride();
+        if (n > 1) {
+            EXPECT_TRUE(i + n < border || i > border) << "a merged cell touches the border at column " << i;
+        }
+    }
+    // Fewer merges than without the border, the same cells covered either way.
+    EXPECT_GT(split.interpolated.size(), whole.interpolated.size());
+    EXPECT_EQ(covered(split.interpolated), covered(whole.interpolated));
+    // Every vertex kLensGridNoMerge: no merged cell at all.
+    std::fill(region.begin(), region.end(), kLensGridNoMerge);
+    g.update_vertices(rotation_from_ypr({0, 0, 0}), kOrigin, kRadius, none);
+    g.classify(kAtlas, kBound, true, none, region.data());
+    for (std::uint32_t c : none.interpolated) EXPECT_EQ(lens_grid_cell_span(c), 1);
+    // classify() needs the grid's vertices first.
+    LensGridFrame empty;
+    EXPECT_THROW(g.classify(kAtlas, kBound, true, empty), panoview::Error);
+}

@@ -73,6 +73,23 @@ TEST(PanoramaGeometry, CameraPixelRoundTripWithParallax) {
     }
 }
 
+TEST(PanoramaGeometry, CameraPixelStopsAtTheCalibratedField) {
+    // The shaders' camera_pixel refuses normalised image points beyond the calibrated
+    // radius (the distortion polynomial folds back out there); the CPU function does too
+    // when given the limit, and not otherwise.
+    const CameraModel cam = camera(true);
+    const PlacedCamera pc = place_camera(cam, {0, 0, 0});
+    const Vec3 centre = direction_for_camera_pixel(pc, {cam.intrinsics.cx, cam.intrinsics.cy}, 0.0);
+    const Vec3 corner = direction_for_camera_pixel(pc, {0, 0}, 0.0);
+    const Vec3 beyond = (centre + 3.0 * (corner - centre)).normalized();  // well outside the image
+    const Vec3 p = pc.R_world_cam.transpose() * beyond;
+    const double r2 = (p.x() * p.x() + p.y() * p.y()) / (p.z() * p.z());
+    EXPECT_TRUE(camera_pixel_for_direction(pc, beyond, 0.0));
+    EXPECT_TRUE(camera_pixel_for_direction(pc, beyond, 0.0, r2 * 1.01));
+    EXPECT_FALSE(camera_pixel_for_direction(pc, beyond, 0.0, r2 * 0.99));
+    EXPECT_TRUE(camera_pixel_for_direction(pc, corner, 0.0, r2 * 0.99));  // inside the limit
+}
+
 TEST(PanoramaGeometry, HeadOrientationTurnsTheCamera) {
     // Camera at yaw +30: its principal point sees longitude +30 (radius infinite).
     const CameraModel cam = camera(false);

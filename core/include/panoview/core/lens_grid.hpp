@@ -13,7 +13,6 @@
 // viewport (x right, y down, continuous coordinates: pixel centres at +0.5); each cell is
 // drawn as the triangles (c00, c10, c11) and (c00, c11, c01).
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 #include "panoview/core/hmd_profile.hpp"
@@ -76,13 +75,17 @@ public:
     /// direction cell when interpolating its green ray's direction does; `interpolate` = false marks every cell
     /// exact (passes that need each pixel's own ray). A merged cell is checked at every
     /// check point of the grid cells it covers (their vertices, centres and edge
-    /// midpoints). Reuses `out`'s storage.
-    /// `region` (optional) names each vertex's region for something else the pass
-    /// interpolates across a cell (the footprint outline's camera pixels): cells merge
-    /// only over vertices of one region, never over kLensGridNoMerge.
+    /// midpoints). Reuses `out`'s storage. The same as update_vertices, then classify.
     void update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
-                double max_error_texels, bool interpolate, LensGridFrame& out,
-                const std::function<std::uint8_t(const LensGridVertex&)>& region = {}) const;
+                double max_error_texels, bool interpolate, LensGridFrame& out) const;
+    /// The first half of update(): `out.vertices` for the view.
+    void update_vertices(const Mat3& R_world_view, const Vec3& origin, double radius_m, LensGridFrame& out) const;
+    /// The second half: the cell lists for the view update_vertices() last computed.
+    /// `region` (optional, one entry per vertex) names each vertex's region for something
+    /// else the pass interpolates across a cell (the footprint outline's camera pixels):
+    /// cells merge only over vertices of one region, never over kLensGridNoMerge.
+    void classify(const AtlasSize& atlas, double max_error_texels, bool interpolate, LensGridFrame& out,
+                  const std::uint8_t* region = nullptr) const;
 
     /// Exact normalised atlas coordinates of one colour channel's ray through a panel
     /// pixel (what the per-pixel path computes), for tests and the error bound.
@@ -104,7 +107,9 @@ private:
     mutable std::vector<std::uint8_t> kind_;   ///< per cell: 0 interpolated, 1 direction, 2 exact
     mutable std::vector<float> cell_err_;      ///< per cell (or block head): its estimated error
     mutable std::vector<std::int8_t> level_;   ///< per cell: merge level of the block it heads, -1 covered
-    mutable std::vector<std::uint8_t> region_; ///< per vertex, when update() is given regions
+    mutable Mat3 view_R_ = Mat3::Identity();   ///< the view update_vertices() last computed
+    mutable Vec3 view_origin_ = Vec3::Zero();
+    mutable double view_radius_ = 0;
     mutable std::vector<float> vertex_dirs_;  ///< green directions this frame, reused
 };
 

@@ -11,6 +11,7 @@
 // (its position with the head at yaw = pitch = roll = 0). A radius of 0 means infinitely
 // far: eye offsets then cause no parallax.
 #include <array>
+#include <limits>
 #include <optional>
 
 #include "panoview/core/camera_model.hpp"
@@ -37,9 +38,11 @@ struct PlacedCamera {
 };
 PlacedCamera place_camera(const CameraModel& cam, const YprDeg& head);
 
-/// Pixel of the placed camera that sees atlas direction `dir` (nullopt if behind it).
-std::optional<Vec2> camera_pixel_for_direction(const PlacedCamera& pc, const Vec3& dir,
-                                               double radius_m);
+/// Pixel of the placed camera that sees atlas direction `dir` (nullopt if behind it, or,
+/// with r2_limit, if its normalised image point lies beyond sqrt(r2_limit) from the axis,
+/// where the distortion model stops being calibrated: what the shaders' camera_pixel does).
+std::optional<Vec2> camera_pixel_for_direction(const PlacedCamera& pc, const Vec3& dir, double radius_m,
+                                               double r2_limit = std::numeric_limits<double>::infinity());
 
 /// Atlas direction seen through a camera pixel.
 Vec3 direction_for_camera_pixel(const PlacedCamera& pc, const Vec2& px, double radius_m);

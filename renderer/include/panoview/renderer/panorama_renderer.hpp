@@ -166,6 +166,7 @@ private:
     struct GridSlot {
         gl::Buffer vertices;
         gl::Buffer cells;
+        gl::Buffer camera;  ///< per vertex: the newest frame's camera pixel (xy) and seen (z), for the outline
         gl::Fence fence;
     };
     const gl::Program& program(const std::string& key);
@@ -186,6 +187,8 @@ private:
     gl::VertexArray no_attributes_;
     std::vector<LensGrid> grids_;           ///< per eye
     std::array<LensGridFrame, 2> grid_frames_;
+    std::vector<float> grid_camera_;           ///< reused: one eye's per-vertex camera pixels (4 floats each)
+    std::vector<std::uint8_t> grid_regions_;   ///< reused: per vertex, inside / outside / on the outline
     std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
     int grid_next_ = 0;
     gl::Texture2D hud_;
