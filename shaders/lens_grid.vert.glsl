@@ -20,26 +20,13 @@ layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_verti
 layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
 const uint kWholeViewport = 0x80000000u;
 
-#ifdef INTERPOLATED_LOOKUP
-layout(location = 0) noperspective out vec2 v_uv_r;
-layout(location = 1) noperspective out vec2 v_uv_g;
-layout(location = 2) noperspective out vec2 v_uv_b;
 #ifdef OVERLAY_FOOTPRINT
-// Where the newest frame's camera sees the green ray, for its outline: smooth across a
-// cell, so interpolated like the atlas coordinates. v_cam_seen < 1 where some corner is
-// behind the camera or outside its calibrated field (no outline there). Computed once per
-// grid vertex on the CPU (panorama_renderer.cpp, the same model as camera_pixel): xy the
-// camera pixel, z 1 where seen.
+// The outline's camera pixels, computed once per grid vertex on the CPU
+// (panorama_renderer.cpp, the same model as camera_pixel): xy the pixel, z 1 where seen.
 layout(std430, binding = 4) readonly buffer GridCamera { vec4 grid_camera[]; };
-layout(location = 3) noperspective out vec2 v_cam_px;
-layout(location = 4) noperspective out float v_cam_seen;
 #endif
-#endif
-#ifdef INTERPOLATED_DIRECTION
-layout(location = 0) noperspective out vec3 v_dir_r;
-layout(location = 1) noperspective out vec3 v_dir_g;
-layout(location = 2) noperspective out vec3 v_dir_b;
-#endif
+#define LENS_GRID_VARYING out
+#include "lens_grid_varyings.inc.glsl"
 
 // Two triangles per cell, (c00, c10, c11) and (c00, c11, c01), as lens_grid.cpp estimates.
 const ivec2 kCorner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0, 0), ivec2(1, 1), ivec2(0, 1));

@@ -19,20 +19,8 @@
 #include "eye_pass_block.inc.glsl"
 
 layout(location = 0) out vec4 out_color;
-#ifdef INTERPOLATED_LOOKUP
-layout(location = 0) noperspective in vec2 v_uv_r;
-layout(location = 1) noperspective in vec2 v_uv_g;
-layout(location = 2) noperspective in vec2 v_uv_b;
-#ifdef OVERLAY_FOOTPRINT
-layout(location = 3) noperspective in vec2 v_cam_px;
-layout(location = 4) noperspective in float v_cam_seen;
-#endif
-#endif
-#ifdef INTERPOLATED_DIRECTION
-layout(location = 0) noperspective in vec3 v_dir_r;
-layout(location = 1) noperspective in vec3 v_dir_g;
-layout(location = 2) noperspective in vec3 v_dir_b;
-#endif
+#define LENS_GRID_VARYING in
+#include "lens_grid_varyings.inc.glsl"
 
 layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
 layout(binding = 1) uniform usampler2D atlas_stamp;  // nearest

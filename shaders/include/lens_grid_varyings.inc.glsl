@@ -1,0 +1,24 @@
+#ifndef LENS_GRID_VARYINGS_INC
+#define LENS_GRID_VARYINGS_INC
+// What lens_grid.vert.glsl hands the stereo pass's fragment stage, declared once for
+// both: include with LENS_GRID_VARYING defined as `out` (vertex) or `in` (fragment).
+#ifdef INTERPOLATED_LOOKUP
+// Exact per-channel atlas coordinates at the vertices, u unwrapped across the cell.
+layout(location = 0) noperspective LENS_GRID_VARYING vec2 v_uv_r;
+layout(location = 1) noperspective LENS_GRID_VARYING vec2 v_uv_g;
+layout(location = 2) noperspective LENS_GRID_VARYING vec2 v_uv_b;
+#ifdef OVERLAY_FOOTPRINT
+// Where the newest frame's camera sees the green ray, for its outline: smooth across a
+// cell, so interpolated like the atlas coordinates. v_cam_seen < 1 where some corner is
+// behind the camera or outside its calibrated field (no outline there).
+layout(location = 3) noperspective LENS_GRID_VARYING vec2 v_cam_px;
+layout(location = 4) noperspective LENS_GRID_VARYING float v_cam_seen;
+#endif
+#endif
+#ifdef INTERPOLATED_DIRECTION
+// The rays' directions (cells near the poles, where coordinates bend too hard).
+layout(location = 0) noperspective LENS_GRID_VARYING vec3 v_dir_r;
+layout(location = 1) noperspective LENS_GRID_VARYING vec3 v_dir_g;
+layout(location = 2) noperspective LENS_GRID_VARYING vec3 v_dir_b;
+#endif
+#endif
