@@ -7,7 +7,8 @@
 // Run: build/bench/panoview_bench  (see docs/performance.md)
 // PANOVIEW_LENS_GRID_CELL_PX, PANOVIEW_LENS_GRID_ERROR and PANOVIEW_LENS_GRID_MERGE
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
-// performance.md); PANOVIEW_SHADER_BACKEND=glsl|spirv.
+// performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups;
+// PANOVIEW_SHADER_BACKEND=glsl|spirv.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -55,6 +56,7 @@ struct Setup {
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
+        if (const char* c = std::getenv("PANOVIEW_SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;
@@ -104,7 +106,7 @@ BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The DK2 stereo pass over the demo atlas, the view turning 1 deg per frame at `pitch_deg`
 // (a fresh pose every frame: the lens grid is rebuilt), with the lens grid's cell mix.
-void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays) {
+void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
     Setup s;
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
@@ -112,7 +114,7 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     double yaw = 0;
     const bench::StageTimer timer;
     for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), pitch_deg, 0};
+        v.hmd = {yaw0_deg + (yaw = std::fmod(yaw + 1.0, 40.0)), pitch_deg, 0};
         s.r->render(v);
         gl::finish();
     }
@@ -123,6 +125,7 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     st.counters["direction_cells"] = rs.grid_cells_direction / cells;
     st.counters["per_pixel_cells"] = rs.grid_cells_exact / cells;
     st.counters["drawn_cells"] = rs.grid_cells_drawn / cells;
+    st.counters["unseen_cells"] = rs.grid_cells_unseen / cells;
 }
 
 // Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
@@ -149,6 +152,11 @@ BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 // and most cells interpolate directions.
 void BM_StereoPassDk2LookingUp(benchmark::State& st) { stereo_pass_turning(st, double(st.range(0)), renderer::kOverlayNone); }
 BENCHMARK(BM_StereoPassDk2LookingUp)->Arg(45)->Arg(70)->Arg(90)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Turned round past the robot's reach (its head turns +-45 deg): no splice ever reached
+// this part of the atlas, so the cells draw the unseen grid without lookups.
+void BM_StereoPassDk2LookingBehind(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayNone, 160); }
+BENCHMARK(BM_StereoPassDk2LookingBehind)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The operator's default view: panoramic with the newest frame's footprint outlined.
 void BM_StereoPassDk2Footprint(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayFootprint); }

@@ -5,7 +5,8 @@ add_library(panoview_core STATIC
   src/hmd_profile.cpp
   src/panorama_geometry.cpp
   src/series.cpp
-  src/lens_grid.cpp)
+  src/lens_grid.cpp
+  src/atlas_coverage.cpp)
 add_library(panoview::core ALIAS panoview_core)
 target_include_directories(panoview_core PUBLIC include)
 target_link_libraries(panoview_core PUBLIC Eigen3::Eigen)

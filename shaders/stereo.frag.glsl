@@ -12,6 +12,8 @@
 //                      panoramic mode only
 //   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
 //                      each pixel maps its own to the atlas (near the poles)
+//   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas, so it
+//                      draws the unseen grid without the lookups (which would read zeros)
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -62,10 +64,14 @@ void main() {
 #else
     vec2 uv_g = v_uv_g, uv_r = v_uv_r, uv_b = v_uv_b;
 #endif
+#ifdef UNSEEN_ONLY
+    const vec4 g = vec4(0.0), r = g, b = g;  // what the lookups would read there
+#else
     vec4 g = textureLod(atlas_color, uv_g, 0.0);
 #ifdef CHROMATIC
     vec4 r = textureLod(atlas_color, uv_r, 0.0);
     vec4 b = textureLod(atlas_color, uv_b, 0.0);
+#endif
 #endif
     vec2 ll_deg = vec2((0.5 - uv_g.x) * 360.0, (0.5 - uv_g.y) * 180.0);
 #else

@@ -20,6 +20,30 @@ constexpr std::int64_t kSlotWaitNs = 200'000'000;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
 
+// Whether a lens-grid cell may see atlas content: the box of its corners' coordinates (all
+// channels, u unwrapped from the first corner) against the coverage map, which looks one
+// coarse cell further (the interpolation stays within a fraction of a texel of that box).
+// A direction cell near a pole, or whose corners spread far in u, may wrap around the
+// pole: it is tested against the whole cap beyond its nearest corner.
+bool cell_may_see_content(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, bool direction,
+                          const AtlasCoverage& coverage) {
+    const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
+    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * std::uint32_t(g.stride()), k00 + n * std::uint32_t(g.stride() + 1)};
+    const float u_ref = f.vertices[k00].uv_g[0];
+    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+    for (std::uint32_t k : corners)
+        for (const float* uv : {f.vertices[k].uv_r, f.vertices[k].uv_g, f.vertices[k].uv_b}) {
+            const double du = uv[0] - u_ref, u = u_ref + du - std::round(du);
+            u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, double(uv[1])), v1 = std::max(v1, double(uv[1]));
+        }
+    if (direction && (u1 - u0 > 0.25 || v0 < 0.1 || v1 > 0.9)) {
+        u0 = 0, u1 = 1;
+        if (v0 < 0.5) v0 = 0;
+        if (v1 > 0.5) v1 = 1;
+    }
+    return coverage.any(u0, u1, v0, v1);
+}
+
 }  // namespace
 
 const char* view_mode_name(ViewMode m) { return m == ViewMode::Panoramic ? "panoramic" : "direct"; }
@@ -82,6 +106,7 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
         s.atlas_color = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rgba8);
         s.atlas_color.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
         s.atlas_stamp = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rg32ui);
+        s.coverage = AtlasCoverage(cfg_.atlas);
         const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
         for (int i = 0; i < cfg_.frame_slots; ++i) {
             Slot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
@@ -134,6 +159,7 @@ void PanoramaRenderer::clear() {
     for (auto& s : eyes_) {
         s.atlas_color.clear_zero();
         s.atlas_stamp.clear_zero();
+        s.coverage.clear();
         s.newest_slot = -1;
         s.newest_stamp = {};
     }
@@ -240,6 +266,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
         splice_ubo_.bind_uniform(0);
         gl::dispatch_compute((r.w + kGroupX - 1) / kGroupX, (r.h + kGroupY - 1) / kGroupY, 1);
         stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
+        s.coverage.mark(r);
         // Rects of one frame never overlap, but the next frame's may: order them.
         gl::barrier_images_and_textures();
     }
@@ -268,11 +295,19 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const bool interpolate = cfg_.lens_grid_interpolation && !direct;
     const gl::Program* interp_prog = nullptr;
     const gl::Program* direction_prog = nullptr;
+    const gl::Program* interp_unseen_prog = nullptr;
+    const gl::Program* direction_unseen_prog = nullptr;
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
         interp_prog = &program(stereo_program_key(variant));
         variant.lookup = ProgramVariant::Lookup::Directions;
         direction_prog = &program(stereo_program_key(variant));
+        if (cfg_.skip_unseen_cells) {
+            variant.unseen = true;
+            direction_unseen_prog = &program(stereo_program_key(variant));
+            variant.lookup = ProgramVariant::Lookup::Coordinates;
+            interp_unseen_prog = &program(stereo_program_key(variant));
+        }
     }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
@@ -290,11 +325,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const gl::Program* prog = nullptr;
         int first = 0, count = 0;
     };
-    std::array<std::array<Batch, 3>, 2> batches{};
+    std::array<std::array<Batch, 5>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
-    stats_.grid_cells_drawn = 0;
+    stats_.grid_cells_drawn = stats_.grid_cells_unseen = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -371,13 +406,35 @@ void PanoramaRenderer::render(const ViewParams& v) {
             // kWholeViewport) instead of thousands of small triangles.
             f.exact.assign(1, 0x80000000u);
         }
-        const std::vector<std::uint32_t>* lists[3] = {&f.interpolated, &f.direction, &f.exact};
-        const gl::Program* progs[3] = {interp_prog, direction_prog, &exact_prog};
-        for (int i = 0; i < 3; ++i) {
-            batches[e][i] = {progs[i], int(n_cells), int(lists[i]->size())};
-            std::memcpy(cells + n_cells, lists[i]->data(), lists[i]->size() * sizeof(std::uint32_t));
-            n_cells += lists[i]->size();
+        // Cells that look only at never-filled atlas to the back of their lists, drawn
+        // without lookups.
+        auto unseen_from = [&](std::vector<std::uint32_t>& list, bool direction) {
+            if (!cfg_.skip_unseen_cells || !interpolate) return list.size();
+            return std::size_t(std::partition(list.begin(), list.end(),
+                                              [&](std::uint32_t c) {
+                                                  return cell_may_see_content(f, grids_[e], c, direction, s.coverage);
+                                              }) -
+                               list.begin());
+        };
+        const std::size_t interp_seen = unseen_from(f.interpolated, false), dir_seen = unseen_from(f.direction, true);
+        struct Part {
+            const std::vector<std::uint32_t>* list;
+            std::size_t first, count;
+            const gl::Program* prog;
+        };
+        const Part parts[5] = {{&f.interpolated, 0, interp_seen, interp_prog},
+                               {&f.interpolated, interp_seen, f.interpolated.size() - interp_seen, interp_unseen_prog},
+                               {&f.direction, 0, dir_seen, direction_prog},
+                               {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog},
+                               {&f.exact, 0, f.exact.size(), &exact_prog}};
+        for (int i = 0; i < 5; ++i) {
+            batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
+            std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));
+            n_cells += parts[i].count;
         }
+        for (std::size_t i = interp_seen; i < f.interpolated.size(); ++i)
+            stats_.grid_cells_unseen += std::uint32_t(lens_grid_cell_span(f.interpolated[i]) * lens_grid_cell_span(f.interpolated[i]));
+        stats_.grid_cells_unseen += std::uint32_t(f.direction.size() - dir_seen);
         std::uint32_t interpolated = 0;
         for (std::uint32_t c : f.interpolated) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
         stats_.grid_cells_interpolated += interpolated;

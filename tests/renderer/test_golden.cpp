@@ -21,11 +21,12 @@ namespace {
 const fs::path kAssets = PANOVIEW_TEST_ASSET_DIR;
 
 std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas,
-                                                         bool interpolation = true) {
+                                                         bool interpolation = true, bool skip_unseen = true) {
     const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets / "demo/left.yaml"),
                                           io::load_camera_yaml(kAssets / "demo/right.yaml")};
     auto cfg = GlTest::config(atlas.width, atlas.height);
     cfg.lens_grid_interpolation = interpolation;
+    cfg.skip_unseen_cells = skip_unseen;
     auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets / "hmd" / (hmd + ".json")));
     for (const auto& rec : io::read_frame_index(kAssets / "demo/index.csv")) {
         StampedFrame f;
@@ -99,6 +100,44 @@ TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
                     st.grid_cells_interpolated + st.grid_cells_direction + st.grid_cells_exact, st.grid_cells_interpolated,
                     st.grid_cells_direction);
     }
+}
+
+TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
+    // Cells that look only at atlas no splice has reached draw the unseen grid without
+    // their lookups: the picture must be the same to the bit, wherever the operator looks
+    // past the robot's reach, with every overlay.
+    auto skip = demo_renderer("dk2", {4096, 2048}, true, true);
+    auto full = demo_renderer("dk2", {4096, 2048}, true, false);
+    using View = std::pair<YprDeg, std::uint32_t>;
+    for (const auto& [hmd, overlays] : {View{{10, 5, 0}, renderer::kOverlayFootprint},
+                                        View{{70, 20, 0}, renderer::kOverlayAgeTint | renderer::kOverlayFootprint},
+                                        View{{180, 0, 0}, renderer::kOverlayNone},
+                                        View{{-20, 75, 10}, renderer::kOverlayFootprint},
+                                        View{{30, -88, 0}, renderer::kOverlayAgeTint}}) {
+        renderer::ViewParams v;
+        v.hmd = hmd;
+        v.overlays = overlays;
+        v.display_time_ns = 1'500'000'000;
+        skip->render(v);
+        full->render(v);
+        EXPECT_EQ(full->stats().grid_cells_unseen, 0u);
+        const test::ImageDiff d = test::compare_rgb(skip->read_output(), full->read_output());
+        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
+        std::printf("view (%g %g %g): %u of %u grid cells unseen, max difference %d\n", hmd.yaw, hmd.pitch, hmd.roll,
+                    skip->stats().grid_cells_unseen,
+                    skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction + skip->stats().grid_cells_exact,
+                    d.max_abs);
+        // Behind the robot and straight up or down nothing was ever seen.
+        if (std::abs(hmd.yaw) > 150 || std::abs(hmd.pitch) > 70) {
+            EXPECT_GT(skip->stats().grid_cells_unseen, 1000u) << hmd.yaw << " " << hmd.pitch;
+        }
+    }
+    // A cleared atlas: everything unseen; then one frame, and its cells are drawn again.
+    skip->clear();
+    renderer::ViewParams v;
+    v.hmd = {0, 0, 0};
+    skip->render(v);
+    EXPECT_EQ(skip->stats().grid_cells_unseen, skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction);
 }
 
 TEST_F(Golden, DemoDk2Direct) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "panoview/core/atlas_coverage.hpp"
 #include "panoview/core/hmd_profile.hpp"
 #include "panoview/core/lens_grid.hpp"
 #include "panoview/core/panorama_geometry.hpp"
@@ -48,6 +49,9 @@ struct RendererConfig {
     double lens_grid_max_error_texels = 0.25;
     bool lens_grid_interpolation = true;
     int lens_grid_merge_levels = 2;
+    /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
+    /// unseen grid without their lookups: the same picture, cheaper.
+    bool skip_unseen_cells = true;
 };
 
 struct ViewParams {
@@ -74,6 +78,8 @@ struct RendererStats {
     std::uint32_t grid_cells_direction = 0;
     std::uint32_t grid_cells_exact = 0;
     std::uint32_t grid_cells_drawn = 0;
+    /// Of the interpolated and direction cells, those drawn without lookups (unseen atlas).
+    std::uint32_t grid_cells_unseen = 0;
 };
 
 class PanoramaRenderer {
@@ -157,6 +163,7 @@ private:
     struct EyeState {
         gl::Texture2D atlas_color;
         gl::Texture2D atlas_stamp;
+        AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
         std::vector<Slot> slots;
         int next_slot = 0;
         int newest_slot = -1;

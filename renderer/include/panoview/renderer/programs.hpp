@@ -19,6 +19,9 @@ struct ProgramVariant {
     /// mode only; ignored in direct mode.
     enum class Lookup { PerPixel, Coordinates, Directions };
     Lookup lookup = Lookup::PerPixel;
+    /// UNSEEN_ONLY: cells that look only at never-filled atlas (core/atlas_coverage.hpp)
+    /// skip the lookups, which would read zeros; interpolated lookups only.
+    bool unseen = false;
 };
 
 std::string splice_program_key();
