@@ -104,10 +104,9 @@ void BM_SpliceOneFrame(benchmark::State& st) {
 }
 BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The DK2 stereo pass over the demo atlas, the view turning 1 deg per frame at `pitch_deg`
+// The stereo pass over the demo atlas, the view turning 1 deg per frame at `pitch_deg`
 // (a fresh pose every frame: the lens grid is rebuilt), with the lens grid's cell mix.
-void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
-    Setup s;
+void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
     v.overlays = overlays;
@@ -118,7 +117,7 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
         s.r->render(v);
         gl::finish();
     }
-    st.counters["pixels"] = 2.0 * s.r->hmd().eye_width_px * s.r->hmd().eye_height_px;
+    st.counters["pixels"] = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
     timer.report(st, bench::stereo_min_bytes(st.counters["pixels"]));
     const auto& rs = s.r->stats();
     const double cells = rs.grid_cells_exact + rs.grid_cells_direction + rs.grid_cells_interpolated;
@@ -126,6 +125,10 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     st.counters["per_pixel_cells"] = rs.grid_cells_exact / cells;
     st.counters["drawn_cells"] = rs.grid_cells_drawn / cells;
     st.counters["unseen_cells"] = rs.grid_cells_unseen / cells;
+}
+void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
+    Setup s;
+    stereo_pass_turning(st, s, pitch_deg, overlays, yaw0_deg);
 }
 
 // Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
@@ -184,34 +187,14 @@ BENCHMARK(BM_SpliceAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::
 // its lookups spread over more memory).
 void BM_StereoPassAtlasSize(benchmark::State& st) {
     Setup s("dk2", {int(st.range(0)), int(st.range(0) / 2)});
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    double yaw = 0;
-    const bench::StageTimer timer;
-    for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
-        s.r->render(v);
-        gl::finish();
-    }
-    timer.report(st, bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()));
+    stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
 }
 BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The stereo pass per headset.
 void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
     Setup s(hmd);
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    double yaw = 0;
-    const bench::StageTimer timer;
-    for (auto _ : st) {
-        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), 5, 0};
-        s.r->render(v);
-        gl::finish();
-    }
-    const double px = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
-    st.counters["pixels"] = px;
-    timer.report(st, bench::stereo_min_bytes(px));
+    stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
 }
 BENCHMARK_CAPTURE(BM_StereoPassHeadset, dk2, "dk2")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_StereoPassHeadset, valve_index, "valve_index")->Unit(benchmark::kMillisecond)->UseRealTime();
