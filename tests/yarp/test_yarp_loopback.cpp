@@ -375,8 +375,17 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
     ASSERT_GT(frames.size(), 5u);
     ASSERT_GT(states.size(), 50u);
     // Each frame's stamp: the ramp at its own capture time, from interpolated encoders.
+    // Frames from before the first encoder sample (the ports connect in any order; under
+    // load the cameras' first frames can precede it) hold its value, within 20 ms, by
+    // design: only the frames between two samples are exact.
+    std::size_t checked = 0;
     for (const auto& f : frames)
         for (const auto& e : f.eyes) {
+            if (e.stamp.capture_time_ns < states.front().time_ns || e.stamp.capture_time_ns > states.back().time_ns) {
+                EXPECT_GT(e.stamp.capture_time_ns, states.front().time_ns - 20'000'000);
+                continue;
+            }
+            ++checked;
             const TimeNs wall = e.stamp.capture_time_ns - robot.wall_to_monotonic(0);
             const YprDeg want = robot::icub_eye_ypr({2.0, 0, ramp.yaw(wall), 0, 0, 0}, e.stamp.eye);
             EXPECT_NEAR(e.stamp.head.yaw, want.yaw, 1e-6);
@@ -384,6 +393,7 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
             EXPECT_EQ(e.image->width, 32);
             EXPECT_EQ(e.image->row(3)[2], 255);  // the red line, now BGR
         }
+    EXPECT_GT(checked, 8u);
     EXPECT_NEAR(states.back().ypr.yaw,
                 robot::icub_neck_ypr_from_joints(2.0, 0, ramp.yaw(states.back().time_ns - robot.wall_to_monotonic(0))).yaw, 1e-6);
 
