@@ -127,6 +127,9 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     using Lookup = ProgramVariant::Lookup;
     for (Lookup l : {Lookup::PerPixel, Lookup::Coordinates, Lookup::Directions})
         program(stereo_program_key({false, hmd_.has_aberration(), false, false, l}));
+    if (cfg_.skip_unseen_cells)
+        for (Lookup l : {Lookup::Coordinates, Lookup::Directions})
+            program(stereo_program_key({false, hmd_.has_aberration(), false, false, l, true}));
     program(stereo_program_key({true, hmd_.has_aberration(), false, false}));
 }
 
