@@ -288,6 +288,70 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     return marks;
 }
 
+// One eye's lens grid for this frame: vertices, the outline's camera pixels and merge
+// regions (when the outline is drawn), the cell lists with the cells that look only at
+// unseen atlas at the back of theirs; fills the slot's mapped buffers. Returns how many
+// interpolated and direction cells (from the front of their lists) may see content.
+std::pair<std::size_t, std::size_t> PanoramaRenderer::prepare_eye_grid(int e, const Mat3& R_world_view,
+                                                                       const Vec3& origin, const PlacedCamera& pc,
+                                                                       bool outline, bool interpolate, double outline_px,
+                                                                       GridSlot& gs, std::size_t eye_vertices) {
+    const EyeState& s = eyes_[e];
+    const CameraModel& cam = cameras_[e];
+    LensGridFrame& f = grid_frames_[e];
+    if (interpolate) {
+        grids_[e].update_vertices(R_world_view, origin, cfg_.sphere_radius_m, f);
+        const std::uint8_t* regions = nullptr;
+        if (outline) {
+            // The outline's camera pixels, once per grid vertex (not per drawn vertex in
+            // the vertex stage), interpolated across each cell like the atlas
+            // coordinates. They bend more than those over a merged cell: cells merge only
+            // well inside or well outside the newest frame, never across its border.
+            const double margin = outline_px + kOutlineMergeMarginPx;
+            const double w = cam.intrinsics.width, h = cam.intrinsics.height;
+            grid_camera_.resize(4 * f.vertices.size());
+            grid_regions_.resize(f.vertices.size());
+            for (std::size_t k = 0; k < f.vertices.size(); ++k) {
+                const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(f.vertices[k].uv_g[0], f.vertices[k].uv_g[1]));
+                const auto px = camera_pixel_for_direction(pc, dir, cfg_.sphere_radius_m, s.r2_limit);
+                float* c = &grid_camera_[4 * k];
+                c[0] = px ? float(px->x()) : 0.0f;
+                c[1] = px ? float(px->y()) : 0.0f;
+                c[2] = px ? 1.0f : 0.0f;
+                c[3] = 0.0f;
+                const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
+                grid_regions_[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
+            }
+            std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera_.data(),
+                        grid_camera_.size() * sizeof(float));
+            regions = grid_regions_.data();
+        }
+        grids_[e].classify(cfg_.atlas, cfg_.lens_grid_max_error_texels, true, f, regions);
+        std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
+                    f.vertices.size() * sizeof(LensGridVertex));
+    } else {
+        f.interpolated.clear();  // no grid needed: the whole viewport per pixel (below)
+        f.direction.clear();
+    }
+    if (f.interpolated.empty() && f.direction.empty()) {
+        // Every pixel computes its ray: one whole-viewport cell (lens_grid.vert.glsl's
+        // kWholeViewport) instead of thousands of small triangles.
+        f.exact.assign(1, 0x80000000u);
+    }
+    // Cells that look only at never-filled atlas to the back of their lists, drawn
+    // without lookups.
+    auto unseen_from = [&](std::vector<std::uint32_t>& list, bool direction) {
+        if (!cfg_.skip_unseen_cells || !interpolate) return list.size();
+        return std::size_t(std::partition(list.begin(), list.end(),
+                                          [&](std::uint32_t c) {
+                                              return cell_may_see_content(f, grids_[e], c, direction, s.coverage);
+                                          }) -
+                           list.begin());
+    };
+    const std::size_t interp_seen = unseen_from(f.interpolated, false);
+    return {interp_seen, unseen_from(f.direction, true)};
+}
+
 void PanoramaRenderer::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
@@ -370,56 +434,8 @@ void PanoramaRenderer::render(const ViewParams& v) {
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
 
         LensGridFrame& f = grid_frames_[e];
-        if (interpolate) {
-            grids_[e].update_vertices(R_world_view, origin, cfg_.sphere_radius_m, f);
-            const std::uint8_t* regions = nullptr;
-            if (footprint && has) {
-                // The outline's camera pixels, once per grid vertex (not per drawn vertex in
-                // the vertex stage), interpolated across each cell like the atlas
-                // coordinates. They bend more than those over a merged cell: cells merge only
-                // well inside or well outside the newest frame, never across its border.
-                const double margin = v.outline_px + kOutlineMergeMarginPx;
-                const double w = cam.intrinsics.width, h = cam.intrinsics.height;
-                grid_camera_.resize(4 * f.vertices.size());
-                grid_regions_.resize(f.vertices.size());
-                for (std::size_t k = 0; k < f.vertices.size(); ++k) {
-                    const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(f.vertices[k].uv_g[0], f.vertices[k].uv_g[1]));
-                    const auto px = camera_pixel_for_direction(pc, dir, cfg_.sphere_radius_m, s.r2_limit);
-                    float* c = &grid_camera_[4 * k];
-                    c[0] = px ? float(px->x()) : 0.0f;
-                    c[1] = px ? float(px->y()) : 0.0f;
-                    c[2] = px ? 1.0f : 0.0f;
-                    c[3] = 0.0f;
-                    const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
-                    grid_regions_[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
-                }
-                std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera_.data(),
-                            grid_camera_.size() * sizeof(float));
-                regions = grid_regions_.data();
-            }
-            grids_[e].classify(cfg_.atlas, cfg_.lens_grid_max_error_texels, true, f, regions);
-            std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
-                        f.vertices.size() * sizeof(LensGridVertex));
-        } else {
-            f.interpolated.clear();  // no grid needed: the whole viewport per pixel (below)
-            f.direction.clear();
-        }
-        if (f.interpolated.empty() && f.direction.empty()) {
-            // Every pixel computes its ray: one whole-viewport cell (lens_grid.vert.glsl's
-            // kWholeViewport) instead of thousands of small triangles.
-            f.exact.assign(1, 0x80000000u);
-        }
-        // Cells that look only at never-filled atlas to the back of their lists, drawn
-        // without lookups.
-        auto unseen_from = [&](std::vector<std::uint32_t>& list, bool direction) {
-            if (!cfg_.skip_unseen_cells || !interpolate) return list.size();
-            return std::size_t(std::partition(list.begin(), list.end(),
-                                              [&](std::uint32_t c) {
-                                                  return cell_may_see_content(f, grids_[e], c, direction, s.coverage);
-                                              }) -
-                               list.begin());
-        };
-        const std::size_t interp_seen = unseen_from(f.interpolated, false), dir_seen = unseen_from(f.direction, true);
+        const auto [interp_seen, dir_seen] =
+            prepare_eye_grid(e, R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, gs, eye_vertices);
         struct Part {
             const std::vector<std::uint32_t>* list;
             std::size_t first, count;

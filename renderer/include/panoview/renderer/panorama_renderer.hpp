@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "panoview/core/atlas_coverage.hpp"
@@ -178,6 +179,9 @@ private:
     };
     const gl::Program& program(const std::string& key);
     void build_lens_grids();
+    std::pair<std::size_t, std::size_t> prepare_eye_grid(int e, const Mat3& R_world_view, const Vec3& origin,
+                                                         const PlacedCamera& pc, bool outline, bool interpolate,
+                                                         double outline_px, GridSlot& gs, std::size_t eye_vertices);
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;
