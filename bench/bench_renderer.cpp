@@ -7,7 +7,8 @@
 // Run: build/bench/panoview_bench  (see docs/performance.md)
 // PANOVIEW_LENS_GRID_CELL_PX, PANOVIEW_LENS_GRID_ERROR and PANOVIEW_LENS_GRID_MERGE
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
-// performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups;
+// performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups,
+// PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv.
 #include <benchmark/benchmark.h>
 
@@ -57,6 +58,7 @@ struct Setup {
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
         if (const char* c = std::getenv("PANOVIEW_LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
         if (const char* c = std::getenv("PANOVIEW_SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
+        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;

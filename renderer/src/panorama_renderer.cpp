@@ -7,6 +7,7 @@
 
 #include "panoview/core/error.hpp"
 #include "panoview/renderer/programs.hpp"
+#include "worker.hpp"
 
 namespace panoview::renderer {
 
@@ -94,6 +95,8 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
     if (cfg_.lens_grid_cell_px < 4 || cfg_.lens_grid_cell_px > 512)
         throw Error("renderer", "lens grid cell size must be 4..512 pixels");
+    if (cfg_.lens_grid_threads != 1 && cfg_.lens_grid_threads != 2)
+        throw Error("renderer", "lens grid threads must be 1 or 2");
     if (cfg_.lens_grid_merge_levels < 0 || cfg_.lens_grid_merge_levels > kLensGridMaxMergeLevel)
         throw Error("renderer", "lens grid merge levels must be 0.." + std::to_string(kLensGridMaxMergeLevel));
     if (!(cfg_.lens_grid_max_error_texels >= 0) || !std::isfinite(cfg_.lens_grid_max_error_texels))
@@ -146,6 +149,7 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
 }
 
 void PanoramaRenderer::build_lens_grids() {
+    if (cfg_.lens_grid_threads == 2 && !worker_) worker_ = std::make_unique<Worker>();
     grids_.clear();
     for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
     const std::size_t vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
@@ -292,10 +296,17 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
 // regions (when the outline is drawn), the cell lists with the cells that look only at
 // unseen atlas at the back of theirs; fills the slot's mapped buffers. Returns how many
 // interpolated and direction cells (from the front of their lists) may see content.
-std::pair<std::size_t, std::size_t> PanoramaRenderer::prepare_eye_grid(int e, const Mat3& R_world_view,
-                                                                       const Vec3& origin, const PlacedCamera& pc,
-                                                                       bool outline, bool interpolate, double outline_px,
-                                                                       GridSlot& gs, std::size_t eye_vertices) {
+// Runs on the render thread or the worker, one eye each: touches only that eye's state.
+void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
+    const Mat3& R_world_view = job.R_world_view;
+    const Vec3& origin = job.origin;
+    const PlacedCamera& pc = job.pc;
+    const bool outline = job.outline, interpolate = job.interpolate;
+    const double outline_px = job.outline_px;
+    GridSlot& gs = *job.slot;
+    const std::size_t eye_vertices = job.eye_vertices;
+    std::vector<float>& grid_camera = grid_camera_[e];
+    std::vector<std::uint8_t>& grid_regions = grid_regions_[e];
     const EyeState& s = eyes_[e];
     const CameraModel& cam = cameras_[e];
     LensGridFrame& f = grid_frames_[e];
@@ -309,22 +320,22 @@ std::pair<std::size_t, std::size_t> PanoramaRenderer::prepare_eye_grid(int e, co
             // well inside or well outside the newest frame, never across its border.
             const double margin = outline_px + kOutlineMergeMarginPx;
             const double w = cam.intrinsics.width, h = cam.intrinsics.height;
-            grid_camera_.resize(4 * f.vertices.size());
-            grid_regions_.resize(f.vertices.size());
+            grid_camera.resize(4 * f.vertices.size());
+            grid_regions.resize(f.vertices.size());
             for (std::size_t k = 0; k < f.vertices.size(); ++k) {
                 const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(f.vertices[k].uv_g[0], f.vertices[k].uv_g[1]));
                 const auto px = camera_pixel_for_direction(pc, dir, cfg_.sphere_radius_m, s.r2_limit);
-                float* c = &grid_camera_[4 * k];
+                float* c = &grid_camera[4 * k];
                 c[0] = px ? float(px->x()) : 0.0f;
                 c[1] = px ? float(px->y()) : 0.0f;
                 c[2] = px ? 1.0f : 0.0f;
                 c[3] = 0.0f;
                 const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
-                grid_regions_[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
+                grid_regions[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
             }
-            std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera_.data(),
-                        grid_camera_.size() * sizeof(float));
-            regions = grid_regions_.data();
+            std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera.data(),
+                        grid_camera.size() * sizeof(float));
+            regions = grid_regions.data();
         }
         grids_[e].classify(cfg_.atlas, cfg_.lens_grid_max_error_texels, true, f, regions);
         std::memcpy(gs.vertices.mapped() + e * eye_vertices * sizeof(LensGridVertex), f.vertices.data(),
@@ -349,7 +360,7 @@ std::pair<std::size_t, std::size_t> PanoramaRenderer::prepare_eye_grid(int e, co
                            list.begin());
     };
     const std::size_t interp_seen = unseen_from(f.interpolated, false);
-    return {interp_seen, unseen_from(f.direction, true)};
+    job.seen = {interp_seen, unseen_from(f.direction, true)};
 }
 
 void PanoramaRenderer::render(const ViewParams& v) {
@@ -433,9 +444,24 @@ void PanoramaRenderer::render(const ViewParams& v) {
         b.grid[1] = int(e * eye_vertices);
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
 
-        LensGridFrame& f = grid_frames_[e];
-        const auto [interp_seen, dir_seen] =
-            prepare_eye_grid(e, R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, gs, eye_vertices);
+        eye_jobs_[e] = {R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, &gs, eye_vertices, {0, 0}};
+    }
+    // The eyes' grids side by side: the rasteriser's threads are idle until the draws.
+    if (worker_) {
+        worker_->run([this] { prepare_eye_grid(1, eye_jobs_[1]); });
+        try {
+            prepare_eye_grid(0, eye_jobs_[0]);
+        } catch (...) {
+            worker_->wait();
+            throw;
+        }
+        worker_->wait();
+    } else {
+        for (int e = 0; e < 2; ++e) prepare_eye_grid(e, eye_jobs_[e]);
+    }
+    for (int e = 0; e < 2; ++e) {
+        const LensGridFrame& f = grid_frames_[e];
+        const auto [interp_seen, dir_seen] = eye_jobs_[e].seen;
         struct Part {
             const std::vector<std::uint32_t>* list;
             std::size_t first, count;

@@ -21,12 +21,14 @@ namespace {
 const fs::path kAssets = PANOVIEW_TEST_ASSET_DIR;
 
 std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas,
-                                                         bool interpolation = true, bool skip_unseen = true) {
+                                                         bool interpolation = true, bool skip_unseen = true,
+                                                         int grid_threads = 2) {
     const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets / "demo/left.yaml"),
                                           io::load_camera_yaml(kAssets / "demo/right.yaml")};
     auto cfg = GlTest::config(atlas.width, atlas.height);
     cfg.lens_grid_interpolation = interpolation;
     cfg.skip_unseen_cells = skip_unseen;
+    cfg.lens_grid_threads = grid_threads;
     auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets / "hmd" / (hmd + ".json")));
     for (const auto& rec : io::read_frame_index(kAssets / "demo/index.csv")) {
         StampedFrame f;
@@ -132,6 +134,15 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
             EXPECT_GT(skip->stats().grid_cells_unseen, 1000u) << hmd.yaw << " " << hmd.pitch;
         }
     }
+    // The second eye's grid on the worker thread or not: the same picture.
+    auto one_thread = demo_renderer("dk2", {4096, 2048}, true, true, 1);
+    renderer::ViewParams w;
+    w.hmd = {20, 10, 5};
+    w.overlays = renderer::kOverlayFootprint;
+    skip->render(w);
+    one_thread->render(w);
+    EXPECT_EQ(test::compare_rgb(skip->read_output(), one_thread->read_output()).max_abs, 0);
+    EXPECT_EQ(skip->stats().grid_cells_drawn, one_thread->stats().grid_cells_drawn);
     // A cleared atlas: everything unseen; then one frame, and its cells are drawn again.
     skip->clear();
     renderer::ViewParams v;

@@ -53,6 +53,8 @@ struct RendererConfig {
     /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
     /// unseen grid without their lookups: the same picture, cheaper.
     bool skip_unseen_cells = true;
+    /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
+    int lens_grid_threads = 2;
 };
 
 struct ViewParams {
@@ -179,9 +181,19 @@ private:
     };
     const gl::Program& program(const std::string& key);
     void build_lens_grids();
-    std::pair<std::size_t, std::size_t> prepare_eye_grid(int e, const Mat3& R_world_view, const Vec3& origin,
-                                                         const PlacedCamera& pc, bool outline, bool interpolate,
-                                                         double outline_px, GridSlot& gs, std::size_t eye_vertices);
+    /// One eye's lens-grid work for a frame: what render() hands prepare_eye_grid(), and
+    /// what it returns (how many interpolated and direction cells may see content).
+    struct EyeGridJob {
+        Mat3 R_world_view = Mat3::Identity();
+        Vec3 origin = Vec3::Zero();
+        PlacedCamera pc;
+        bool outline = false, interpolate = false;
+        double outline_px = 0;
+        GridSlot* slot = nullptr;
+        std::size_t eye_vertices = 0;
+        std::pair<std::size_t, std::size_t> seen{0, 0};
+    };
+    void prepare_eye_grid(int e, EyeGridJob& job);
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;
@@ -198,8 +210,10 @@ private:
     gl::VertexArray no_attributes_;
     std::vector<LensGrid> grids_;           ///< per eye
     std::array<LensGridFrame, 2> grid_frames_;
-    std::vector<float> grid_camera_;           ///< reused: one eye's per-vertex camera pixels (4 floats each)
-    std::vector<std::uint8_t> grid_regions_;   ///< reused: per vertex, inside / outside / on the outline
+    std::array<std::vector<float>, 2> grid_camera_;          ///< reused, per eye: per-vertex camera pixels (4 floats each)
+    std::array<std::vector<std::uint8_t>, 2> grid_regions_;  ///< reused, per eye: inside / outside / on the outline
+    std::array<EyeGridJob, 2> eye_jobs_;
+    std::unique_ptr<class Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
     int grid_next_ = 0;
     gl::Texture2D hud_;
