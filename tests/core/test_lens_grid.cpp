@@ -67,6 +67,26 @@ double error_texels(const Vec2& exact, const Vec2& got) {
     return std::hypot(wrap_half(exact.x() - got.x()) * kAtlas.width * cos_lat, (exact.y() - got.y()) * kAtlas.height);
 }
 
+// The worst error, any channel, at `samples` random points of random cells of `cells`,
+// each interpolated by `interp` (interpolate or interpolate_direction).
+template <class Interp>
+double worst_sampled_error(const HmdProfile& h, const LensGrid& g, const LensGridFrame& f, Eye eye, const Mat3& R,
+                           const std::vector<std::uint32_t>& cells, int samples, std::mt19937& rng, Interp interp) {
+    if (cells.empty()) return 0;
+    std::uniform_real_distribution<double> u01(0, 1);
+    std::uniform_int_distribution<size_t> pick(0, cells.size() - 1);
+    double worst = 0;
+    for (int n = 0; n < samples; ++n) {
+        const std::uint32_t cell = cells[pick(rng)];
+        const double s = u01(rng), t = u01(rng);
+        const Vec2 px = cell_px(f, cell, g, s, t);
+        for (int ch = 0; ch < 3; ++ch)
+            worst = std::max(worst, error_texels(LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius),
+                                                 interp(f, g, cell, s, t, ch)));
+    }
+    return worst;
+}
+
 struct Stats {
     double max_err = 0, max_err_dir = 0, frac_exact = 0, frac_dir = 0, frac_merged = 0;
     size_t drawn = 0;
@@ -85,8 +105,6 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
     g.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
     Stats st;
     std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u01(0, 1);
-    std::uniform_int_distribution<size_t> pick(0, std::max<size_t>(1, f.interpolated.size()) - 1);
     EXPECT_EQ(covered(f.interpolated) + f.direction.size() + f.exact.size(), size_t(g.cell_count()));
     st.drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
     st.frac_merged = double(covered(f.interpolated) - std::count_if(f.interpolated.begin(), f.interpolated.end(), [](std::uint32_t c) {
@@ -94,25 +112,8 @@ Stats check_view(const HmdProfile& h, const LensGrid& g, Eye eye, const YprDeg& 
                      })) / g.cell_count();
     st.frac_exact = double(f.exact.size()) / g.cell_count();
     st.frac_dir = double(f.direction.size()) / g.cell_count();
-    std::uniform_int_distribution<size_t> pick_dir(0, std::max<size_t>(1, f.direction.size()) - 1);
-    for (int n = 0; n < samples && !f.direction.empty(); ++n) {
-        const std::uint32_t k00 = f.direction[pick_dir(rng)];
-        const double s = u01(rng), t = u01(rng);
-        const Vec2 px = cell_px(f, k00, g, s, t);
-        for (int ch = 0; ch < 3; ++ch) {
-            const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
-            st.max_err_dir = std::max(st.max_err_dir, error_texels(exact, interpolate_direction(f, g, k00, s, t, ch)));
-        }
-    }
-    for (int n = 0; n < samples && !f.interpolated.empty(); ++n) {
-        const std::uint32_t cell = f.interpolated[pick(rng)];
-        const double s = u01(rng), t = u01(rng);
-        const Vec2 px = cell_px(f, cell, g, s, t);
-        for (int ch = 0; ch < 3; ++ch) {
-            const Vec2 exact = LensGrid::exact_uv(h, eye, px, ch, R, kOrigin, kRadius);
-            st.max_err = std::max(st.max_err, error_texels(exact, interpolate(f, g, cell, s, t, ch)));
-        }
-    }
+    st.max_err_dir = worst_sampled_error(h, g, f, eye, R, f.direction, samples, rng, interpolate_direction);
+    st.max_err = worst_sampled_error(h, g, f, eye, R, f.interpolated, samples, rng, interpolate);
     // The check points bound the error well: anywhere inside an interpolated cell, any
     // channel stays within twice the bound (the bound is checked on green at 5 points).
     if (expect) {
@@ -196,7 +197,6 @@ TEST(LensGrid, MergedCellsMeetTheSameBoundWithFewerTriangles) {
     EXPECT_EQ(merged.max_merge_level(), kLensGridMaxMergeLevel);
     LensGridFrame f, f1;
     std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u01(0, 1);
     for (const YprDeg v : {YprDeg{0, 0, 0}, YprDeg{35, 15, -10}, YprDeg{179, 0, 0}, YprDeg{-120, -40, 20}}) {
         const Mat3 R = rotation_from_ypr(v);
         merged.update(R, kOrigin, kRadius, kAtlas, kBound, true, f);
@@ -228,16 +228,7 @@ TEST(LensGrid, MergedCellsMeetTheSameBoundWithFewerTriangles) {
         }
         // Anywhere inside a merged cell, every channel within twice the bound (as for
         // single cells: the bound is checked on green at the check points).
-        double worst = 0;
-        for (int n = 0; n < 4000; ++n) {
-            const std::uint32_t cell = big[std::uniform_int_distribution<size_t>(0, big.size() - 1)(rng)];
-            const double s = u01(rng), t = u01(rng);
-            const Vec2 px = cell_px(f, cell, merged, s, t);
-            for (int ch = 0; ch < 3; ++ch) {
-                const Vec2 exact = LensGrid::exact_uv(h, Eye::Left, px, ch, R, kOrigin, kRadius);
-                worst = std::max(worst, error_texels(exact, interpolate(f, merged, cell, s, t, ch)));
-            }
-        }
+        const double worst = worst_sampled_error(h, merged, f, Eye::Left, R, big, 4000, rng, interpolate);
         EXPECT_LT(worst, 2 * kBound) << v.yaw << " " << v.pitch;
         EXPECT_LE(f.max_interpolated_error_texels, kBound);
         std::printf("view (%4.0f %4.0f %4.0f): %zu cells drawn instead of %zu, merged cells' worst error %.3f texels\n",
