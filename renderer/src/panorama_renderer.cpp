@@ -323,8 +323,8 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
             grid_camera.resize(4 * f.vertices.size());
             grid_regions.resize(f.vertices.size());
             for (std::size_t k = 0; k < f.vertices.size(); ++k) {
-                const Vec3 dir = atlas_direction_from_pixel({1, 1}, Vec2(f.vertices[k].uv_g[0], f.vertices[k].uv_g[1]));
-                const auto px = camera_pixel_for_direction(pc, dir, cfg_.sphere_radius_m, s.r2_limit);
+                const auto px = camera_pixel_for_direction(pc, grids_[e].vertex_direction(int(k)), cfg_.sphere_radius_m,
+                                                           s.r2_limit);
                 float* c = &grid_camera[4 * k];
                 c[0] = px ? float(px->x()) : 0.0f;
                 c[1] = px ? float(px->y()) : 0.0f;

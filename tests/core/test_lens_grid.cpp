@@ -138,6 +138,10 @@ TEST(LensGrid, VerticesCarryTheExactCoordinates) {
     EXPECT_EQ(last.panel_px[1], 1080.f);
     for (size_t k : {size_t(0), size_t(500), f.vertices.size() - 1}) {
         const LensGridVertex& v = f.vertices[k];
+        // Its direction maps to its green coordinates.
+        const Vec2 from_dir = atlas_pixel_from_direction({1, 1}, g.vertex_direction(int(k)));
+        EXPECT_NEAR(wrap_half(from_dir.x() - v.uv_g[0]) * kAtlas.width, 0, 2e-3) << k;
+        EXPECT_NEAR((from_dir.y() - v.uv_g[1]) * kAtlas.height, 0, 2e-3) << k;
         const Vec2 px(v.panel_px[0], v.panel_px[1]);
         for (int ch = 0; ch < 3; ++ch) {
             const float* p = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;

@@ -80,6 +80,12 @@ public:
                 double max_error_texels, bool interpolate, LensGridFrame& out) const;
     /// The first half of update(): `out.vertices` for the view.
     void update_vertices(const Mat3& R_world_view, const Vec3& origin, double radius_m, LensGridFrame& out) const;
+    /// Vertex k's green ray as a unit direction from the panorama sphere's centre, for the
+    /// view update_vertices() last computed (what its atlas coordinates map).
+    Vec3 vertex_direction(int k) const {
+        const float* d = &vertex_dirs_[3 * std::size_t(k)];
+        return {d[0], d[1], d[2]};
+    }
     /// The second half: the cell lists for the view update_vertices() last computed.
     /// `region` (optional, one entry per vertex) names each vertex's region for something
     /// else the pass interpolates across a cell (the footprint outline's camera pixels):
