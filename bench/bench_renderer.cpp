@@ -9,11 +9,16 @@
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
 // performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups,
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
+// PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
@@ -25,7 +30,6 @@
 #include "bandwidth.hpp"
 #include "cpu_peer.hpp"
 
-#include <chrono>
 #include <cstring>
 #include <opencv2/core.hpp>
 
@@ -53,12 +57,16 @@ struct Setup {
         renderer::RendererConfig cfg;
         cfg.atlas = atlas;
         cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
-        if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
-        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
-        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
-        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
-        if (const char* c = std::getenv("PANOVIEW_SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
-        if (const char* c = std::getenv("PANOVIEW_LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
+        {
+            auto env = [&](const char* name) { return std::getenv((std::string("PANOVIEW_") + name).c_str()); };
+            if (const char* b = env("SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
+            if (const char* c = env("LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
+            if (const char* c = env("LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
+            if (const char* c = env("LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
+            if (const char* c = env("SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
+            if (const char* c = env("LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
+            if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
+        }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
             StampedFrame f;

@@ -17,6 +17,16 @@ constexpr int kGroupX = 16, kGroupY = 8;  // splice.comp.glsl local size
 // Camera pixels beyond the outline's width that keep merged lens-grid cells off the newest
 // frame's border (their interpolated camera pixels stay well within this over a cell).
 constexpr double kOutlineMergeMarginPx = 24.0;
+// Where a grid vertex's camera pixel lies against the newest frame's outline, as bits:
+// a cell none of whose pixels can be on the outline has a bit all its corners share.
+// Its pixels interpolate their camera pixel between its corners (a convex combination),
+// so: all corners inside by more than the outline's width stay inside (the distance to
+// the border is concave), all beyond one side stay beyond it (a half-plane), and with
+// every corner unseen no pixel counts as seen.
+constexpr std::uint8_t kOutlineInside = 1, kOutlineBeyondLeft = 2, kOutlineBeyondRight = 4, kOutlineBeyondTop = 8,
+                       kOutlineBeyondBottom = 16, kOutlineUnseen = 32;
+// Beyond the outline's half-width by this much more: the shader interpolates in floats.
+constexpr double kOutlineSlackPx = 1.0;
 constexpr std::int64_t kSlotWaitNs = 200'000'000;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
@@ -307,6 +317,7 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     const std::size_t eye_vertices = job.eye_vertices;
     std::vector<float>& grid_camera = grid_camera_[e];
     std::vector<std::uint8_t>& grid_regions = grid_regions_[e];
+    std::vector<std::uint8_t>& grid_outline = grid_outline_[e];
     const EyeState& s = eyes_[e];
     const CameraModel& cam = cameras_[e];
     LensGridFrame& f = grid_frames_[e];
@@ -320,8 +331,10 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
             // well inside or well outside the newest frame, never across its border.
             const double margin = outline_px + kOutlineMergeMarginPx;
             const double w = cam.intrinsics.width, h = cam.intrinsics.height;
+            const double clear = outline_px + kOutlineSlackPx;
             grid_camera.resize(4 * f.vertices.size());
             grid_regions.resize(f.vertices.size());
+            grid_outline.resize(f.vertices.size());
             for (std::size_t k = 0; k < f.vertices.size(); ++k) {
                 const auto px = camera_pixel_for_direction(pc, grids_[e].vertex_direction(int(k)), cfg_.sphere_radius_m,
                                                            s.r2_limit);
@@ -332,6 +345,15 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
                 c[3] = 0.0f;
                 const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
                 grid_regions[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
+                std::uint8_t bits = kOutlineUnseen;
+                if (px) {
+                    bits = edge > clear ? kOutlineInside : 0;
+                    if (px->x() + 0.5 < -clear) bits |= kOutlineBeyondLeft;
+                    if (w - 0.5 - px->x() < -clear) bits |= kOutlineBeyondRight;
+                    if (px->y() + 0.5 < -clear) bits |= kOutlineBeyondTop;
+                    if (h - 0.5 - px->y() < -clear) bits |= kOutlineBeyondBottom;
+                }
+                grid_outline[k] = bits;
             }
             std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera.data(),
                         grid_camera.size() * sizeof(float));
@@ -361,6 +383,20 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     };
     const std::size_t interp_seen = unseen_from(f.interpolated, false);
     job.seen = {interp_seen, unseen_from(f.direction, true)};
+    // Of the cells that may see content, those that may hold an outline pixel first
+    // (none without a newest frame).
+    job.outline_cells = outline ? interp_seen : 0;
+    if (outline && interpolate && cfg_.outline_only_near_border) {
+        const int stride = grids_[e].stride();
+        job.outline_cells = std::size_t(
+            std::partition(f.interpolated.begin(), f.interpolated.begin() + std::ptrdiff_t(interp_seen),
+                           [&](std::uint32_t c) {
+                               const std::uint32_t k = lens_grid_cell_vertex(c);
+                               const std::uint32_t n = std::uint32_t(lens_grid_cell_span(c)), m = n * std::uint32_t(stride);
+                               return (grid_outline[k] & grid_outline[k + n] & grid_outline[k + m] & grid_outline[k + m + n]) == 0;
+                           }) -
+            f.interpolated.begin());
+    }
 }
 
 void PanoramaRenderer::render(const ViewParams& v) {
@@ -375,9 +411,13 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const gl::Program* direction_prog = nullptr;
     const gl::Program* interp_unseen_prog = nullptr;
     const gl::Program* direction_unseen_prog = nullptr;
+    const gl::Program* interp_plain_prog = nullptr;  // seen cells that cannot hold the outline
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
         interp_prog = &program(stereo_program_key(variant));
+        ProgramVariant plain = variant;
+        plain.footprint = false;
+        interp_plain_prog = &program(stereo_program_key(plain));
         variant.lookup = ProgramVariant::Lookup::Directions;
         direction_prog = &program(stereo_program_key(variant));
         if (cfg_.skip_unseen_cells) {
@@ -403,11 +443,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const gl::Program* prog = nullptr;
         int first = 0, count = 0;
     };
-    std::array<std::array<Batch, 5>, 2> batches{};
+    std::array<std::array<Batch, 6>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
-    stats_.grid_cells_drawn = stats_.grid_cells_unseen = 0;
+    stats_.grid_cells_drawn = stats_.grid_cells_unseen = stats_.grid_cells_outline = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -462,17 +502,19 @@ void PanoramaRenderer::render(const ViewParams& v) {
     for (int e = 0; e < 2; ++e) {
         const LensGridFrame& f = grid_frames_[e];
         const auto [interp_seen, dir_seen] = eye_jobs_[e].seen;
+        const std::size_t interp_outline = eye_jobs_[e].outline_cells;
         struct Part {
             const std::vector<std::uint32_t>* list;
             std::size_t first, count;
             const gl::Program* prog;
         };
-        const Part parts[5] = {{&f.interpolated, 0, interp_seen, interp_prog},
+        const Part parts[6] = {{&f.interpolated, 0, interp_outline, interp_prog},
+                               {&f.interpolated, interp_outline, interp_seen - interp_outline, interp_plain_prog},
                                {&f.interpolated, interp_seen, f.interpolated.size() - interp_seen, interp_unseen_prog},
                                {&f.direction, 0, dir_seen, direction_prog},
                                {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog},
                                {&f.exact, 0, f.exact.size(), &exact_prog}};
-        for (int i = 0; i < 5; ++i) {
+        for (int i = 0; i < 6; ++i) {
             batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
             std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));
             n_cells += parts[i].count;
@@ -486,6 +528,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
         stats_.grid_cells_direction += std::uint32_t(f.direction.size());
         stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated - std::uint32_t(f.direction.size());
         stats_.grid_cells_drawn += std::uint32_t(f.interpolated.size() + f.direction.size() + f.exact.size());
+        if (footprint) stats_.grid_cells_outline += std::uint32_t(f.interpolated.size() + f.direction.size() + f.exact.size() - (interp_seen - interp_outline));
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
@@ -20,15 +21,13 @@ namespace {
 
 const fs::path kAssets = PANOVIEW_TEST_ASSET_DIR;
 
+// The demo's frames spliced into a fresh renderer; `tweak` changes the test config first.
 std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd, AtlasSize atlas,
-                                                         bool interpolation = true, bool skip_unseen = true,
-                                                         int grid_threads = 2) {
+                                                         const std::function<void(renderer::RendererConfig&)>& tweak = {}) {
     const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets / "demo/left.yaml"),
                                           io::load_camera_yaml(kAssets / "demo/right.yaml")};
     auto cfg = GlTest::config(atlas.width, atlas.height);
-    cfg.lens_grid_interpolation = interpolation;
-    cfg.skip_unseen_cells = skip_unseen;
-    cfg.lens_grid_threads = grid_threads;
+    if (tweak) tweak(cfg);
     auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(kAssets / "hmd" / (hmd + ".json")));
     for (const auto& rec : io::read_frame_index(kAssets / "demo/index.csv")) {
         StampedFrame f;
@@ -38,6 +37,9 @@ std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd
     }
     return r;
 }
+
+// Every pixel its own ray (no lens grid): the reference the interpolation is held to.
+void per_pixel(renderer::RendererConfig& c) { c.lens_grid_interpolation = false; }
 
 // llvmpipe is deterministic on one machine; the margin absorbs LLVM/Mesa rounding
 // differences between builds, and is far below any geometric error (a 1 px shift of the
@@ -60,7 +62,7 @@ TEST_F(Golden, DemoDk2Panoramic) {
 // The per-pixel path of the panoramic stereo pass (every pixel its own ray: the reference
 // the lens grid's interpolation is held to); the other panoramic goldens interpolate.
 TEST_F(Golden, DemoDk2PanoramicPerPixel) {
-    auto r = demo_renderer("dk2", {4096, 2048}, false);
+    auto r = demo_renderer("dk2", {4096, 2048}, per_pixel);
     renderer::ViewParams v;
     v.hmd = {10, 5, 0};
     r->render(v);
@@ -74,8 +76,8 @@ TEST_F(Golden, DemoDk2PanoramicPerPixel) {
 // lookup misplaced by at most 0.25 texel changes colours only at sharp edges, and only
 // slightly.
 TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
-    auto fast = demo_renderer("dk2", {4096, 2048}, true);
-    auto exact = demo_renderer("dk2", {4096, 2048}, false);
+    auto fast = demo_renderer("dk2", {4096, 2048});
+    auto exact = demo_renderer("dk2", {4096, 2048}, per_pixel);
     for (const auto& [hmd, overlays] : {std::pair{YprDeg{10, 5, 0}, renderer::kOverlayNone},
                                         std::pair{YprDeg{-25, 12, 8}, renderer::kOverlayAgeTint},
                                         std::pair{YprDeg{5, -8, 0}, renderer::kOverlayFootprint},
@@ -108,8 +110,8 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
     // Cells that look only at atlas no splice has reached draw the unseen grid without
     // their lookups: the picture must be the same to the bit, wherever the operator looks
     // past the robot's reach, with every overlay.
-    auto skip = demo_renderer("dk2", {4096, 2048}, true, true);
-    auto full = demo_renderer("dk2", {4096, 2048}, true, false);
+    auto skip = demo_renderer("dk2", {4096, 2048});
+    auto full = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.skip_unseen_cells = false; });
     using View = std::pair<YprDeg, std::uint32_t>;
     for (const auto& [hmd, overlays] : {View{{10, 5, 0}, renderer::kOverlayFootprint},
                                         View{{70, 20, 0}, renderer::kOverlayAgeTint | renderer::kOverlayFootprint},
@@ -135,7 +137,7 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
         }
     }
     // The second eye's grid on the worker thread or not: the same picture.
-    auto one_thread = demo_renderer("dk2", {4096, 2048}, true, true, 1);
+    auto one_thread = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.lens_grid_threads = 1; });
     renderer::ViewParams w;
     w.hmd = {20, 10, 5};
     w.overlays = renderer::kOverlayFootprint;
@@ -149,6 +151,39 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
     v.hmd = {0, 0, 0};
     skip->render(v);
     EXPECT_EQ(skip->stats().grid_cells_unseen, skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction);
+}
+
+TEST_F(Golden, OutlineOnlyWhereItCanBeKeepsThePicture) {
+    // With the footprint outline, cells that cannot hold an outline pixel (all corners
+    // well inside the newest frame or beyond one of its sides) draw the variant without
+    // it: the picture must be the same to the bit, the frame's border in view or not.
+    auto near = demo_renderer("dk2", {4096, 2048});
+    auto every = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.outline_only_near_border = false; });
+    for (const YprDeg hmd : {YprDeg{10, 5, 0}, YprDeg{-25, 12, 8}, YprDeg{40, -20, -10}, YprDeg{0, 60, 0}, YprDeg{170, 0, 0}}) {
+        renderer::ViewParams v;
+        v.hmd = hmd;
+        v.overlays = renderer::kOverlayFootprint | renderer::kOverlayAgeTint;
+        v.display_time_ns = 1'500'000'000;
+        near->render(v);
+        every->render(v);
+        const test::ImageDiff d = test::compare_rgb(near->read_output(), every->read_output());
+        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
+        EXPECT_EQ(every->stats().grid_cells_outline, every->stats().grid_cells_drawn);
+        EXPECT_LE(near->stats().grid_cells_outline, every->stats().grid_cells_outline);
+        std::printf("view (%g %g %g): %u of %u drawn cells with the outline's variant (%u without this), max difference %d\n",
+                    hmd.yaw, hmd.pitch, hmd.roll, near->stats().grid_cells_outline, near->stats().grid_cells_drawn,
+                    every->stats().grid_cells_outline, d.max_abs);
+    }
+    // Looking at the newest frame, most cells are well inside or outside it.
+    renderer::ViewParams v;
+    v.hmd = {10, 5, 0};
+    v.overlays = renderer::kOverlayFootprint;
+    near->render(v);
+    EXPECT_LT(near->stats().grid_cells_outline * 2, near->stats().grid_cells_drawn);
+    // No outline without the overlay.
+    v.overlays = renderer::kOverlayNone;
+    near->render(v);
+    EXPECT_EQ(near->stats().grid_cells_outline, 0u);
 }
 
 TEST_F(Golden, DemoDk2Direct) {

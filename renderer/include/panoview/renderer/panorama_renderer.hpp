@@ -53,6 +53,10 @@ struct RendererConfig {
     /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
     /// unseen grid without their lookups: the same picture, cheaper.
     bool skip_unseen_cells = true;
+    /// With the footprint outline: interpolated cells whose corners all lie well inside
+    /// the newest frame, or all beyond one of its sides, cannot hold an outline pixel and
+    /// draw the variant without it: the same picture, cheaper.
+    bool outline_only_near_border = true;
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
 };
@@ -83,6 +87,8 @@ struct RendererStats {
     std::uint32_t grid_cells_drawn = 0;
     /// Of the interpolated and direction cells, those drawn without lookups (unseen atlas).
     std::uint32_t grid_cells_unseen = 0;
+    /// Cells drawn with the footprint outline's variant (0 without the outline).
+    std::uint32_t grid_cells_outline = 0;
 };
 
 class PanoramaRenderer {
@@ -191,7 +197,10 @@ private:
         double outline_px = 0;
         GridSlot* slot = nullptr;
         std::size_t eye_vertices = 0;
+        /// Filled in: interpolated and direction cells (from the front of their lists)
+        /// that may see content, and of the former those that may hold the outline.
         std::pair<std::size_t, std::size_t> seen{0, 0};
+        std::size_t outline_cells = 0;
     };
     void prepare_eye_grid(int e, EyeGridJob& job);
 
@@ -212,6 +221,7 @@ private:
     std::array<LensGridFrame, 2> grid_frames_;
     std::array<std::vector<float>, 2> grid_camera_;          ///< reused, per eye: per-vertex camera pixels (4 floats each)
     std::array<std::vector<std::uint8_t>, 2> grid_regions_;  ///< reused, per eye: inside / outside / on the outline
+    std::array<std::vector<std::uint8_t>, 2> grid_outline_;  ///< reused, per eye: kOutline* bits per vertex
     std::array<EyeGridJob, 2> eye_jobs_;
     std::unique_ptr<class Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
