@@ -112,9 +112,18 @@ ReplayResult replay(const io::Recording& rec, renderer::PanoramaRenderer& r, con
     std::vector<const io::FrameRecord*> order;
     for (const auto& f : rec.frames)
         if (!by_schedule || f.display_index >= 0) order.push_back(&f);
-    if (by_schedule)
+    if (by_schedule) {
         std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->display_index < b->display_index; });
-    else
+        // The index lists each display frame's splices in the order they ran; the
+        // compositor splices the last pushed first (newest first), so push them reversed.
+        // The order shows where a newer frame's feathered edge composites over older
+        // content.
+        for (auto it = order.begin(); it != order.end();) {
+            const auto end = std::find_if(it, order.end(), [&](auto* f) { return f->display_index != (*it)->display_index; });
+            std::reverse(it, end);
+            it = end;
+        }
+    } else
         std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return arrival(*a) < arrival(*b); });
 
     net::JpegCodec codec;
@@ -128,8 +137,7 @@ ReplayResult replay(const io::Recording& rec, renderer::PanoramaRenderer& r, con
         auto due = [&](const io::FrameRecord& f) {
             return by_schedule ? f.display_index <= std::int64_t(k.index) : arrival(f) <= k.t;
         };
-        // Newest-first splicing would reorder equal-time frames; push in recorded order
-        // and let the compositor take them all.
+        // Push in the order above and let the compositor take them all.
         for (; next < order.size() && due(*order[next]); ++next) {
             try {
                 const auto& f = *order[next];
