@@ -10,7 +10,8 @@
 // performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups,
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
 // PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant;
-// PANOVIEW_SHADER_BACKEND=glsl|spirv.
+// PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
+// (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -50,15 +51,17 @@ struct Setup {
     std::vector<StampedFrame> frames;
     std::unique_ptr<renderer::PanoramaRenderer> r;
 
-    explicit Setup(const std::string& hmd = "dk2", AtlasSize atlas = {4096, 2048}) {
+    // `b_side`: the PANOVIEW_B_* settings over the PANOVIEW_* ones (BM_PairedAB's side B).
+    explicit Setup(const std::string& hmd = "dk2", AtlasSize atlas = {4096, 2048}, bool b_side = false) {
         // Headsets beyond the DK2 are benchmark stand-ins (bench/profiles/, see their "source").
         const std::string profile = hmd == "dk2" ? kAssets + "/hmd/dk2.json" : std::string(PANOVIEW_BENCH_PROFILE_DIR) + "/" + hmd + ".json";
         context();
         renderer::RendererConfig cfg;
         cfg.atlas = atlas;
         cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
-        {
-            auto env = [&](const char* name) { return std::getenv((std::string("PANOVIEW_") + name).c_str()); };
+        for (const std::string prefix : {"PANOVIEW_", "PANOVIEW_B_"}) {
+            if (prefix == "PANOVIEW_B_" && !b_side) break;
+            auto env = [&](const char* name) { return std::getenv((prefix + name).c_str()); };
             if (const char* b = env("SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
             if (const char* c = env("LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
             if (const char* c = env("LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
@@ -200,6 +203,50 @@ void BM_StereoPassAtlasSize(benchmark::State& st) {
     stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
 }
 BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Two settings side by side in one process, for this project's VMs (whose speed drifts
+// by up to 15 % within an hour, more than most changes are worth): renderers A (the
+// PANOVIEW_* settings) and B (PANOVIEW_B_* over those) draw alternate frames of the same
+// turning view, A-B then B-A, so drift reaches both alike. Reports each side's median
+// frame and the median of the paired differences (B - A). Args: pitch, overlays.
+// PANOVIEW_B_OUTLINE_NEAR_BORDER=0 build/bench/panoview_bench --benchmark_filter=BM_PairedAB
+void BM_PairedAB(benchmark::State& st) {
+    Setup a("dk2"), b("dk2", {4096, 2048}, true);
+    for (const auto& f : a.frames) {
+        a.r->splice(f);
+        b.r->splice(f);
+    }
+    renderer::ViewParams v;
+    v.overlays = std::uint32_t(st.range(1));
+    std::array<std::vector<double>, 2> ms;
+    double yaw = 0;
+    for (auto _ : st) {
+        v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), double(st.range(0)), 0};
+        const bool b_first = ms[0].size() % 2 == 1;
+        for (int k = 0; k < 2; ++k) {
+            const int side = (k == 0) == b_first ? 1 : 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            (side ? b : a).r->render(v);
+            gl::finish();
+            ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    std::vector<double> diff(ms[0].size());
+    for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = ms[1][i] - ms[0][i];
+    auto median = [](std::vector<double> x) {
+        std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
+        return x.empty() ? 0.0 : x[x.size() / 2];
+    };
+    st.counters["A_ms"] = median(ms[0]);
+    st.counters["B_ms"] = median(ms[1]);
+    st.counters["B-A_ms"] = median(diff);
+}
+BENCHMARK(BM_PairedAB)
+    ->Args({5, renderer::kOverlayNone})
+    ->Args({5, renderer::kOverlayFootprint})
+    ->Iterations(200)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The stereo pass per headset.
 void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {

@@ -7,7 +7,9 @@
 #   scripts/bench-ab.sh 'PANOVIEW_LENS_GRID_MERGE=0' 'PANOVIEW_LENS_GRID_MERGE=2' 'BM_StereoPassHeadset' [rounds]
 # A side is a space-separated list of VAR=value (or '-' for the defaults); the settings the
 # benchmarks read are listed at the top of bench/bench_renderer.cpp. Build first
-# (scripts/build.sh); nothing else should run on the machine meanwhile.
+# (scripts/build.sh); nothing else should run on the machine meanwhile. For two renderer
+# settings in one build, BM_PairedAB (bench/bench_renderer.cpp) alternates frames in one
+# process and resolves differences this script cannot (about 0.2 ms, DK2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -lt 3 ]; then
