@@ -9,7 +9,8 @@
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
 // performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups,
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
-// PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant;
+// PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant,
+// PANOVIEW_WARM_UP_PROGRAMS=0 leaves the programs' first draws to the frames;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
@@ -69,6 +70,7 @@ struct Setup {
             if (const char* c = env("SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
             if (const char* c = env("LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
             if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
+            if (const char* c = env("WARM_UP_PROGRAMS")) cfg.warm_up_programs = std::atoi(c) != 0;
         }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {

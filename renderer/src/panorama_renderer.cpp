@@ -135,15 +135,64 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     eye_ubo_staging_.assign(2 * eye_ubo_stride_, 0);
     set_hmd(hmd_);
     clear();
-    // Build the programs now: a broken shader is reported at start, not at first use.
+    build_programs();
+}
+
+void PanoramaRenderer::build_programs() {
+    // Every variant now: a broken shader is reported at start, and no program is built
+    // in the display loop when the operator switches an overlay or the mode.
     program(splice_program_key());
+    std::vector<std::string> stereo;
     using Lookup = ProgramVariant::Lookup;
-    for (Lookup l : {Lookup::PerPixel, Lookup::Coordinates, Lookup::Directions})
-        program(stereo_program_key({false, hmd_.has_aberration(), false, false, l}));
-    if (cfg_.skip_unseen_cells)
-        for (Lookup l : {Lookup::Coordinates, Lookup::Directions})
-            program(stereo_program_key({false, hmd_.has_aberration(), false, false, l, true}));
-    program(stereo_program_key({true, hmd_.has_aberration(), false, false}));
+    const bool chromatic = hmd_.has_aberration();
+    for (int overlays = 0; overlays < 4; ++overlays) {
+        const bool footprint = overlays & kOverlayFootprint, age = overlays & kOverlayAgeTint;
+        for (Lookup l : {Lookup::PerPixel, Lookup::Coordinates, Lookup::Directions}) {
+            if (l != Lookup::PerPixel && !cfg_.lens_grid_interpolation) continue;
+            stereo.push_back(stereo_program_key({false, chromatic, footprint, age, l}));
+            if (l != Lookup::PerPixel && cfg_.skip_unseen_cells)
+                stereo.push_back(stereo_program_key({false, chromatic, footprint, age, l, true}));
+        }
+        if (!age) stereo.push_back(stereo_program_key({true, chromatic, footprint, false}));
+    }
+    for (const std::string& k : stereo) program(k);
+    program("hud");
+    if (!cfg_.warm_up_programs) return;
+
+    // Drivers compile a program's code at its first draw (llvmpipe JITs it for the draw's
+    // state): draw each once as render() will, with an empty scissor and a zeroed pass
+    // block and cell, so nothing reaches the output.
+    const GridSlot& gs = grid_slots_[0];
+    std::memset(gs.cells.mapped(), 0, sizeof(std::uint32_t));
+    std::memset(gs.vertices.mapped(), 0, sizeof(LensGridVertex));
+    const std::vector<std::uint8_t> zeros(eye_ubo_stride_, 0);
+    eye_ubo_.write(0, zeros.data(), zeros.size());
+    const EyeState& s = eyes_[0];
+    output_fb_.bind();
+    gl::viewport(0, 0, hmd_.eye_width_px, hmd_.eye_height_px);
+    gl::scissor(true, 0, 0, 0, 0);
+    eye_ubo_.bind_uniform_range(1, 0, sizeof(EyePassBlock));
+    s.atlas_color.bind_sampler(0);
+    s.atlas_stamp.bind_sampler(1);
+    s.slots[0].texture.bind_sampler(2);
+    gs.vertices.bind_storage(2);
+    gs.cells.bind_storage(3);
+    gs.camera.bind_storage(4);
+    for (const std::string& k : stereo) {
+        program(k).use();
+        no_attributes_.draw_triangles(0, 3);
+    }
+    const gl::Program& hud_prog = program("hud");
+    hud_prog.use();
+    s.slots[0].texture.bind_sampler(0);  // an RGBA8 stand-in for the HUD's texture
+    hud_ubo_.bind_uniform(3);
+    gl::blend_alpha(true);
+    no_attributes_.draw_triangles(3);
+    gl::blend_alpha(false);
+    gl::scissor(false);
+    gl::Framebuffer::bind_default();
+    gl::flush();
+    gl::check("renderer: warming up the programs");
 }
 
 PanoramaRenderer::~PanoramaRenderer() = default;
@@ -156,6 +205,7 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
         output_fb_ = gl::Framebuffer(output_);
     }
     build_lens_grids();
+    if (!programs_.empty()) build_programs();  // after construction: the new HMD's variants
 }
 
 void PanoramaRenderer::build_lens_grids() {
@@ -185,12 +235,15 @@ void PanoramaRenderer::clear() {
 const gl::Program& PanoramaRenderer::program(const std::string& key) {
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
-    return programs_.emplace(key, compiler_.build(program_sources(key))).first->second;
+    gl::Program built = compiler_.build(program_sources(key));
+    ++stats_.programs_built;
+    return programs_.emplace(key, std::move(built)).first->second;
 }
 
 void PanoramaRenderer::reload_shaders() {
     std::map<std::string, gl::Program> fresh;
     for (const auto& [key, prog] : programs_) fresh.emplace(key, compiler_.build(program_sources(key)));
+    stats_.programs_built += std::uint32_t(fresh.size());
     programs_ = std::move(fresh);  // only when every program built
 }
 

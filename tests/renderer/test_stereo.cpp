@@ -181,6 +181,47 @@ TEST_F(Stereo, StatusPanelIsDrawnOverBothEyesAndRemovable) {
     EXPECT_THROW(r.set_hud(Image(4, 4, PixelFormat::Bgr8)), std::exception);
 }
 
+// Every program is built (and, warmed up, drawn once hidden) at start: switching overlays,
+// modes and the status panel in the display loop builds nothing, and the warm-up draws
+// leave nothing behind (state that would change a later frame).
+TEST_F(Stereo, EveryProgramIsReadyAtStartAndTheWarmUpLeavesNothingBehind) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    Image panel(64, 16, PixelFormat::Rgba8);
+    for (size_t i = 3; i < panel.pixels.size(); i += 4) panel.pixels[i] = 200;
+    // The same frames and views through a renderer built with and one without the
+    // warm-up; the second is built after the first has drawn (one GL context: state the
+    // warm-up left behind would reach both if they were built together).
+    auto run = [&](bool warm_up, std::uint32_t* built_at_start) {
+        auto cfg = config(1024, 512);
+        cfg.warm_up_programs = warm_up;
+        renderer::PanoramaRenderer r(cfg, cams, dk2());
+        *built_at_start = r.stats().programs_built;
+        r.splice(frame(Eye::Left, 1'000'000, {0, 0, 0}, test::marker_frame(640, 480, {320, 240}, 3)));
+        r.splice(frame(Eye::Right, 1'000'000, {0, 0, 0}, test::marker_frame(640, 480, {320, 240}, 3)));
+        std::vector<Image> out;
+        for (int i = 0; i < 10; ++i) {
+            renderer::ViewParams v;
+            v.hmd = {double(i) - 5, 2, 0};
+            v.overlays = std::uint32_t(i % 4);
+            v.mode = i == 8 ? renderer::ViewMode::Direct : renderer::ViewMode::Panoramic;
+            v.display_time_ns = 2'000'000;
+            if (i == 5) r.set_hud(panel);
+            r.render(v);
+            out.push_back(r.read_output());
+        }
+        // Nothing was built in the loop.
+        EXPECT_EQ(r.stats().programs_built, *built_at_start);
+        return out;
+    };
+    std::uint32_t built_cold = 0, built_warm = 0;
+    const std::vector<Image> cold = run(false, &built_cold);
+    const std::vector<Image> warm = run(true, &built_warm);
+    EXPECT_GT(built_cold, 20u);  // 4 overlay sets x (per pixel, 2 lookups x seen/unseen), direct, splice, HUD
+    EXPECT_EQ(built_warm, built_cold);
+    for (std::size_t i = 0; i < cold.size(); ++i)
+        EXPECT_EQ(test::compare_rgb(warm[i], cold[i]).max_abs, 0) << i;
+}
+
 // No growth: frames, renders and read-backs reuse the renderer's GL storage, and
 // destroying it gives every byte back.
 TEST_F(Stereo, GlStorageIsFixedWhileRunningAndReleased) {

@@ -26,6 +26,7 @@ public:
         c.atlas = {atlas_w, atlas_h};
         c.sphere_radius_m = radius;
         c.shader_dir = PANOVIEW_TEST_SHADER_DIR;
+        c.warm_up_programs = false;  // ~0.15 s per renderer; tested on its own (test_stereo)
         return c;
     }
 

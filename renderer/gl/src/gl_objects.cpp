@@ -553,6 +553,14 @@ int uniform_buffer_offset_alignment() {
     return std::max(a, 16);
 }
 void viewport(int x, int y, int w, int h) { glViewport(x, y, w, h); }
+void scissor(bool on, int x, int y, int w, int h) {
+    if (!on) {
+        glDisable(GL_SCISSOR_TEST);
+        return;
+    }
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x, y, w, h);
+}
 void clear_color_depth(float r, float g, float b, float a) {
     glClearColor(r, g, b, a);
     glClearDepthf(1.0f);

@@ -59,6 +59,11 @@ struct RendererConfig {
     bool outline_only_near_border = true;
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
+    /// Draw every program once at start, hidden, so that the driver compiles each one's
+    /// code then (llvmpipe: 40-110 ms per program at its first draw) and not in the
+    /// display loop when an overlay or mode is switched on. Off in tests that build many
+    /// renderers.
+    bool warm_up_programs = true;
 };
 
 struct ViewParams {
@@ -89,6 +94,8 @@ struct RendererStats {
     std::uint32_t grid_cells_unseen = 0;
     /// Cells drawn with the footprint outline's variant (0 without the outline).
     std::uint32_t grid_cells_outline = 0;
+    /// Programs built so far (all of them at start; more only after set_hmd or a reload).
+    std::uint32_t programs_built = 0;
 };
 
 class PanoramaRenderer {
@@ -203,6 +210,9 @@ private:
         std::size_t outline_cells = 0;
     };
     void prepare_eye_grid(int e, EyeGridJob& job);
+    /// Every program this renderer may draw with the current HMD, built (and drawn once,
+    /// hidden, with cfg.warm_up_programs).
+    void build_programs();
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;

@@ -299,6 +299,8 @@ private:
 /// GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT of the current context.
 int uniform_buffer_offset_alignment();
 void viewport(int x, int y, int w, int h);
+/// Scissor test to the rectangle (GL window coordinates), or off.
+void scissor(bool on, int x = 0, int y = 0, int w = 0, int h = 0);
 void clear_color(float r, float g, float b, float a);
 void clear_color_depth(float r, float g, float b, float a);
 void depth_test(bool on);
