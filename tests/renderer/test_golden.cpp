@@ -41,6 +41,18 @@ std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd
 // Every pixel its own ray (no lens grid): the reference the interpolation is held to.
 void per_pixel(renderer::RendererConfig& c) { c.lens_grid_interpolation = false; }
 
+// One view (hmd, overlays) through two renderers; the difference of their pictures.
+test::ImageDiff render_both(renderer::PanoramaRenderer& a, renderer::PanoramaRenderer& b, const YprDeg& hmd,
+                            std::uint32_t overlays) {
+    renderer::ViewParams v;
+    v.hmd = hmd;
+    v.overlays = overlays;
+    v.display_time_ns = 1'500'000'000;
+    a.render(v);
+    b.render(v);
+    return test::compare_rgb(a.read_output(), b.read_output());
+}
+
 // llvmpipe is deterministic on one machine; the margin absorbs LLVM/Mesa rounding
 // differences between builds, and is far below any geometric error (a 1 px shift of the
 // demo's edges costs > 10 dB).
@@ -83,18 +95,12 @@ TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
                                         std::pair{YprDeg{5, -8, 0}, renderer::kOverlayFootprint},
                                         std::pair{YprDeg{150, 0, 0}, renderer::kOverlayNone},
                                         std::pair{YprDeg{0, 80, 0}, renderer::kOverlayNone}}) {
-        renderer::ViewParams v;
-        v.hmd = hmd;
-        v.overlays = overlays;
-        v.display_time_ns = 1'500'000'000;
-        fast->render(v);
-        exact->render(v);
+        const test::ImageDiff d = render_both(*fast, *exact, hmd, overlays);
         EXPECT_GT(fast->stats().grid_cells_interpolated, 0u);
         EXPECT_EQ(exact->stats().grid_cells_interpolated + exact->stats().grid_cells_direction, 0u);
         if (hmd.pitch > 60) {
             EXPECT_GT(fast->stats().grid_cells_direction, fast->stats().grid_cells_interpolated);
         }
-        const test::ImageDiff d = test::compare_rgb(fast->read_output(), exact->read_output());
         EXPECT_GE(d.psnr_db, 40.0) << hmd.yaw << " " << hmd.pitch;
         EXPECT_LT(d.mean, 0.3) << hmd.yaw << " " << hmd.pitch;
         const auto& st = fast->stats();
@@ -118,14 +124,8 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
                                         View{{180, 0, 0}, renderer::kOverlayNone},
                                         View{{-20, 75, 10}, renderer::kOverlayFootprint},
                                         View{{30, -88, 0}, renderer::kOverlayAgeTint}}) {
-        renderer::ViewParams v;
-        v.hmd = hmd;
-        v.overlays = overlays;
-        v.display_time_ns = 1'500'000'000;
-        skip->render(v);
-        full->render(v);
+        const test::ImageDiff d = render_both(*skip, *full, hmd, overlays);
         EXPECT_EQ(full->stats().grid_cells_unseen, 0u);
-        const test::ImageDiff d = test::compare_rgb(skip->read_output(), full->read_output());
         EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
         std::printf("view (%g %g %g): %u of %u grid cells unseen, max difference %d\n", hmd.yaw, hmd.pitch, hmd.roll,
                     skip->stats().grid_cells_unseen,
@@ -138,12 +138,7 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
     }
     // The second eye's grid on the worker thread or not: the same picture.
     auto one_thread = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.lens_grid_threads = 1; });
-    renderer::ViewParams w;
-    w.hmd = {20, 10, 5};
-    w.overlays = renderer::kOverlayFootprint;
-    skip->render(w);
-    one_thread->render(w);
-    EXPECT_EQ(test::compare_rgb(skip->read_output(), one_thread->read_output()).max_abs, 0);
+    EXPECT_EQ(render_both(*skip, *one_thread, {20, 10, 5}, renderer::kOverlayFootprint).max_abs, 0);
     EXPECT_EQ(skip->stats().grid_cells_drawn, one_thread->stats().grid_cells_drawn);
     // A cleared atlas: everything unseen; then one frame, and its cells are drawn again.
     skip->clear();
@@ -160,13 +155,7 @@ TEST_F(Golden, OutlineOnlyWhereItCanBeKeepsThePicture) {
     auto near = demo_renderer("dk2", {4096, 2048});
     auto every = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.outline_only_near_border = false; });
     for (const YprDeg hmd : {YprDeg{10, 5, 0}, YprDeg{-25, 12, 8}, YprDeg{40, -20, -10}, YprDeg{0, 60, 0}, YprDeg{170, 0, 0}}) {
-        renderer::ViewParams v;
-        v.hmd = hmd;
-        v.overlays = renderer::kOverlayFootprint | renderer::kOverlayAgeTint;
-        v.display_time_ns = 1'500'000'000;
-        near->render(v);
-        every->render(v);
-        const test::ImageDiff d = test::compare_rgb(near->read_output(), every->read_output());
+        const test::ImageDiff d = render_both(*near, *every, hmd, renderer::kOverlayFootprint | renderer::kOverlayAgeTint);
         EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
         EXPECT_EQ(every->stats().grid_cells_outline, every->stats().grid_cells_drawn);
         EXPECT_LE(near->stats().grid_cells_outline, every->stats().grid_cells_outline);
