@@ -143,18 +143,8 @@ void PanoramaRenderer::build_programs() {
     // in the display loop when the operator switches an overlay or the mode.
     program(splice_program_key());
     std::vector<std::string> stereo;
-    using Lookup = ProgramVariant::Lookup;
-    const bool chromatic = hmd_.has_aberration();
-    for (int overlays = 0; overlays < 4; ++overlays) {
-        const bool footprint = overlays & kOverlayFootprint, age = overlays & kOverlayAgeTint;
-        for (Lookup l : {Lookup::PerPixel, Lookup::Coordinates, Lookup::Directions}) {
-            if (l != Lookup::PerPixel && !cfg_.lens_grid_interpolation) continue;
-            stereo.push_back(stereo_program_key({false, chromatic, footprint, age, l}));
-            if (l != Lookup::PerPixel && cfg_.skip_unseen_cells)
-                stereo.push_back(stereo_program_key({false, chromatic, footprint, age, l, true}));
-        }
-        if (!age) stereo.push_back(stereo_program_key({true, chromatic, footprint, false}));
-    }
+    for (const ProgramVariant& v : stereo_variants(hmd_.has_aberration(), cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells))
+        stereo.push_back(stereo_program_key(v));
     for (const std::string& k : stereo) program(k);
     program("hud");
     if (!cfg_.warm_up_programs) return;

@@ -32,19 +32,26 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     throw Error("programs", "unknown program '" + key + "'");
 }
 
+std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells) {
+    using L = ProgramVariant::Lookup;
+    std::vector<ProgramVariant> out;
+    for (int overlays = 0; overlays < 4; ++overlays) {
+        const bool footprint = overlays & 1, age = overlays & 2;
+        for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
+            if (lookup != L::PerPixel && !interpolation) continue;
+            out.push_back({false, chromatic, footprint, age, lookup});
+            if (lookup != L::PerPixel && unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
+        }
+        // Direct mode has no age tint, lookups or unseen cells.
+        if (!age) out.push_back({true, chromatic, footprint, false});
+    }
+    return out;
+}
+
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
-    using L = ProgramVariant::Lookup;
-    for (int bits = 0; bits < 16; ++bits)
-        for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
-            for (bool unseen : {false, true}) {
-                const ProgramVariant v{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), lookup, unseen};
-                // The same program as without:
-                if (v.direct && (v.age_tint || lookup != L::PerPixel || unseen)) continue;
-                if (unseen && lookup == L::PerPixel) continue;
-                keys.push_back(stereo_program_key(v));
-            }
-        }
+    for (bool chromatic : {false, true})
+        for (const ProgramVariant& v : stereo_variants(chromatic, true, true)) keys.push_back(stereo_program_key(v));
     return keys;
 }
 

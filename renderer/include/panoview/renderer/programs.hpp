@@ -28,6 +28,9 @@ std::string splice_program_key();
 std::string stereo_program_key(const ProgramVariant& v);
 /// Stages of a program by key; throws panoview::Error for an unknown key.
 std::vector<gl::ShaderSource> program_sources(const std::string& key);
+/// Every distinct stereo variant for a panel with or without chromatic aberration, with
+/// the lens grid's variants when it interpolates and the unseen-cell ones when skipped.
+std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells);
 std::vector<std::string> all_program_keys();
 
 }  // namespace panoview::renderer
