@@ -59,10 +59,10 @@ struct RendererConfig {
     bool outline_only_near_border = true;
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
-    /// Draw every program once at start, hidden, so that the driver compiles each one's
-    /// code then (llvmpipe: 40-110 ms per program at its first draw) and not in the
-    /// display loop when an overlay or mode is switched on. Off in tests that build many
-    /// renderers.
+    /// Every program is built at start (a driver compiles most of it then); this also
+    /// draws each once, hidden, for what a driver compiles only at a program's first draw
+    /// with that draw's state (llvmpipe: the first frame 37 -> 10.5 ms), so that nothing
+    /// compiles in the display loop. Off in tests that build many renderers.
     bool warm_up_programs = true;
 };
 
