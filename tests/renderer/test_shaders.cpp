@@ -70,6 +70,28 @@ TEST_F(Shaders, CompileErrorsNameFileAndLine) {
     }
 }
 
+// Compiled SPIR-V is reused within the process (every renderer builds the same programs)
+// only while every file its compile read still reads the same.
+TEST_F(Shaders, SpirvIsReusedOnlyWhileEveryFileReadsTheSame) {
+    const fs::path dir = copy_shaders("spirv_reuse");
+    const gl::ShaderSource splice = renderer::program_sources("splice").front();
+    gl::ShaderCompiler a(dir, gl::ShaderBackend::Spirv);
+    const std::vector<std::uint32_t> first = a.compile_spirv(splice);
+    // A second compiler (a second renderer) gets the same words and still learns every file
+    // behind them, which hot reload watches.
+    gl::ShaderCompiler b(dir, gl::ShaderBackend::Spirv);
+    EXPECT_EQ(b.compile_spirv(splice), first);
+    EXPECT_EQ(b.files_read(), a.files_read());
+    EXPECT_GT(b.files_read().size(), 3u);
+    // An edit to an include compiles again; a broken one is an error, not the old words.
+    replace_in(dir / "include/camera_model.inc.glsl", "float r2 = dot(p, p);", "float r2 = dot(p, p) * 1.0001;");
+    EXPECT_NE(b.compile_spirv(splice), first);
+    replace_in(dir / "include/camera_model.inc.glsl", "* 1.0001;", "* undefined_thing;");
+    EXPECT_THROW(b.compile_spirv(splice), Error);
+    replace_in(dir / "include/camera_model.inc.glsl", " * undefined_thing;", ";");
+    EXPECT_EQ(gl::ShaderCompiler(dir, gl::ShaderBackend::Spirv).compile_spirv(splice), first);
+}
+
 TEST_F(Shaders, MissingFilesAreClearErrors) {
     const fs::path dir = copy_shaders("missing_include");
     replace_in(dir / "splice.comp.glsl", "#include \"stamp.inc.glsl\"", "#include \"no_such.inc.glsl\"");

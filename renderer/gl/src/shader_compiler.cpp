@@ -42,7 +42,8 @@ struct IncludeResult : shaderc_include_result {
 // and its include/ folder; records every file it reads for hot reload.
 class Includer : public shaderc::CompileOptions::IncluderInterface {
 public:
-    Includer(fs::path dir, std::set<fs::path>* read, std::mutex* mu) : dir_(std::move(dir)), read_(read), mu_(mu) {}
+    Includer(fs::path dir, std::set<fs::path>* read, std::mutex* mu, std::vector<std::pair<fs::path, std::string>>* used)
+        : dir_(std::move(dir)), read_(read), mu_(mu), used_(used) {}
 
     shaderc_include_result* GetInclude(const char* requested, shaderc_include_type, const char* requesting,
                                        size_t) override {
@@ -56,8 +57,10 @@ public:
                 ss << in.rdbuf();
                 r->content_str = ss.str();
                 r->name_str = fs::relative(cand, dir_).lexically_normal().string();
+                const fs::path canonical = fs::weakly_canonical(cand);
                 std::lock_guard<std::mutex> lk(*mu_);
-                read_->insert(fs::weakly_canonical(cand));
+                read_->insert(canonical);
+                if (used_) used_->emplace_back(canonical, r->content_str);
                 break;
             }
         }
@@ -76,7 +79,30 @@ private:
     fs::path dir_;
     std::set<fs::path>* read_;
     std::mutex* mu_;
+    std::vector<std::pair<fs::path, std::string>>* used_;
 };
+
+// SPIR-V already compiled in this process (every renderer builds the same two dozen
+// programs; tests build many renderers), keyed by file, stage and defines. An entry holds
+// the contents of every file that compile read and is used only while all of them still
+// read the same, so an edit (hot reload) compiles again.
+struct SpirvCacheEntry {
+    std::vector<std::pair<fs::path, std::string>> files;
+    std::vector<std::uint32_t> spirv;
+};
+std::mutex g_cache_mu;
+std::map<std::string, SpirvCacheEntry> g_cache;
+
+bool unchanged(const std::vector<std::pair<fs::path, std::string>>& files) {
+    for (const auto& [path, content] : files) {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) return false;
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        if (ss.str() != content) return false;
+    }
+    return true;
+}
 
 }  // namespace
 
@@ -85,7 +111,8 @@ struct ShaderCompiler::Impl {
     mutable std::set<fs::path> read;
     mutable std::mutex mu;
 
-    shaderc::CompileOptions options(const fs::path& dir, const ShaderSource& src) const {
+    shaderc::CompileOptions options(const fs::path& dir, const ShaderSource& src,
+                                    std::vector<std::pair<fs::path, std::string>>* used = nullptr) const {
         shaderc::CompileOptions o;
         o.SetTargetEnvironment(shaderc_target_env_opengl, shaderc_env_version_opengl_4_5);
         o.SetSourceLanguage(shaderc_source_language_glsl);
@@ -94,7 +121,7 @@ struct ShaderCompiler::Impl {
         // No SetGenerateDebugInfo(): Mesa 22.3 rejects SPIR-V carrying debug info
         // (glSpecializeShaderARB fails with GL_INVALID_VALUE and an empty log; measured).
         for (const auto& [k, v] : src.defines) o.AddMacroDefinition(k, v);
-        o.SetIncluder(std::make_unique<Includer>(dir, &read, &mu));
+        o.SetIncluder(std::make_unique<Includer>(dir, &read, &mu, used));
         return o;
     }
 };
@@ -118,19 +145,35 @@ ShaderCompiler::~ShaderCompiler() { delete impl_; }
 std::vector<std::uint32_t> ShaderCompiler::compile_spirv(const ShaderSource& src) const {
     const fs::path path = dir_ / src.file;
     const std::string text = read_text(path, "shader " + src.file);
+    const fs::path canonical = fs::weakly_canonical(path);
     {
         std::lock_guard<std::mutex> lk(impl_->mu);
-        impl_->read.insert(fs::weakly_canonical(path));
+        impl_->read.insert(canonical);
     }
+    std::string key = canonical.string() + '\n' + std::to_string(int(src.stage));
+    for (const auto& [k, v] : src.defines) key += '\n' + k + '=' + v;
+    {
+        std::lock_guard<std::mutex> lk(g_cache_mu);
+        const auto it = g_cache.find(key);
+        if (it != g_cache.end() && it->second.files.front().second == text && unchanged(it->second.files)) {
+            std::lock_guard<std::mutex> lk2(impl_->mu);
+            for (const auto& f : it->second.files) impl_->read.insert(f.first);  // hot reload watches them too
+            return it->second.spirv;
+        }
+    }
+    SpirvCacheEntry entry;
+    entry.files.emplace_back(canonical, text);
     auto res = impl_->compiler.CompileGlslToSpv(text, kind_of(src.stage), src.file.c_str(), "main",
-                                                impl_->options(dir_, src));
+                                                impl_->options(dir_, src, &entry.files));
     if (res.GetCompilationStatus() != shaderc_compilation_status_success) {
         // shaderc's messages already read "file:line: error: ..."; keep them whole.
         std::string msg = res.GetErrorMessage();
         while (!msg.empty() && msg.back() == '\n') msg.pop_back();
         throw Error("shader " + src.file, "compile failed:\n" + msg);
     }
-    return {res.cbegin(), res.cend()};
+    entry.spirv.assign(res.cbegin(), res.cend());
+    std::lock_guard<std::mutex> lk(g_cache_mu);
+    return (g_cache[key] = std::move(entry)).spirv;
 }
 
 Program::Stage ShaderCompiler::compile(const ShaderSource& src) const {
