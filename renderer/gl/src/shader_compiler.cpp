@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -17,12 +18,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& p, const std::string& where) {
+std::optional<std::string> try_read(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
-    if (!in) throw Error(where, "cannot read shader file " + p.string());
+    if (!in) return std::nullopt;
     std::ostringstream ss;
     ss << in.rdbuf();
     return ss.str();
+}
+
+std::string read_text(const fs::path& p, const std::string& where) {
+    auto text = try_read(p);
+    if (!text) throw Error(where, "cannot read shader file " + p.string());
+    return std::move(*text);
 }
 
 shaderc_shader_kind kind_of(ShaderStage s) {
@@ -52,10 +59,7 @@ public:
         for (const fs::path& cand : {dir_ / from / requested, dir_ / requested, dir_ / "include" / requested}) {
             std::error_code ec;
             if (fs::is_regular_file(cand, ec)) {
-                std::ifstream in(cand, std::ios::binary);
-                std::ostringstream ss;
-                ss << in.rdbuf();
-                r->content_str = ss.str();
+                r->content_str = try_read(cand).value_or("");
                 r->name_str = fs::relative(cand, dir_).lexically_normal().string();
                 const fs::path canonical = fs::weakly_canonical(cand);
                 std::lock_guard<std::mutex> lk(*mu_);
@@ -94,13 +98,8 @@ std::mutex g_cache_mu;
 std::map<std::string, SpirvCacheEntry> g_cache;
 
 bool unchanged(const std::vector<std::pair<fs::path, std::string>>& files) {
-    for (const auto& [path, content] : files) {
-        std::ifstream in(path, std::ios::binary);
-        if (!in) return false;
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        if (ss.str() != content) return false;
-    }
+    for (const auto& [path, content] : files)
+        if (try_read(path) != content) return false;
     return true;
 }
 
