@@ -149,9 +149,10 @@ void PanoramaRenderer::build_programs() {
     program("hud");
     if (!cfg_.warm_up_programs) return;
 
-    // Drivers compile a program's code at its first draw (llvmpipe JITs it for the draw's
-    // state): draw each once as render() will, with an empty scissor and a zeroed pass
-    // block and cell, so nothing reaches the output.
+    // Some of a program's code a driver compiles only at its first draw, for that draw's
+    // state (llvmpipe: the first frame 37 -> 10.5 ms): draw each once as render() will,
+    // with an empty scissor and a zeroed pass block and cell, so nothing reaches the
+    // output. Slot 0's buffers are fresh here (construction, or set_hmd's new grids).
     const GridSlot& gs = grid_slots_[0];
     std::memset(gs.cells.mapped(), 0, sizeof(std::uint32_t));
     std::memset(gs.vertices.mapped(), 0, sizeof(LensGridVertex));
