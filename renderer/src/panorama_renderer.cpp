@@ -387,17 +387,16 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
                 c[1] = px ? float(px->y()) : 0.0f;
                 c[2] = px ? 1.0f : 0.0f;
                 c[3] = 0.0f;
-                const double edge = px ? std::min({px->x() + 0.5, px->y() + 0.5, w - 0.5 - px->x(), h - 0.5 - px->y()}) : -1e9;
+                // Distances to the four sides (> 0 inside), as the shader's image_edge_distance.
+                const double left = px ? px->x() + 0.5 : -1e9, top = px ? px->y() + 0.5 : -1e9;
+                const double right = px ? w - 0.5 - px->x() : -1e9, bottom = px ? h - 0.5 - px->y() : -1e9;
+                const double edge = std::min({left, top, right, bottom});
                 grid_regions[k] = edge > margin ? 0 : edge < -margin ? 1 : kLensGridNoMerge;
-                std::uint8_t bits = kOutlineUnseen;
-                if (px) {
-                    bits = edge > clear ? kOutlineInside : 0;
-                    if (px->x() + 0.5 < -clear) bits |= kOutlineBeyondLeft;
-                    if (w - 0.5 - px->x() < -clear) bits |= kOutlineBeyondRight;
-                    if (px->y() + 0.5 < -clear) bits |= kOutlineBeyondTop;
-                    if (h - 0.5 - px->y() < -clear) bits |= kOutlineBeyondBottom;
-                }
-                grid_outline[k] = bits;
+                grid_outline[k] = !px ? kOutlineUnseen
+                                      : std::uint8_t((edge > clear ? kOutlineInside : 0) | (left < -clear ? kOutlineBeyondLeft : 0) |
+                                                     (right < -clear ? kOutlineBeyondRight : 0) |
+                                                     (top < -clear ? kOutlineBeyondTop : 0) |
+                                                     (bottom < -clear ? kOutlineBeyondBottom : 0));
             }
             std::memcpy(gs.camera.mapped() + e * eye_vertices * 4 * sizeof(float), grid_camera.data(),
                         grid_camera.size() * sizeof(float));
@@ -571,8 +570,9 @@ void PanoramaRenderer::render(const ViewParams& v) {
         stats_.grid_cells_interpolated += interpolated;
         stats_.grid_cells_direction += std::uint32_t(f.direction.size());
         stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated - std::uint32_t(f.direction.size());
-        stats_.grid_cells_drawn += std::uint32_t(f.interpolated.size() + f.direction.size() + f.exact.size());
-        if (footprint) stats_.grid_cells_outline += std::uint32_t(f.interpolated.size() + f.direction.size() + f.exact.size() - (interp_seen - interp_outline));
+        const std::size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
+        stats_.grid_cells_drawn += std::uint32_t(drawn);
+        if (footprint) stats_.grid_cells_outline += std::uint32_t(drawn - (interp_seen - interp_outline));  // all but the plain ones
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 
