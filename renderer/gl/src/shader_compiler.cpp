@@ -97,9 +97,11 @@ struct SpirvCacheEntry {
 std::mutex g_cache_mu;
 std::map<std::string, SpirvCacheEntry> g_cache;
 
-bool unchanged(const std::vector<std::pair<fs::path, std::string>>& files) {
-    for (const auto& [path, content] : files)
-        if (try_read(path) != content) return false;
+// `stage_text` is the stage file as just read (the entry's first file).
+bool unchanged(const SpirvCacheEntry& e, const std::string& stage_text) {
+    if (e.files.front().second != stage_text) return false;
+    for (std::size_t i = 1; i < e.files.size(); ++i)
+        if (try_read(e.files[i].first) != e.files[i].second) return false;
     return true;
 }
 
@@ -154,7 +156,7 @@ std::vector<std::uint32_t> ShaderCompiler::compile_spirv(const ShaderSource& src
     {
         std::lock_guard<std::mutex> lk(g_cache_mu);
         const auto it = g_cache.find(key);
-        if (it != g_cache.end() && it->second.files.front().second == text && unchanged(it->second.files)) {
+        if (it != g_cache.end() && unchanged(it->second, text)) {
             std::lock_guard<std::mutex> lk2(impl_->mu);
             for (const auto& f : it->second.files) impl_->read.insert(f.first);  // hot reload watches them too
             return it->second.spirv;
