@@ -6,6 +6,7 @@ add_library(panoview_core STATIC
   src/panorama_geometry.cpp
   src/series.cpp
   src/lens_grid.cpp
+  src/direct_lens_grid.cpp
   src/atlas_coverage.cpp)
 add_library(panoview::core ALIAS panoview_core)
 target_include_directories(panoview_core PUBLIC include)
