@@ -11,6 +11,7 @@
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
 // PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant,
 // PANOVIEW_WARM_UP_PROGRAMS=0 leaves the programs' first draws to the frames;
+// PANOVIEW_DIRECT_LENS_GRID=0 draws direct mode per pixel;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
@@ -71,6 +72,7 @@ struct Setup {
             if (const char* c = env("LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
             if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
             if (const char* c = env("WARM_UP_PROGRAMS")) cfg.warm_up_programs = std::atoi(c) != 0;
+            if (const char* c = env("DIRECT_LENS_GRID")) cfg.direct_lens_grid = std::atoi(c) != 0;
         }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
@@ -121,10 +123,13 @@ BENCHMARK(BM_SpliceOneFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The stereo pass over the demo atlas, the view turning 1 deg per frame at `pitch_deg`
 // (a fresh pose every frame: the lens grid is rebuilt), with the lens grid's cell mix.
-void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
+// Direct mode ignores the turning (head-locked) and draws its fixed grid.
+void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0,
+                         renderer::ViewMode mode = renderer::ViewMode::Panoramic) {
     for (const auto& f : s.frames) s.r->splice(f);
     renderer::ViewParams v;
     v.overlays = overlays;
+    v.mode = mode;
     double yaw = 0;
     const bench::StageTimer timer;
     for (auto _ : st) {
@@ -151,18 +156,11 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
 void BM_StereoPassDk2(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayNone); }
 BENCHMARK(BM_StereoPassDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Direct mode (the paper's baseline): the newest frame head-locked, through its fixed
+// grid; the same least bytes (one texel of the newest frame per colour channel).
 void BM_StereoPassDk2Direct(benchmark::State& st) {
     Setup s;
-    for (const auto& f : s.frames) s.r->splice(f);
-    renderer::ViewParams v;
-    v.mode = renderer::ViewMode::Direct;
-    const bench::StageTimer timer;
-    for (auto _ : st) {
-        s.r->render(v);
-        gl::finish();
-    }
-    // The same least bytes: one texel of the newest frame per colour channel.
-    timer.report(st, bench::stereo_min_bytes(double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px()));
+    stereo_pass_turning(st, s, 5, renderer::kOverlayNone, 0, renderer::ViewMode::Direct);
 }
 BENCHMARK(BM_StereoPassDk2Direct)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -210,7 +208,8 @@ BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchma
 // by up to 15 % within an hour, more than most changes are worth): renderers A (the
 // PANOVIEW_* settings) and B (PANOVIEW_B_* over those) draw alternate frames of the same
 // turning view, A-B then B-A, so drift reaches both alike. Reports each side's median
-// frame and the median of the paired differences (B - A). Args: pitch, overlays.
+// frame and the median of the paired differences (B - A). Args: pitch, overlays, direct
+// mode (1) or panoramic (0).
 // PANOVIEW_B_OUTLINE_NEAR_BORDER=0 build/bench/panoview_bench --benchmark_filter=BM_PairedAB
 void BM_PairedAB(benchmark::State& st) {
     Setup a("dk2"), b("dk2", {4096, 2048}, true);
@@ -220,6 +219,7 @@ void BM_PairedAB(benchmark::State& st) {
     }
     renderer::ViewParams v;
     v.overlays = std::uint32_t(st.range(1));
+    v.mode = st.range(2) ? renderer::ViewMode::Direct : renderer::ViewMode::Panoramic;
     std::array<std::vector<double>, 2> ms;
     double yaw = 0;
     for (auto _ : st) {
@@ -244,8 +244,10 @@ void BM_PairedAB(benchmark::State& st) {
     st.counters["B-A_ms"] = median(diff);
 }
 BENCHMARK(BM_PairedAB)
-    ->Args({5, renderer::kOverlayNone})
-    ->Args({5, renderer::kOverlayFootprint})
+    ->Args({5, renderer::kOverlayNone, 0})
+    ->Args({5, renderer::kOverlayFootprint, 0})
+    ->Args({5, renderer::kOverlayNone, 1})
+    ->Args({5, renderer::kOverlayFootprint, 1})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -4,7 +4,8 @@
 // vertex also hands its exact per-channel atlas coordinates to the fragment stage, which
 // then only interpolates them; with INTERPOLATED_DIRECTION it hands on their directions
 // (cells near the poles, where coordinates bend too hard to interpolate); with neither,
-// the fragment stage computes every pixel's ray.
+// the fragment stage computes every pixel's ray. In direct mode the vertices carry the
+// newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same way.
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 

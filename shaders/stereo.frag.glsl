@@ -9,7 +9,8 @@
 //   OVERLAY_AGE_TINT   older content turns blue
 //   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
 //                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
-//                      panoramic mode only
+//                      with DIRECT_MODE, the newest frame's camera coordinates (the
+//                      direct grid's inside cells, core/direct_lens_grid.hpp)
 //   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
 //                      each pixel maps its own to the atlas (near the poles)
 //   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas, so it
@@ -66,6 +67,13 @@ void main() {
 #endif
 #ifdef UNSEEN_ONLY
     const vec4 g = vec4(0.0), r = g, b = g;  // what the lookups would read there
+#elif defined(DIRECT_MODE)
+    // Every pixel of these cells sees the newest frame's image: covered, no unseen grid.
+    const vec4 g = vec4(textureLod(newest_frame, uv_g, 0.0).rgb, 1.0);
+#ifdef CHROMATIC
+    const vec4 r = vec4(textureLod(newest_frame, uv_r, 0.0).rgb, 1.0);
+    const vec4 b = vec4(textureLod(newest_frame, uv_b, 0.0).rgb, 1.0);
+#endif
 #else
     vec4 g = textureLod(atlas_color, uv_g, 0.0);
 #ifdef CHROMATIC

@@ -28,6 +28,10 @@ constexpr std::uint8_t kOutlineInside = 1, kOutlineBeyondLeft = 2, kOutlineBeyon
 // Beyond the outline's half-width by this much more: the shader interpolates in floats.
 constexpr double kOutlineSlackPx = 1.0;
 constexpr std::int64_t kSlotWaitNs = 200'000'000;
+// Direct mode's grid: the largest misplacement of a camera lookup an inside cell may
+// interpolate with (camera pixels; the panoramic grid's bound is 0.25 atlas texels, and
+// the eye cameras have about as many pixels per degree as the 4096 atlas).
+constexpr double kDirectGridMaxErrorPx = 0.25;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
 
@@ -143,7 +147,8 @@ void PanoramaRenderer::build_programs() {
     // in the display loop when the operator switches an overlay or the mode.
     program(splice_program_key());
     std::vector<std::string> stereo;
-    for (const ProgramVariant& v : stereo_variants(hmd_.has_aberration(), cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells))
+    for (const ProgramVariant& v :
+         stereo_variants(hmd_.has_aberration(), cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells, cfg_.direct_lens_grid))
         stereo.push_back(stereo_program_key(v));
     for (const std::string& k : stereo) program(k);
     program("hud");
@@ -188,6 +193,22 @@ void PanoramaRenderer::build_programs() {
 
 PanoramaRenderer::~PanoramaRenderer() = default;
 
+void PanoramaRenderer::for_both_eyes(const std::function<void(int)>& f) {
+    if (!worker_) {
+        f(0);
+        f(1);
+        return;
+    }
+    worker_->run([&f] { f(1); });
+    try {
+        f(0);
+    } catch (...) {
+        worker_->wait();
+        throw;
+    }
+    worker_->wait();
+}
+
 void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
     hmd.validate("renderer: hmd profile " + hmd.name);
     hmd_ = hmd;
@@ -203,6 +224,18 @@ void PanoramaRenderer::build_lens_grids() {
     if (cfg_.lens_grid_threads == 2 && !worker_) worker_ = std::make_unique<Worker>();
     grids_.clear();
     for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
+    if (cfg_.direct_lens_grid) {
+        // Direct mode's view is head-locked: its grid is fixed for the HMD and cameras,
+        // classified here at every pixel (~0.1 s per eye on this project's machines), the
+        // eyes side by side, never in the display loop.
+        auto build = [this](int e) {
+            const PlacedCamera pc = place_camera(cameras_[e], YprDeg{});
+            direct_grids_[e] = make_direct_lens_grid(hmd_, Eye(e), cfg_.lens_grid_cell_px,
+                                                     rotation_from_ypr(hmd_.eye_calibration[e]), pc, eyes_[e].r2_limit,
+                                                     cfg_.atlas, kDirectGridMaxErrorPx, cfg_.lens_grid_max_error_texels);
+        };
+        for_both_eyes(build);
+    }
     const std::size_t vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
     const std::size_t cells = std::size_t(grids_[0].cell_count());
     for (GridSlot& g : grid_slots_) {
@@ -442,14 +475,51 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     }
 }
 
+// Direct mode's grid for one eye this frame: the fixed vertices and camera pixels into the
+// slot; inside cells that may hold the outline first, then the other inside cells, then
+// the outside cells (drawn as unseen), except outside cells the outline may reach, which
+// join the exact ones. Without a newest frame the whole viewport per pixel (unseen).
+void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
+    const DirectLensGrid& d = direct_grids_[e];
+    LensGridFrame& f = grid_frames_[e];
+    f.interpolated.clear();
+    f.direction.clear();
+    f.exact.clear();
+    job.seen = {0, 0};
+    job.outline_cells = 0;
+    if (eyes_[e].newest_slot < 0) {
+        f.exact.assign(1, 0x80000000u);  // lens_grid.vert.glsl's kWholeViewport
+        return;
+    }
+    GridSlot& gs = *job.slot;
+    std::memcpy(gs.vertices.mapped() + e * job.eye_vertices * sizeof(LensGridVertex), d.vertices.data(),
+                d.vertices.size() * sizeof(LensGridVertex));
+    if (job.outline)
+        std::memcpy(gs.camera.mapped() + e * job.eye_vertices * 4 * sizeof(float), d.camera.data(),
+                    d.camera.size() * sizeof(float));
+    // Within the outline's width (plus the interpolation's slack) of the border.
+    const double reach = job.outline_px + kOutlineSlackPx;
+    auto near = [&](float clearance) { return job.outline && clearance <= reach; };
+    for (std::size_t n = 0; n < d.inside.size(); ++n)
+        if (near(d.inside_clearance_px[n])) f.interpolated.push_back(d.inside[n]);
+    job.outline_cells = f.interpolated.size();
+    for (std::size_t n = 0; n < d.inside.size(); ++n)
+        if (!near(d.inside_clearance_px[n])) f.interpolated.push_back(d.inside[n]);
+    job.seen.first = f.interpolated.size();
+    f.exact = d.exact;
+    for (std::size_t n = 0; n < d.outside.size(); ++n)
+        (near(d.outside_clearance_px[n]) ? f.exact : f.interpolated).push_back(d.outside[n]);
+}
+
 void PanoramaRenderer::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
     const gl::Program& exact_prog = program(stereo_program_key(variant));
-    // Not in direct mode: that draws the newest frame, not the atlas.
+    // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
     const bool interpolate = cfg_.lens_grid_interpolation && !direct;
+    const bool direct_grid = direct && cfg_.direct_lens_grid;
     const gl::Program* interp_prog = nullptr;
     const gl::Program* direction_prog = nullptr;
     const gl::Program* interp_unseen_prog = nullptr;
@@ -469,6 +539,16 @@ void PanoramaRenderer::render(const ViewParams& v) {
             variant.lookup = ProgramVariant::Lookup::Coordinates;
             interp_unseen_prog = &program(stereo_program_key(variant));
         }
+    } else if (direct_grid) {
+        // Inside cells (with and without the outline) and outside cells: the unseen grid
+        // drawn from the view's own coordinates, as the panoramic pass's unseen cells.
+        ProgramVariant inside = variant;
+        inside.lookup = ProgramVariant::Lookup::Coordinates;
+        interp_prog = &program(stereo_program_key(inside));
+        inside.footprint = false;
+        interp_plain_prog = &program(stereo_program_key(inside));
+        interp_unseen_prog = &program(
+            stereo_program_key({false, variant.chromatic, false, false, ProgramVariant::Lookup::Coordinates, true}));
     }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
@@ -529,18 +609,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
 
         eye_jobs_[e] = {R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, &gs, eye_vertices, {0, 0}};
     }
-    // The eyes' grids side by side: the rasteriser's threads are idle until the draws.
-    if (worker_) {
-        worker_->run([this] { prepare_eye_grid(1, eye_jobs_[1]); });
-        try {
-            prepare_eye_grid(0, eye_jobs_[0]);
-        } catch (...) {
-            worker_->wait();
-            throw;
-        }
-        worker_->wait();
+    if (direct_grid) {
+        for (int e = 0; e < 2; ++e) prepare_direct_eye_grid(e, eye_jobs_[e]);  // copies and a few partitions
     } else {
-        for (int e = 0; e < 2; ++e) prepare_eye_grid(e, eye_jobs_[e]);
+        // The eyes' grids side by side: the rasteriser's threads are idle until the draws.
+        for_both_eyes([this](int e) { prepare_eye_grid(e, eye_jobs_[e]); });
     }
     for (int e = 0; e < 2; ++e) {
         const LensGridFrame& f = grid_frames_[e];
@@ -572,7 +645,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated - std::uint32_t(f.direction.size());
         const std::size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
         stats_.grid_cells_drawn += std::uint32_t(drawn);
-        if (footprint) stats_.grid_cells_outline += std::uint32_t(drawn - (interp_seen - interp_outline));  // all but the plain ones
+        // Cells drawn with an outline variant: all but the plain ones (and direct mode's
+        // outside cells, drawn without it where it cannot reach).
+        if (footprint)
+            stats_.grid_cells_outline += std::uint32_t(drawn - (interp_seen - interp_outline) -
+                                                       (direct_grid ? f.interpolated.size() - interp_seen : 0));
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 

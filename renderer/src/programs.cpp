@@ -12,7 +12,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.chromatic) k += "+CHROMATIC";
     if (v.footprint) k += "+OVERLAY_FOOTPRINT";
     if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
-    if (!v.direct && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+INTERPOLATED_LOOKUP";
+    if (v.lookup == ProgramVariant::Lookup::Coordinates) k += "+INTERPOLATED_LOOKUP";
     if (!v.direct && v.lookup == ProgramVariant::Lookup::Directions) k += "+INTERPOLATED_DIRECTION";
     if (!v.direct && v.unseen && v.lookup != ProgramVariant::Lookup::PerPixel) k += "+UNSEEN_ONLY";
     return k;
@@ -32,7 +32,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     throw Error("programs", "unknown program '" + key + "'");
 }
 
-std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells) {
+std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells, bool direct_grid) {
     using L = ProgramVariant::Lookup;
     std::vector<ProgramVariant> out;
     for (int overlays = 0; overlays < 4; ++overlays) {
@@ -42,16 +42,23 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, 
             out.push_back({false, chromatic, footprint, age, lookup});
             if (lookup != L::PerPixel && unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
         }
-        // Direct mode has no age tint, lookups or unseen cells.
-        if (!age) out.push_back({true, chromatic, footprint, false});
+        // Direct mode has no age tint, direction cells or unseen atlas; its grid's inside
+        // cells interpolate camera coordinates.
+        if (!age) {
+            out.push_back({true, chromatic, footprint, false});
+            if (direct_grid) out.push_back({true, chromatic, footprint, false, L::Coordinates});
+        }
     }
+    // Its outside cells draw the unseen grid as the panoramic pass's unseen cells do.
+    const ProgramVariant outside{false, chromatic, false, false, L::Coordinates, true};
+    if (direct_grid && !(interpolation && unseen_cells)) out.push_back(outside);
     return out;
 }
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
     for (bool chromatic : {false, true})
-        for (const ProgramVariant& v : stereo_variants(chromatic, true, true)) keys.push_back(stereo_program_key(v));
+        for (const ProgramVariant& v : stereo_variants(chromatic, true, true, true)) keys.push_back(stereo_program_key(v));
     return keys;
 }
 

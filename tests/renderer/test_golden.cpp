@@ -184,6 +184,48 @@ TEST_F(Golden, DemoDk2Direct) {
     EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_direct", kTol));
 }
 
+// Direct mode's grid (core/direct_lens_grid.hpp) against every pixel's own rays: inside
+// cells interpolate camera coordinates within 0.25 px, outside cells draw the unseen grid
+// from interpolated view coordinates, the border band per pixel; with and without the
+// outline (two widths), through the DK2 lens and without one, and before any frame.
+TEST_F(Golden, DirectModeGridMatchesPerPixelRays) {
+    auto direct_per_pixel = [](renderer::RendererConfig& c) { c.direct_lens_grid = false; };
+    for (const char* hmd_name : {"dk2", "undistorted"}) {
+        auto grid = demo_renderer(hmd_name, {4096, 2048});
+        auto exact = demo_renderer(hmd_name, {4096, 2048}, direct_per_pixel);
+        for (const auto& [overlays, outline_px] : {std::pair{renderer::kOverlayNone, 2.5}, std::pair{renderer::kOverlayFootprint, 2.5},
+                                                   std::pair{renderer::kOverlayFootprint, 8.0}}) {
+            renderer::ViewParams v;
+            v.hmd = {-30, 10, 0};  // head-locked: the HMD's orientation does not matter
+            v.mode = renderer::ViewMode::Direct;
+            v.overlays = overlays;
+            v.outline_px = outline_px;
+            grid->render(v);
+            exact->render(v);
+            const test::ImageDiff d = test::compare_rgb(grid->read_output(), exact->read_output());
+            const auto& st = grid->stats();
+            EXPECT_EQ(exact->stats().grid_cells_interpolated, 0u);
+            EXPECT_GT(st.grid_cells_interpolated - st.grid_cells_unseen, 1000u) << hmd_name;  // inside cells
+            EXPECT_GT(st.grid_cells_unseen, 1000u) << hmd_name;                              // outside cells
+            EXPECT_GE(d.psnr_db, 40.0) << hmd_name << " outline " << outline_px;
+            EXPECT_LT(d.mean, 0.3) << hmd_name << " outline " << outline_px;
+            std::printf("%s, overlays %u, outline %.1f px: max %d, mean %.3f, PSNR %.1f dB; of %u cells %u inside, %u "
+                        "outside, %u with the outline's variant\n",
+                        hmd_name, overlays, outline_px, d.max_abs, d.mean, d.psnr_db,
+                        st.grid_cells_interpolated + st.grid_cells_exact, st.grid_cells_interpolated - st.grid_cells_unseen,
+                        st.grid_cells_unseen, st.grid_cells_outline);
+        }
+        // No frame yet: the unseen grid everywhere, per pixel, the same picture.
+        grid->clear();
+        exact->clear();
+        renderer::ViewParams v;
+        v.mode = renderer::ViewMode::Direct;
+        grid->render(v);
+        exact->render(v);
+        EXPECT_EQ(test::compare_rgb(grid->read_output(), exact->read_output()).max_abs, 0) << hmd_name;
+    }
+}
+
 TEST_F(Golden, DemoUndistortedAgeTint) {
     auto r = demo_renderer("undistorted", {4096, 2048});
     renderer::ViewParams v;

@@ -7,6 +7,7 @@
 // Threading: all calls on the thread whose GL context is current.
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "panoview/core/atlas_coverage.hpp"
+#include "panoview/core/direct_lens_grid.hpp"
 #include "panoview/core/hmd_profile.hpp"
 #include "panoview/core/lens_grid.hpp"
 #include "panoview/core/panorama_geometry.hpp"
@@ -57,6 +59,11 @@ struct RendererConfig {
     /// the newest frame, or all beyond one of its sides, cannot hold an outline pixel and
     /// draw the variant without it: the same picture, cheaper.
     bool outline_only_near_border = true;
+    /// Direct mode through a lens grid too (core/direct_lens_grid.hpp): its view is
+    /// head-locked, so the grid is classified once per HMD, at every pixel, and cells
+    /// inside the newest frame's image only interpolate and look up, cells outside it draw
+    /// the unseen grid alone; off, every pixel computes its rays (the reference).
+    bool direct_lens_grid = true;
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
     /// Every program is built at start (a driver compiles most of it then); this also
@@ -194,6 +201,8 @@ private:
     };
     const gl::Program& program(const std::string& key);
     void build_lens_grids();
+    /// f(1) on the worker beside f(0) here (one after the other without a worker).
+    void for_both_eyes(const std::function<void(int)>& f);
     /// One eye's lens-grid work for a frame: what render() hands prepare_eye_grid(), and
     /// what it returns (how many interpolated and direction cells may see content).
     struct EyeGridJob {
@@ -210,6 +219,8 @@ private:
         std::size_t outline_cells = 0;
     };
     void prepare_eye_grid(int e, EyeGridJob& job);
+    /// The same for direct mode: the eye's fixed grid, its cell lists for the outline.
+    void prepare_direct_eye_grid(int e, EyeGridJob& job);
     /// Every program this renderer may draw with the current HMD, built (and drawn once,
     /// hidden, with cfg.warm_up_programs).
     void build_programs();
@@ -229,6 +240,7 @@ private:
     gl::VertexArray no_attributes_;
     std::vector<LensGrid> grids_;           ///< per eye
     std::array<LensGridFrame, 2> grid_frames_;
+    std::array<DirectLensGrid, 2> direct_grids_;  ///< per eye, for the HMD (cfg.direct_lens_grid)
     std::array<std::vector<float>, 2> grid_camera_;          ///< reused, per eye: per-vertex camera pixels (4 floats each)
     std::array<std::vector<std::uint8_t>, 2> grid_regions_;  ///< reused, per eye: inside / outside / on the outline
     std::array<std::vector<std::uint8_t>, 2> grid_outline_;  ///< reused, per eye: kOutline* bits per vertex

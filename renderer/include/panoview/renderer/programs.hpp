@@ -15,8 +15,9 @@ struct ProgramVariant {
     bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
     /// Where the stereo pass's atlas coordinates come from (core/lens_grid.hpp): each
     /// pixel's own ray, INTERPOLATED_LOOKUP (the grid vertices' coordinates) or
-    /// INTERPOLATED_DIRECTION (the vertices' directions, mapped per pixel). Panoramic
-    /// mode only; ignored in direct mode.
+    /// INTERPOLATED_DIRECTION (the vertices' directions, mapped per pixel; panoramic mode
+    /// only). In direct mode, Coordinates are the newest frame's camera coordinates
+    /// (core/direct_lens_grid.hpp).
     enum class Lookup { PerPixel, Coordinates, Directions };
     Lookup lookup = Lookup::PerPixel;
     /// UNSEEN_ONLY: cells that look only at never-filled atlas (core/atlas_coverage.hpp)
@@ -29,8 +30,9 @@ std::string stereo_program_key(const ProgramVariant& v);
 /// Stages of a program by key; throws panoview::Error for an unknown key.
 std::vector<gl::ShaderSource> program_sources(const std::string& key);
 /// Every distinct stereo variant for a panel with or without chromatic aberration, with
-/// the lens grid's variants when it interpolates and the unseen-cell ones when skipped.
-std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells);
+/// the lens grid's variants when it interpolates, the unseen-cell ones when skipped and
+/// direct mode's grid variants when it has one.
+std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells, bool direct_grid);
 std::vector<std::string> all_program_keys();
 
 }  // namespace panoview::renderer
