@@ -23,19 +23,23 @@ void main() {
     float edge = image_edge_distance(splice.cam, px);
     if (edge <= 0.0) return;
 
-    // Newest wins: a frame that arrives late never overwrites newer content.
-    uvec2 old_stamp = imageLoad(atlas_stamp, t).xy;
-    if (stamp_less(splice.stamp.xy, old_stamp)) return;
+    // Newest on top: a frame that arrives late goes under newer content, so it fills only
+    // what that left uncovered (a newer frame's feathered edge), and nothing where the
+    // newer content covers the texel fully.
+    const bool newer = !stamp_less(splice.stamp.xy, imageLoad(atlas_stamp, t).xy);
+    vec4 old = imageLoad(atlas_color, t);
+    if (!newer && old.a >= 1.0) return;
 
     // Feathered edges: the frame fades in over `feather` pixels from its border.
     float feather = splice.cam.k3_size.w;
     float w = feather > 0.0 ? smoothstep(0.0, feather, edge) : 1.0;
     vec3 c = textureLod(frame, (px + 0.5) / splice.cam.k3_size.yz, 0.0).rgb;
 
-    // "Over" compositing in straight alpha: alpha is coverage (0 = never seen).
-    vec4 old = imageLoad(atlas_color, t);
+    // "Over" (or "under") compositing in straight alpha: alpha is coverage (0 = never
+    // seen). Either gives what splicing in capture order would: the order frames
+    // arrive in does not show.
     float a = w + old.a * (1.0 - w);
-    vec3 rgb = (c * w + old.rgb * old.a * (1.0 - w)) / max(a, 1e-6);
-    imageStore(atlas_color, t, vec4(rgb, a));
-    imageStore(atlas_stamp, t, uvec4(splice.stamp.xy, 0u, 0u));
+    vec3 rgb = newer ? c * w + old.rgb * old.a * (1.0 - w) : old.rgb * old.a + c * w * (1.0 - old.a);
+    imageStore(atlas_color, t, vec4(rgb / max(a, 1e-6), a));
+    if (newer) imageStore(atlas_stamp, t, uvec4(splice.stamp.xy, 0u, 0u));
 }

@@ -61,8 +61,9 @@ int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
         if (pending_[eye].empty()) eye ^= 1;
         // The time box: the first splice always runs, later ones only if they fit.
         if (n > 0 && elapsed_ms(t0) + splice_cost_ms_ > cfg_.splice_budget_ms) break;
-        // Newest first: newest-wins stamps in the atlas keep older frames from covering it,
-        // and the operator sees the freshest view of wherever the robot looks.
+        // Newest first: the operator sees the freshest view of wherever the robot looks
+        // even when the time box leaves older frames for later; those then go under it
+        // (the splice composites a late frame beneath newer content).
         StampedFrame f = std::move(pending_[eye].back());
         pending_[eye].pop_back();
         const auto s0 = std::chrono::steady_clock::now();

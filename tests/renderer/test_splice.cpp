@@ -137,7 +137,7 @@ TEST_F(Splice, SeamAndPoles) {
     }
 }
 
-// Newest wins by capture time: a late frame never overwrites newer content.
+// Newest on top by capture time: a late frame never covers newer content.
 TEST_F(Splice, LateFrameDoesNotOverwriteNewerContent) {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
     const AtlasSize a{1024, 512};
@@ -187,6 +187,38 @@ TEST_F(Splice, FeatheredEdgeBlendsIntoOlderContent) {
     EXPECT_EQ(prev, 200);
     EXPECT_LT(max_step, 40);
     EXPECT_GE(ramp, 6);
+}
+
+// A late frame goes under newer content: it fills the newer frame's feathered edge as if
+// it had arrived first, so the atlas (colour, coverage and stamps) does not depend on the
+// order frames arrive in.
+TEST_F(Splice, ArrivalOrderDoesNotShowInTheAtlas) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    const AtlasSize a{2048, 1024};
+    const auto older = frame(Eye::Left, 1'000'000'000, {0, 0, 0}, solid(640, 480, 0, 0, 200), 0);
+    const auto newer = frame(Eye::Left, 2'000'000'000, {20, 5, 0}, solid(640, 480, 200, 40, 0), 1);
+    renderer::PanoramaRenderer in_order(config(a.width, a.height), cams, pinhole_of(cams[0].intrinsics));
+    renderer::PanoramaRenderer late(config(a.width, a.height), cams, pinhole_of(cams[0].intrinsics));
+    in_order.splice(older);
+    in_order.splice(newer);
+    late.splice(newer);
+    late.splice(older);  // arrives late
+    const Image x = in_order.read_atlas(Eye::Left), y = late.read_atlas(Eye::Left);
+    // What shows is colour times coverage: compared so (straight colour at a coverage of a
+    // few 1/255 carries the 8-bit rounding of the intermediate atlas magnified).
+    double worst = 0;
+    int filled = 0;
+    for (std::size_t i = 0; i < x.pixels.size(); ++i) {
+        const int ax = x.pixels[i | 3], ay = y.pixels[i | 3];
+        worst = std::max(worst, i % 4 == 3 ? std::abs(ax - ay)
+                                           : std::abs(x.pixels[i] * ax - y.pixels[i] * ay) / 255.0);
+    }
+    // The newer frame's feathered edge over the older frame: partly covered by the newer,
+    // fully covered once the older one fills under it.
+    for (std::size_t i = 3; i < y.pixels.size(); i += 4) filled += y.pixels[i] == 255 && y.pixels[i - 3] > 10 && y.pixels[i - 1] > 10;
+    EXPECT_LE(worst, 1.5);  // rounding, nothing more
+    EXPECT_GT(filled, 1000);
+    EXPECT_EQ(in_order.read_atlas_stamps(Eye::Left), late.read_atlas_stamps(Eye::Left));
 }
 
 TEST_F(Splice, BadFramesAreRejectedAndLeaveTheAtlasAlone) {
