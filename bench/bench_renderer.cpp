@@ -73,6 +73,7 @@ struct Setup {
             if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
             if (const char* c = env("WARM_UP_PROGRAMS")) cfg.warm_up_programs = std::atoi(c) != 0;
             if (const char* c = env("DIRECT_LENS_GRID")) cfg.direct_lens_grid = std::atoi(c) != 0;
+            if (const char* c = env("SHADER_DIR")) cfg.shader_dir = c;  // a shader edit against the tree's
         }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
@@ -204,6 +205,19 @@ void BM_StereoPassAtlasSize(benchmark::State& st) {
 }
 BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Each side's median and the median of the paired differences (B - A).
+void report_paired(benchmark::State& st, const std::array<std::vector<double>, 2>& ms) {
+    std::vector<double> diff(ms[0].size());
+    for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = ms[1][i] - ms[0][i];
+    auto median = [](std::vector<double> x) {
+        std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
+        return x.empty() ? 0.0 : x[x.size() / 2];
+    };
+    st.counters["A_ms"] = median(ms[0]);
+    st.counters["B_ms"] = median(ms[1]);
+    st.counters["B-A_ms"] = median(diff);
+}
+
 // Two settings side by side in one process, for this project's VMs (whose speed drifts
 // by up to 15 % within an hour, more than most changes are worth): renderers A (the
 // PANOVIEW_* settings) and B (PANOVIEW_B_* over those) draw alternate frames of the same
@@ -233,15 +247,7 @@ void BM_PairedAB(benchmark::State& st) {
             ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         }
     }
-    std::vector<double> diff(ms[0].size());
-    for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = ms[1][i] - ms[0][i];
-    auto median = [](std::vector<double> x) {
-        std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
-        return x.empty() ? 0.0 : x[x.size() / 2];
-    };
-    st.counters["A_ms"] = median(ms[0]);
-    st.counters["B_ms"] = median(ms[1]);
-    st.counters["B-A_ms"] = median(diff);
+    report_paired(st, ms);
 }
 BENCHMARK(BM_PairedAB)
     ->Args({5, renderer::kOverlayNone, 0})
@@ -251,6 +257,30 @@ BENCHMARK(BM_PairedAB)
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The splice, paired the same way: A and B splice the same frames in turn (A-B, then
+// B-A), each its own atlas, every frame newer than the last. For shader changes:
+// PANOVIEW_B_SHADER_DIR=/tmp/edited-shaders build/bench/panoview_bench --benchmark_filter=BM_PairedSplice
+void BM_PairedSplice(benchmark::State& st) {
+    Setup a("dk2"), b("dk2", {4096, 2048}, true);
+    std::array<std::vector<double>, 2> ms;
+    TimeNs t = 10'000'000'000;
+    std::size_t i = 0;
+    for (auto _ : st) {
+        StampedFrame f = a.frames[i++ % a.frames.size()];
+        f.stamp.capture_time_ns = t += 1'000'000;
+        const bool b_first = ms[0].size() % 2 == 1;
+        for (int k = 0; k < 2; ++k) {
+            const int side = (k == 0) == b_first ? 1 : 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            (side ? b : a).r->splice(f);
+            gl::finish();
+            ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    report_paired(st, ms);
+}
+BENCHMARK(BM_PairedSplice)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The stereo pass per headset.
 void BM_StereoPassHeadset(benchmark::State& st, const char* hmd) {
