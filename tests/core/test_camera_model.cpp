@@ -5,6 +5,7 @@
 
 #include "panoview/core/camera_model.hpp"
 #include "panoview/core/error.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 
@@ -94,12 +95,7 @@ TEST(CameraModel, BehindTheCameraDoesNotProject) {
 TEST(CameraModel, ValidationNamesTheProblem) {
     CameraIntrinsics K = distorted();
     K.fx = std::nan("");
-    try {
-        K.validate("left.yaml");
-        FAIL();
-    } catch (const Error& e) {
-        EXPECT_STREQ(e.what(), "left.yaml: camera parameters contain NaN or inf");
-    }
+    EXPECT_EQ(test::error_message([&] { K.validate("left.yaml"); }), "left.yaml: camera parameters contain NaN or inf");
     K = distorted();
     K.width = 100000;
     EXPECT_THROW(K.validate("x"), Error);

@@ -8,6 +8,7 @@
 #include "panoview/core/error.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 #include "test_frames.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 
@@ -144,13 +145,10 @@ TEST(DirectLensGrid, BadArgumentsAreNamed) {
     const HmdProfile hmd = profile("dk2");
     const CameraModel cam = test::icub_camera(0, true);
     const PlacedCamera pc = place_camera(cam, YprDeg{});
-    try {
-        make_direct_lens_grid(hmd, Eye::Left, 3, Mat3::Identity(), pc, 2.0, kAtlas, kBoundPx, kBoundTexels);
-        ADD_FAILURE() << "a 3 px cell was accepted";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("cell size"), std::string::npos) << e.what();
-    }
-    EXPECT_THROW(make_direct_lens_grid(hmd, Eye::Left, 24, Mat3::Identity(), PlacedCamera{}, 2.0, kAtlas, kBoundPx,
-                                       kBoundTexels),
-                 Error);
+    EXPECT_TRUE(test::fails_with(
+        [&] { make_direct_lens_grid(hmd, Eye::Left, 3, Mat3::Identity(), pc, 2.0, kAtlas, kBoundPx, kBoundTexels); },
+        "cell size"));
+    EXPECT_TRUE(test::fails_with(
+        [&] { make_direct_lens_grid(hmd, Eye::Left, 24, Mat3::Identity(), PlacedCamera{}, 2.0, kAtlas, kBoundPx, kBoundTexels); },
+        "no camera"));
 }

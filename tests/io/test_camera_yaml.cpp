@@ -6,6 +6,7 @@
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/io/camera_yaml.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 namespace fs = std::filesystem;
@@ -17,12 +18,7 @@ fs::path dir() { return test::test_output_dir("io"); }
 void write_text(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 std::string error_of(const fs::path& p) {
-    try {
-        io::load_camera_yaml(p);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
+    return test::error_message([&] { io::load_camera_yaml(p); });
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/io/frame_index.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 namespace fs = std::filesystem;
@@ -18,12 +19,7 @@ fs::path write_index(const std::string& name, const std::string& text) {
 }
 
 std::string error_of(const fs::path& p) {
-    try {
-        io::read_frame_index(p);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
+    return test::error_message([&] { io::read_frame_index(p); });
 }
 
 const std::string kHeader = "eye,capture_time_ns,yaw_deg,pitch_deg,roll_deg,image\n";

@@ -5,6 +5,7 @@
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 namespace fs = std::filesystem;
@@ -13,12 +14,7 @@ namespace {
 std::string error_of(const std::string& json) {
     const fs::path p = test::test_output_dir("io/hmd") / "p.json";
     std::ofstream(p) << json;
-    try {
-        io::load_hmd_profile(p);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
+    return test::error_message([&] { io::load_hmd_profile(p); });
 }
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include "panoview/io/recording.hpp"
 #include "panoview/io/yarp_dump.hpp"
 #include "test_frames.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 namespace fs = std::filesystem;
@@ -134,12 +135,7 @@ TEST(Recording, DamageIsReportedByFileAndLineAndTheGoodPartLoads) {
 
     EXPECT_THROW(io::Recording::load(dir / "nonexistent"), Error);
     fs::remove(dir / "left.yaml");
-    try {
-        io::Recording::load(dir);
-        ADD_FAILURE() << "a recording without its cameras loaded";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("left.yaml"), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::fails_with([&] { io::Recording::load(dir); }, "left.yaml"));
 }
 
 // The disk going away mid-run: one clear error naming the file, the caller untouched.

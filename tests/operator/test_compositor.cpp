@@ -19,6 +19,7 @@
 #include "panoview/operator/replay.hpp"
 #include "panoview/operator/view_recorder.hpp"
 #include "panoview/robot/replay_source.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 using test::GlTest;
@@ -281,12 +282,7 @@ TEST(ViewRecorder, WritesOffThreadAndSurvivesFailures) {
     }
     EXPECT_TRUE(std::filesystem::exists(dir / "view_000002.png"));
     o.video = "/nonexistent/dir/hmd.avi";
-    try {
-        op::ViewRecorder bad(o);
-        ADD_FAILURE() << "an unwritable video opened";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/hmd.avi"), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::fails_with([&] { op::ViewRecorder bad(o); }, "/nonexistent/dir/hmd.avi"));
     o.video.clear();
     o.png_dir = dir / "gone";
     op::ViewRecorder rec(o);

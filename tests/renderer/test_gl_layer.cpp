@@ -2,6 +2,7 @@
 
 #include "gl_fixture.hpp"
 #include "panoview/core/error.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 
@@ -26,12 +27,7 @@ TEST_F(GlLayer, HeadlessPlatformIsNamedAndChosen) {
     // A platform that does not exist is refused by name, before any EGL state changes.
     gl::HeadlessContext::Options o;
     o.platform = "wayland";
-    try {
-        gl::HeadlessContext c(o);
-        ADD_FAILURE() << "an unknown EGL platform was accepted";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("'wayland'"), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::fails_with([&] { gl::HeadlessContext c(o); }, "'wayland'"));
 }
 
 TEST_F(GlLayer, TextureRoundTrip) {

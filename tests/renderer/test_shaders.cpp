@@ -11,6 +11,7 @@
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/renderer/programs.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 using test::GlTest;
@@ -60,14 +61,9 @@ TEST_F(Shaders, CompileErrorsNameFileAndLine) {
     replace_in(dir / "include/camera_model.inc.glsl", "float r2 = dot(p, p);", "float r2 = dot(p, p) + undefined_thing;");
     const int line = line_of(dir / "include/camera_model.inc.glsl", "undefined_thing");
     gl::ShaderCompiler sc(dir, gl::ShaderBackend::Spirv);
-    try {
-        sc.build(renderer::program_sources("splice"));
-        FAIL();
-    } catch (const Error& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find("camera_model.inc.glsl:" + std::to_string(line) + ": error"), std::string::npos) << msg;
-        EXPECT_NE(msg.find("undefined_thing"), std::string::npos) << msg;
-    }
+    const std::string msg = test::error_message([&] { sc.build(renderer::program_sources("splice")); });
+    EXPECT_NE(msg.find("camera_model.inc.glsl:" + std::to_string(line) + ": error"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("undefined_thing"), std::string::npos) << msg;
 }
 
 // Compiled SPIR-V is reused within the process (every renderer builds the same programs)
@@ -96,19 +92,9 @@ TEST_F(Shaders, MissingFilesAreClearErrors) {
     const fs::path dir = copy_shaders("missing_include");
     replace_in(dir / "splice.comp.glsl", "#include \"stamp.inc.glsl\"", "#include \"no_such.inc.glsl\"");
     gl::ShaderCompiler sc(dir, gl::ShaderBackend::Spirv);
-    try {
-        sc.build(renderer::program_sources("splice"));
-        FAIL();
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("no_such.inc.glsl"), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::fails_with([&] { sc.build(renderer::program_sources("splice")); }, "no_such.inc.glsl"));
     fs::remove(dir / "stereo.frag.glsl");
-    try {
-        sc.build(renderer::program_sources("stereo"));
-        FAIL();
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("cannot read shader file"), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::fails_with([&] { sc.build(renderer::program_sources("stereo")); }, "cannot read shader file"));
     EXPECT_THROW(gl::ShaderCompiler("/nonexistent/shaders", gl::ShaderBackend::Spirv), Error);
 }
 

@@ -10,6 +10,7 @@
 #include "panoview/io/image_io.hpp"
 #include "panoview/io/json_file.hpp"
 #include "panoview/io/panorama_export.hpp"
+#include "expect_error.hpp"
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -225,12 +226,7 @@ TEST_F(Splice, BadFramesAreRejectedAndLeaveTheAtlasAlone) {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
     renderer::PanoramaRenderer r(config(512, 256), cams, pinhole_of(cams[0].intrinsics));
     auto expect_reject = [&](const StampedFrame& f, const std::string& what) {
-        try {
-            r.splice(f);
-            ADD_FAILURE() << "accepted: " << what;
-        } catch (const Error& e) {
-            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-        }
+        EXPECT_TRUE(test::fails_with([&] { r.splice(f); }, what));
     };
     expect_reject(frame(Eye::Left, 1, {0, 0, 0}, solid(320, 240, 1, 2, 3)), "image is 320x240 but the left camera is 640x480");
     expect_reject(frame(Eye::Right, 1, {std::nan(""), 0, 0}, solid(640, 480, 1, 2, 3)), "NaN");
