@@ -5,7 +5,8 @@
 // then only interpolates them; with INTERPOLATED_DIRECTION it hands on their directions
 // (cells near the poles, where coordinates bend too hard to interpolate); with neither,
 // the fragment stage computes every pixel's ray. In direct mode the vertices carry the
-// newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same way.
+// newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same
+// way, and the view's own coordinates come beside the outline's camera pixels.
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 
@@ -21,9 +22,11 @@ layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_verti
 layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
 const uint kWholeViewport = 0x80000000u;
 
-#ifdef OVERLAY_FOOTPRINT
+#if defined(OVERLAY_FOOTPRINT) || defined(DIRECT_MODE)
 // The outline's camera pixels, computed once per grid vertex on the CPU
 // (panorama_renderer.cpp, the same model as camera_pixel): xy the pixel, z 1 where seen.
+// Direct mode's grid (core/direct_lens_grid.hpp): xy the pixel, zw the view's own atlas
+// coordinates; its interpolated cells are seen at every corner.
 layout(std430, binding = 4) readonly buffer GridCamera { vec4 grid_camera[]; };
 #endif
 #define LENS_GRID_VARYING out
@@ -56,7 +59,14 @@ void main() {
     v_uv_b = vec2(u0 + (v.uv_g_b.z - u0) - round(v.uv_g_b.z - u0), v.uv_g_b.w);
 #ifdef OVERLAY_FOOTPRINT
     v_cam_px = grid_camera[k].xy;
+#ifdef DIRECT_MODE
+    v_cam_seen = 1.0;
+#else
     v_cam_seen = grid_camera[k].z;
+#endif
+#endif
+#if defined(DIRECT_MODE) && (defined(DIRECT_BORDER) || defined(UNSEEN_ONLY))
+    v_view_uv = grid_camera[k].zw;
 #endif
 #endif
 #ifdef INTERPOLATED_DIRECTION

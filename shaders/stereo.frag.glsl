@@ -13,8 +13,11 @@
 //                      direct grid's inside cells, core/direct_lens_grid.hpp)
 //   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
 //                      each pixel maps its own to the atlas (near the poles)
-//   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas, so it
-//                      draws the unseen grid without the lookups (which would read zeros)
+//   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas (in direct
+//                      mode: outside the newest frame), so it draws the unseen grid
+//                      without the lookups (which would read zeros)
+//   DIRECT_BORDER      direct mode's interpolated cells across the newest frame's border:
+//                      each pixel tests its camera coordinates against it
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -42,6 +45,11 @@ vec3 unseen_grid(vec2 ll_deg) {
     return mix(vec3(0.055), vec3(0.16), line);
 }
 
+// Direct mode: how much of a pixel the newest frame covers, from its camera pixel's distance
+// inside the image border; a ramp one camera pixel wide antialiases the border (as
+// core/direct_lens_grid.hpp's kDirectEdgeRampPx).
+float direct_cover(float edge) { return clamp(edge, 0.0, 1.0); }
+
 // Colour of the view in direction `ray` (world): rgb and coverage.
 vec4 view_sample(vec3 ray, out vec3 dir) {
 #ifdef DIRECT_MODE
@@ -50,12 +58,25 @@ vec4 view_sample(vec3 ray, out vec3 dir) {
     if (pass.newest.limits.y == 0.0 || !camera_pixel(pass.newest, dir, px)) return vec4(0.0);
     float edge = image_edge_distance(pass.newest, px);
     if (edge <= 0.0) return vec4(0.0);
-    return vec4(textureLod(newest_frame, (px + 0.5) / pass.newest.k3_size.yz, 0.0).rgb, 1.0);
+    return vec4(textureLod(newest_frame, (px + 0.5) / pass.newest.k3_size.yz, 0.0).rgb, direct_cover(edge));
 #else
     dir = sphere_direction(pass.eye_origin.xyz, ray, pass.eye_origin.w);
     return textureLod(atlas_color, atlas_uv(dir), 0.0);
 #endif
 }
+
+#if defined(DIRECT_MODE) && defined(INTERPOLATED_LOOKUP)
+// Direct mode's grid cells: the newest frame at interpolated camera coordinates. Inside
+// cells are covered at every pixel; border cells test each pixel against the border.
+vec4 direct_sample(vec2 uv) {
+    vec3 c = textureLod(newest_frame, uv, 0.0).rgb;
+#ifdef DIRECT_BORDER
+    return vec4(c, direct_cover(image_edge_distance(pass.newest, uv * pass.newest.k3_size.yz - 0.5)));
+#else
+    return vec4(c, 1.0);
+#endif
+}
+#endif
 
 void main() {
 #if defined(INTERPOLATED_LOOKUP) || defined(INTERPOLATED_DIRECTION)
@@ -68,11 +89,10 @@ void main() {
 #ifdef UNSEEN_ONLY
     const vec4 g = vec4(0.0), r = g, b = g;  // what the lookups would read there
 #elif defined(DIRECT_MODE)
-    // Every pixel of these cells sees the newest frame's image: covered, no unseen grid.
-    const vec4 g = vec4(textureLod(newest_frame, uv_g, 0.0).rgb, 1.0);
+    const vec4 g = direct_sample(uv_g);
 #ifdef CHROMATIC
-    const vec4 r = vec4(textureLod(newest_frame, uv_r, 0.0).rgb, 1.0);
-    const vec4 b = vec4(textureLod(newest_frame, uv_b, 0.0).rgb, 1.0);
+    const vec4 r = direct_sample(uv_r);
+    const vec4 b = direct_sample(uv_b);
 #endif
 #else
     vec4 g = textureLod(atlas_color, uv_g, 0.0);
@@ -81,7 +101,12 @@ void main() {
     vec4 b = textureLod(atlas_color, uv_b, 0.0);
 #endif
 #endif
-    vec2 ll_deg = vec2((0.5 - uv_g.x) * 360.0, (0.5 - uv_g.y) * 180.0);
+#if defined(DIRECT_MODE) && (defined(DIRECT_BORDER) || defined(UNSEEN_ONLY))
+    const vec2 ll_uv = v_view_uv;
+#else
+    const vec2 ll_uv = uv_g;  // (direct mode's inside cells: unused, every pixel is covered)
+#endif
+    vec2 ll_deg = vec2((0.5 - ll_uv.x) * 360.0, (0.5 - ll_uv.y) * 180.0);
 #else
     // Panel pixel of this eye (x right, y down): the viewport origin is bottom-left.
     vec2 panel_px = vec2(gl_FragCoord.x - pass.viewport.x, pass.viewport.w - (gl_FragCoord.y - pass.viewport.y));
@@ -128,8 +153,10 @@ void main() {
         vec2 px;
         if (camera_pixel(pass.newest, dir, px)) {
 #endif
+            // A band of half-width age.w about the border, its edges antialiased over one
+            // camera pixel (a hard edge crawls as the view moves by fractions of a pixel).
             float e = abs(image_edge_distance(pass.newest, px));
-            if (e < pass.age.w) color = vec3(1.0, 0.55, 0.0);
+            color = mix(color, vec3(1.0, 0.55, 0.0), clamp(pass.age.w - e + 0.5, 0.0, 1.0));
         }
     }
 #endif

@@ -72,7 +72,7 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
     };
     const AtlasSize unit{1, 1};
 
-    // The vertices: both kinds of coordinates, chosen per vertex below.
+    // The vertices.
     std::vector<std::array<Ray, 3>> vr(static_cast<std::size_t>(nv));
     g.vertices.resize(std::size_t(nv));
     for (int j = 0; j <= g.rows; ++j)
@@ -85,24 +85,22 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
         }
 
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    std::vector<std::uint8_t> inside_vertex(std::size_t(nv), 0);
-    std::vector<std::pair<std::uint32_t, float>> outside;  // before the shared-vertex check
     for (int j = 0; j < g.rows; ++j)
         for (int i = 0; i < g.cols; ++i) {
             const int X0 = x_of(i), X1 = x_of(i + 1), Y0 = y_of(j), Y1 = y_of(j + 1);
             const std::size_t k00 = std::size_t(j * stride + i), k10 = k00 + 1, k01 = k00 + std::size_t(stride),
                               k11 = k01 + 1;
             const std::array<Ray, 3>* corner[4] = {&vr[k00], &vr[k10], &vr[k01], &vr[k11]};
-            bool can_in = true, can_out = true;
+            // Camera coordinates interpolate only between corners the camera sees.
+            bool all_seen = true;
             for (const auto* v : corner)
-                for (int c = 0; c < channels; ++c) can_in = can_in && (*v)[c].cam.has_value();
-            std::array<Vec2, 4> view_uv;
-            for (int q = 0; q < 4; ++q) view_uv[q] = atlas_pixel_from_direction(unit, (*corner[q])[1].view);
-            double err_in = 0, err_out = 0;
-            std::array<Ray, 3> rays;
+                for (int c = 0; c < channels; ++c) all_seen = all_seen && (*v)[c].cam.has_value();
+            bool all_in = true, all_out = true;
+            double err_cam = all_seen ? 0.0 : kInf, err_view = 0;
             float clear_in = kInf, clear_out = kInf;
-            for (int y = Y0; y < Y1 && (can_in || can_out); ++y)
-                for (int x = X0; x < X1 && (can_in || can_out); ++x) {
+            std::array<Ray, 3> rays;
+            for (int y = Y0; y < Y1; ++y)
+                for (int x = X0; x < X1; ++x) {
                     const Vec2 p(x + 0.5, y + 0.5);
                     const double s = (p.x() - X0) / (X1 - X0), t = (p.y() - Y0) / (Y1 - Y0);
                     // The two triangles the pass draws, (c00, c10, c11) and (c00, c11, c01).
@@ -115,81 +113,79 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
                         if (c == 1 || channels == 1) {  // the outline follows the green ray
                             if (r.cam) clear_in = std::min(clear_in, float(e)), clear_out = std::min(clear_out, float(-e));
                         }
-                        if (!(r.cam && e > kBorderEps)) can_in = false;
-                        if (r.cam && e > -kBorderEps) can_out = false;
-                        if (can_in) {
-                            Vec2 interp = Vec2::Zero();
-                            for (int q = 0; q < 4; ++q) interp += wt[q] * *(*corner[q])[c].cam;
-                            err_in = std::max(err_in, (interp - *r.cam).norm());
+                        all_in = all_in && r.cam && e > kDirectEdgeRampPx + kBorderEps;
+                        all_out = all_out && !(r.cam && e > -kBorderEps);
+                        if (!(err_cam <= max_error_px)) continue;  // already too far (or unseen) for camera coordinates
+                        if (!r.cam) {
+                            err_cam = kInf;
+                            continue;
                         }
+                        Vec2 interp = Vec2::Zero();
+                        for (int q = 0; q < 4; ++q) interp += wt[q] * *(*corner[q])[c].cam;
+                        err_cam = std::max(err_cam, (interp - *r.cam).norm());
                     }
                 }
-            if (can_out) {
-                // The unseen grid's coordinates, checked where LensGrid checks the same
-                // interpolation for the panoramic pass: the cell's centre and edge midpoints.
-                constexpr double kCheck[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.5, 1.0}, {0.0, 0.5}, {1.0, 0.5}};
-                for (const auto& [s, t] : kCheck) {
-                    const Vec2 p(X0 + s * (X1 - X0), Y0 + t * (Y1 - Y0));
-                    rays_of(p, rays);
-                    const Vec2 exact = atlas_pixel_from_direction(unit, rays[1].view);
-                    const std::array<double, 4> wt = s >= t ? std::array<double, 4>{1 - s, s - t, 0, t}
-                                                            : std::array<double, 4>{1 - t, 0, t - s, s};
-                    Vec2 interp = Vec2::Zero();
-                    for (int q = 0; q < 4; ++q) {
-                        Vec2 uv = view_uv[q];
-                        uv.x() -= std::round(uv.x() - view_uv[0].x());  // the short way across the seam
-                        interp += wt[q] * uv;
-                    }
-                    double du = interp.x() - exact.x();
-                    du -= std::round(du);
-                    const double lat = (0.5 - exact.y()) * kPi;
-                    err_out = std::max(err_out, std::hypot(du * atlas.width * std::cos(lat),
-                                                           (interp.y() - exact.y()) * atlas.height));
+            // The unseen grid's coordinates, checked where LensGrid checks the same
+            // interpolation for the panoramic pass: the cell's centre and edge midpoints.
+            std::array<Vec2, 4> view_uv;
+            for (int q = 0; q < 4; ++q) view_uv[q] = atlas_pixel_from_direction(unit, (*corner[q])[1].view);
+            constexpr double kCheck[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.5, 1.0}, {0.0, 0.5}, {1.0, 0.5}};
+            for (const auto& [s, t] : kCheck) {
+                rays_of(Vec2(X0 + s * (X1 - X0), Y0 + t * (Y1 - Y0)), rays);
+                const Vec2 exact = atlas_pixel_from_direction(unit, rays[1].view);
+                const std::array<double, 4> wt = s >= t ? std::array<double, 4>{1 - s, s - t, 0, t}
+                                                        : std::array<double, 4>{1 - t, 0, t - s, s};
+                Vec2 interp = Vec2::Zero();
+                for (int q = 0; q < 4; ++q) {
+                    Vec2 uv = view_uv[q];
+                    uv.x() -= std::round(uv.x() - view_uv[0].x());  // the short way across the seam
+                    interp += wt[q] * uv;
                 }
+                double du = interp.x() - exact.x();
+                du -= std::round(du);
+                const double lat = (0.5 - exact.y()) * kPi;
+                err_view = std::max(err_view, std::hypot(du * atlas.width * std::cos(lat), (interp.y() - exact.y()) * atlas.height));
             }
+            const bool cam_ok = err_cam <= max_error_px, view_ok = err_view <= max_error_texels;
             const std::uint32_t cell = std::uint32_t(k00);
-            if (can_in && err_in <= max_error_px) {
+            // What each kind interpolates: inside cells camera coordinates, outside cells
+            // view coordinates (and camera ones too where the outline makes them border
+            // cells), border cells both.
+            const bool inside = all_in && cam_ok, outside = !inside && all_out && view_ok;
+            const bool border = !inside && !outside && cam_ok && view_ok;
+            if (inside) {
                 g.inside.push_back(cell);
                 g.inside_clearance_px.push_back(clear_in);
-                g.max_error_px = std::max(g.max_error_px, err_in);
-                for (std::size_t k : {k00, k10, k01, k11}) inside_vertex[k] = 1;
-            } else if (can_out && err_out <= max_error_texels) {
-                outside.emplace_back(cell, clear_out);
-                g.max_error_texels = std::max(g.max_error_texels, err_out);
+            } else if (outside) {
+                g.outside.push_back(cell);
+                g.outside_clearance_px.push_back(clear_out);
+                g.outside_interpolates.push_back(cam_ok);
+            } else if (border) {
+                g.border.push_back(cell);
             } else {
                 g.exact.push_back(cell);
             }
+            if (inside || border) g.max_error_px = std::max(g.max_error_px, err_cam);
+            if (outside || border) g.max_error_texels = std::max(g.max_error_texels, err_view);
         }
-    // A vertex carries one kind of coordinates: an outside cell sharing one with an inside
-    // cell (the border passes within a pixel of it) is drawn exact instead.
-    for (const auto& [cell, clearance] : outside) {
-        const std::size_t k = cell;
-        if (inside_vertex[k] || inside_vertex[k + 1] || inside_vertex[k + std::size_t(stride)] ||
-            inside_vertex[k + std::size_t(stride) + 1]) {
-            g.exact.push_back(cell);
-            continue;
-        }
-        g.outside.push_back(cell);
-        g.outside_clearance_px.push_back(clearance);
-    }
-    std::sort(g.exact.begin(), g.exact.end());
 
+    // Camera coordinates in the vertices, view coordinates beside the outline's camera pixel.
     g.camera.assign(4 * std::size_t(nv), 0.0f);
     for (std::size_t k = 0; k < std::size_t(nv); ++k) {
         LensGridVertex& v = g.vertices[k];
         float* uv[3] = {v.uv_r, v.uv_g, v.uv_b};
         for (int c = 0; c < 3; ++c) {
-            const Ray& r = vr[k][c];
-            const Vec2 t = inside_vertex[k] ? Vec2((r.cam->x() + 0.5) / K.width, (r.cam->y() + 0.5) / K.height)
-                                            : atlas_pixel_from_direction(unit, r.view);
-            uv[c][0] = float(t.x());
-            uv[c][1] = float(t.y());
+            const std::optional<Vec2>& cam = vr[k][c].cam;
+            uv[c][0] = cam ? float((cam->x() + 0.5) / K.width) : 0.0f;
+            uv[c][1] = cam ? float((cam->y() + 0.5) / K.height) : 0.0f;
         }
         if (const auto& cam = vr[k][1].cam) {
             g.camera[4 * k] = float(cam->x());
             g.camera[4 * k + 1] = float(cam->y());
-            g.camera[4 * k + 2] = 1.0f;
         }
+        const Vec2 view = atlas_pixel_from_direction(unit, vr[k][1].view);
+        g.camera[4 * k + 2] = float(view.x());
+        g.camera[4 * k + 3] = float(view.y());
     }
     return g;
 }

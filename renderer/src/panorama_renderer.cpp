@@ -25,7 +25,8 @@ constexpr double kOutlineMergeMarginPx = 24.0;
 // every corner unseen no pixel counts as seen.
 constexpr std::uint8_t kOutlineInside = 1, kOutlineBeyondLeft = 2, kOutlineBeyondRight = 4, kOutlineBeyondTop = 8,
                        kOutlineBeyondBottom = 16, kOutlineUnseen = 32;
-// Beyond the outline's half-width by this much more: the shader interpolates in floats.
+// Beyond the outline's half-width by this much more: its antialiased edge (half a camera
+// pixel, stereo.frag.glsl) and the interpolated camera pixels' error (a quarter pixel).
 constexpr double kOutlineSlackPx = 1.0;
 constexpr std::int64_t kSlotWaitNs = 200'000'000;
 // Direct mode's grid: the largest misplacement of a camera lookup an inside cell may
@@ -479,10 +480,11 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     }
 }
 
-// Direct mode's grid for one eye this frame: the fixed vertices and camera pixels into the
-// slot; inside cells that may hold the outline first, then the other inside cells, then
-// the outside cells (drawn as unseen), except outside cells the outline may reach, which
-// join the exact ones. Without a newest frame the whole viewport per pixel (unseen).
+// Direct mode's grid for one eye this frame: the fixed vertices and camera buffer into the
+// slot; as "interpolated" the inside cells (those that may hold the outline first) and then
+// the outside cells (drawn as unseen), as "direction" the border cells, which join the
+// outside cells the outline may reach (those that cannot interpolate their camera pixels
+// join the exact ones). Without a newest frame the whole viewport per pixel (unseen).
 void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     const DirectLensGrid& d = direct_grids_[e];
     LensGridFrame& f = grid_frames_[e];
@@ -498,9 +500,8 @@ void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     GridSlot& gs = *job.slot;
     std::memcpy(gs.vertices.mapped() + e * job.eye_vertices * sizeof(LensGridVertex), d.vertices.data(),
                 d.vertices.size() * sizeof(LensGridVertex));
-    if (job.outline)
-        std::memcpy(gs.camera.mapped() + e * job.eye_vertices * 4 * sizeof(float), d.camera.data(),
-                    d.camera.size() * sizeof(float));
+    std::memcpy(gs.camera.mapped() + e * job.eye_vertices * 4 * sizeof(float), d.camera.data(),
+                d.camera.size() * sizeof(float));
     // Within the outline's width (plus the interpolation's slack) of the border.
     const double reach = job.outline_px + kOutlineSlackPx;
     auto near = [&](float clearance) { return job.outline && clearance <= reach; };
@@ -510,9 +511,15 @@ void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     for (std::size_t n = 0; n < d.inside.size(); ++n)
         if (!near(d.inside_clearance_px[n])) f.interpolated.push_back(d.inside[n]);
     job.seen.first = f.interpolated.size();
+    f.direction = d.border;
     f.exact = d.exact;
-    for (std::size_t n = 0; n < d.outside.size(); ++n)
-        (near(d.outside_clearance_px[n]) ? f.exact : f.interpolated).push_back(d.outside[n]);
+    for (std::size_t n = 0; n < d.outside.size(); ++n) {
+        if (!near(d.outside_clearance_px[n]))
+            f.interpolated.push_back(d.outside[n]);
+        else
+            (d.outside_interpolates[n] ? f.direction : f.exact).push_back(d.outside[n]);
+    }
+    job.seen.second = f.direction.size();
 }
 
 void PanoramaRenderer::render(const ViewParams& v) {
@@ -544,15 +551,19 @@ void PanoramaRenderer::render(const ViewParams& v) {
             interp_unseen_prog = &program(stereo_program_key(variant));
         }
     } else if (direct_grid) {
-        // Inside cells (with and without the outline) and outside cells: the unseen grid
-        // drawn from the view's own coordinates, as the panoramic pass's unseen cells.
-        ProgramVariant inside = variant;
-        inside.lookup = ProgramVariant::Lookup::Coordinates;
-        interp_prog = &program(stereo_program_key(inside));
-        inside.footprint = false;
-        interp_plain_prog = &program(stereo_program_key(inside));
-        interp_unseen_prog = &program(
-            stereo_program_key({false, variant.chromatic, false, false, ProgramVariant::Lookup::Coordinates, true}));
+        // Inside cells (with and without the outline), outside cells (the unseen grid alone)
+        // and border cells in the slots of the panoramic pass's interpolated, unseen and
+        // direction cells (prepare_direct_eye_grid).
+        ProgramVariant cells = variant;
+        cells.lookup = ProgramVariant::Lookup::Coordinates;
+        interp_prog = &program(stereo_program_key(cells));
+        cells.border = true;
+        direction_prog = &program(stereo_program_key(cells));
+        cells.border = false;
+        cells.footprint = false;
+        interp_plain_prog = &program(stereo_program_key(cells));
+        cells.unseen = true;
+        interp_unseen_prog = &program(stereo_program_key(cells));
     }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
@@ -644,9 +655,12 @@ void PanoramaRenderer::render(const ViewParams& v) {
         stats_.grid_cells_unseen += std::uint32_t(f.direction.size() - dir_seen);
         std::uint32_t interpolated = 0;
         for (std::uint32_t c : f.interpolated) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
+        // (Direct mode's border cells, drawn in the direction cells' slot, interpolate.)
+        if (direct_grid) interpolated += std::uint32_t(f.direction.size());
         stats_.grid_cells_interpolated += interpolated;
-        stats_.grid_cells_direction += std::uint32_t(f.direction.size());
-        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated - std::uint32_t(f.direction.size());
+        stats_.grid_cells_direction += direct_grid ? 0u : std::uint32_t(f.direction.size());
+        stats_.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated -
+                                   (direct_grid ? 0u : std::uint32_t(f.direction.size()));
         const std::size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
         stats_.grid_cells_drawn += std::uint32_t(drawn);
         // Cells drawn with an outline variant: all but the plain ones (and direct mode's

@@ -14,7 +14,8 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.age_tint && !v.direct) k += "+OVERLAY_AGE_TINT";
     if (v.lookup == ProgramVariant::Lookup::Coordinates) k += "+INTERPOLATED_LOOKUP";
     if (!v.direct && v.lookup == ProgramVariant::Lookup::Directions) k += "+INTERPOLATED_DIRECTION";
-    if (!v.direct && v.unseen && v.lookup != ProgramVariant::Lookup::PerPixel) k += "+UNSEEN_ONLY";
+    if (v.unseen && v.lookup != ProgramVariant::Lookup::PerPixel) k += "+UNSEEN_ONLY";
+    if (v.direct && v.border && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+DIRECT_BORDER";
     return k;
 }
 
@@ -25,7 +26,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
-                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY"})
+                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
@@ -42,16 +43,18 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, 
             out.push_back({false, chromatic, footprint, age, lookup});
             if (lookup != L::PerPixel && unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
         }
-        // Direct mode has no age tint, direction cells or unseen atlas; its grid's inside
-        // cells interpolate camera coordinates.
+        // Direct mode has no age tint or direction cells; its grid's cells inside the newest
+        // frame and across its border interpolate camera coordinates.
         if (!age) {
             out.push_back({true, chromatic, footprint, false});
-            if (direct_grid) out.push_back({true, chromatic, footprint, false, L::Coordinates});
+            if (direct_grid) {
+                out.push_back({true, chromatic, footprint, false, L::Coordinates});
+                out.push_back({true, chromatic, footprint, false, L::Coordinates, false, true});
+            }
         }
     }
-    // Its outside cells draw the unseen grid as the panoramic pass's unseen cells do.
-    const ProgramVariant outside{false, chromatic, false, false, L::Coordinates, true};
-    if (direct_grid && !(interpolation && unseen_cells)) out.push_back(outside);
+    // Its cells outside the frame: the unseen grid alone (the outline never reaches them).
+    if (direct_grid) out.push_back({true, chromatic, false, false, L::Coordinates, true});
     return out;
 }
 

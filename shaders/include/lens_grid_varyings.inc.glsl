@@ -15,6 +15,10 @@ layout(location = 3) noperspective LENS_GRID_VARYING vec2 v_cam_px;
 layout(location = 4) noperspective LENS_GRID_VARYING float v_cam_seen;
 #endif
 #endif
+#if defined(DIRECT_MODE) && (defined(DIRECT_BORDER) || defined(UNSEEN_ONLY))
+// Direct mode: the head-locked view's own atlas coordinates, for the unseen grid.
+layout(location = 5) noperspective LENS_GRID_VARYING vec2 v_view_uv;
+#endif
 #ifdef INTERPOLATED_DIRECTION
 // The rays' directions (cells near the poles, where coordinates bend too hard).
 layout(location = 0) noperspective LENS_GRID_VARYING vec3 v_dir_r;

@@ -53,8 +53,9 @@ Vec2 interpolate(const DirectLensGrid& g, std::uint32_t k00, const Vec2& p, int 
     return a + t * (c - a) + s * (d - c);
 }
 
-bool inside_image(const CameraIntrinsics& K, const std::optional<Vec2>& px) {
-    return px && px->x() > -0.5 && px->y() > -0.5 && px->x() < K.width - 0.5 && px->y() < K.height - 0.5;
+bool inside_image(const CameraIntrinsics& K, const std::optional<Vec2>& px, double margin = 0.0) {
+    return px && px->x() > margin - 0.5 && px->y() > margin - 0.5 && px->x() < K.width - 0.5 - margin &&
+           px->y() < K.height - 0.5 - margin;
 }
 
 template <typename F>
@@ -67,8 +68,9 @@ void each_pixel(const DirectLensGrid& g, std::uint32_t k00, F f) {
 }  // namespace
 
 // Every pixel of an inside cell shows, per channel, its own camera pixel within the bound
-// (recomputed here from the lens and camera models, pixel by pixel), and every pixel of an
-// outside cell sees nothing of the image: the grid draws what per-pixel rays would.
+// (recomputed here from the lens and camera models, pixel by pixel), every pixel of an
+// outside cell sees nothing of the image, and border cells decide each pixel as its own
+// rays would: the grid draws what per-pixel rays would.
 class DirectLensGridPerHmd : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldShow) {
@@ -77,7 +79,8 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
         const DirectLensGrid& g = d.g;
         const CameraIntrinsics& K = d.cam.intrinsics;
         const int channels = d.hmd.has_aberration() ? 3 : 1;
-        ASSERT_EQ(g.inside.size() + g.outside.size() + g.exact.size(), std::size_t(g.cols * g.rows));
+        ASSERT_EQ(g.inside.size() + g.outside.size() + g.border.size() + g.exact.size(), std::size_t(g.cols * g.rows));
+        ASSERT_EQ(g.outside.size(), g.outside_interpolates.size());
         ASSERT_EQ(g.inside.size(), g.inside_clearance_px.size());
         ASSERT_EQ(g.outside.size(), g.outside_clearance_px.size());
         double worst = 0;
@@ -86,7 +89,8 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
                 for (int c = 0; c < channels; ++c) {
                     const int ch = channels == 1 ? 1 : c;
                     const auto exact = direct_camera_pixel(d.hmd, eye, p, ch, d.R, d.pc, 2.0);
-                    ASSERT_TRUE(inside_image(K, exact)) << "pixel " << p.transpose() << " channel " << ch;
+                    // Fully covered: beyond the antialiased border.
+                    ASSERT_TRUE(inside_image(K, exact, kDirectEdgeRampPx)) << "pixel " << p.transpose() << " channel " << ch;
                     const Vec2 uv = interpolate(g, g.inside[n], p, ch);
                     const Vec2 px(uv.x() * K.width - 0.5, uv.y() * K.height - 0.5);
                     worst = std::max(worst, (px - *exact).norm());
@@ -96,6 +100,25 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
                                               K.height - 0.5 - green->y()});
                 EXPECT_GE(edge, g.inside_clearance_px[n] - 1e-4);
             });
+        // Border cells: every pixel's camera pixels interpolate within the bound, so each
+        // pixel's own test against the image border decides as the exact pixel would
+        // wherever that lies further from the border than the bound.
+        for (std::uint32_t k : g.border)
+            each_pixel(g, k, [&](const Vec2& p) {
+                for (int c = 0; c < channels; ++c) {
+                    const int ch = channels == 1 ? 1 : c;
+                    const auto exact = direct_camera_pixel(d.hmd, eye, p, ch, d.R, d.pc, 2.0);
+                    ASSERT_TRUE(exact) << "pixel " << p.transpose() << " channel " << ch;
+                    const Vec2 uv = interpolate(g, k, p, ch);
+                    const Vec2 px(uv.x() * K.width - 0.5, uv.y() * K.height - 0.5);
+                    worst = std::max(worst, (px - *exact).norm());
+                    const double edge = std::min({exact->x() + 0.5, exact->y() + 0.5, K.width - 0.5 - exact->x(),
+                                                  K.height - 0.5 - exact->y()});
+                    if (std::abs(edge) > kBoundPx + 1e-3) {
+                        EXPECT_EQ(inside_image(K, px), edge > 0) << "pixel " << p.transpose() << " channel " << ch;
+                    }
+                }
+            });
         EXPECT_LE(worst, kBoundPx);
         EXPECT_NEAR(worst, g.max_error_px, 1e-3);
         for (std::uint32_t k : g.outside)
@@ -104,11 +127,15 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
                     ASSERT_FALSE(inside_image(K, direct_camera_pixel(d.hmd, eye, p, ch, d.R, d.pc, 2.0)))
                         << "pixel " << p.transpose() << " channel " << ch;
             });
-        // The camera's 60 degrees fill the middle of the DK2's view; its border is a thin band.
+        // The camera's 60 degrees fill the middle of the DK2's view; its border is a band of
+        // cells a few wide.
         const double cells = g.cols * g.rows;
         EXPECT_GT(g.inside.size() / cells, 0.25) << GetParam();
         EXPECT_GT(g.outside.size() / cells, 0.35) << GetParam();
-        EXPECT_LT(g.exact.size() / cells, 0.15) << GetParam();
+        EXPECT_GT(g.border.size() / cells, 0.03) << GetParam();
+        // Per pixel only where both lenses bend hardest (near the image's corners, 0.25 to
+        // 0.5 px of interpolation error at 24 px cells).
+        EXPECT_LT(g.exact.size() / cells, 0.06) << GetParam();
         EXPECT_LE(g.max_error_texels, kBoundTexels);
     }
 }
@@ -131,13 +158,16 @@ TEST(DirectLensGrid, TheCameraAxisLandsOnThePrincipalPoint) {
         const CameraIntrinsics& K = d.cam.intrinsics;
         EXPECT_NEAR(uv.x() * K.width - 0.5, K.cx, kBoundPx);
         EXPECT_NEAR(uv.y() * K.height - 0.5, K.cy, kBoundPx);
-        // The outline's input at the cell's corner is that corner's green camera pixel.
-        const auto corner = direct_camera_pixel(d.hmd, eye, {d.g.vertices[k00].panel_px[0], d.g.vertices[k00].panel_px[1]},
-                                                1, d.R, d.pc, 2.0);
+        // Beside it, the cell corner's green camera pixel (the outline's input) and the
+        // atlas coordinates of its view ray (the unseen grid's).
+        const Vec2 c00(d.g.vertices[k00].panel_px[0], d.g.vertices[k00].panel_px[1]);
+        const auto corner = direct_camera_pixel(d.hmd, eye, c00, 1, d.R, d.pc, 2.0);
         ASSERT_TRUE(corner);
         EXPECT_NEAR(d.g.camera[4 * k00], corner->x(), 1e-3);
         EXPECT_NEAR(d.g.camera[4 * k00 + 1], corner->y(), 1e-3);
-        EXPECT_EQ(d.g.camera[4 * k00 + 2], 1.0f);
+        const Vec2 view = atlas_pixel_from_direction({1, 1}, d.R * eye_ray_from_tangent(lens_tangent(d.hmd, eye, c00, 1)));
+        EXPECT_NEAR(d.g.camera[4 * k00 + 2], view.x(), 1e-6);
+        EXPECT_NEAR(d.g.camera[4 * k00 + 3], view.y(), 1e-6);
     }
 }
 

@@ -3,14 +3,19 @@
 // of the eye (the paper's baseline), so the camera pixel a panel pixel shows, per colour
 // channel, depends only on the HMD eye (lens and calibration) and the camera: it is worked
 // out once, at every pixel centre, and the grid's cells are classified for good:
-//  - inside: every pixel's camera pixels (all channels) lie inside the image, and
+//  - inside: every pixel's camera pixels (all channels) lie inside the image (beyond its
+//    antialiased border), and
 //    interpolating the vertices' camera coordinates misplaces none by more than
 //    max_error_px: the pass only interpolates and looks up;
 //  - outside: no pixel's ray (any channel) meets the image, and interpolating the
 //    vertices' view coordinates (which the unseen grid's lines follow) stays within
 //    max_error_texels where LensGrid checks it (the cell's centre and edge midpoints):
 //    the unseen grid alone, no lookups;
-//  - exact: the rest, along the image's border: each pixel its own rays.
+//  - border: the image's border crosses the cell, and both interpolations meet their
+//    bounds: each pixel tests its interpolated camera pixels against the border (so the
+//    border moves by at most max_error_px) and blends the unseen grid outside it;
+//  - exact: the rest (cells the camera does not see at every corner, or where the lens
+//    bends too hard): each pixel its own rays.
 // Pure: the CPU reference and the producer of the shader's vertex data. Cells and
 // vertices as core/lens_grid.hpp (no merged cells: the map is classified per pixel once,
 // not estimated per frame, and merging would buy little beside the lookups).
@@ -23,27 +28,36 @@
 
 namespace panoview {
 
+/// Direct mode antialiases the frame's border: a pixel whose camera pixel lies e camera
+/// pixels inside it is covered min(e / ramp, 1) (the stereo pass's direct_cover). Inside
+/// cells are those covered fully at every pixel.
+constexpr double kDirectEdgeRampPx = 1.0;
+
 struct DirectLensGrid {
     int cell_px = 0, cols = 0, rows = 0;
     int stride() const { return cols + 1; }
-    /// Per vertex, LensGrid's layout: panel position; at the vertices of inside cells the
-    /// normalised camera coordinates ((px + 0.5) / size, what the pass samples) of the red,
-    /// green and blue rays; elsewhere the normalised atlas coordinates of the view rays
-    /// (lon/lat of the head-locked view: what the unseen grid is drawn from).
+    /// Per vertex, LensGrid's layout: panel position and the normalised camera coordinates
+    /// ((px + 0.5) / size, what the pass samples) of the red, green and blue rays (zeros
+    /// where the camera does not see a ray).
     std::vector<LensGridVertex> vertices;
-    /// Per vertex, 4 floats: the green ray's camera pixel (x, y), 1 where the camera sees
-    /// it (0 and zeros elsewhere), 0: the footprint outline's input, as the panoramic grid's.
+    /// Per vertex, 4 floats: the green ray's camera pixel (x, y; zeros where unseen), the
+    /// outline's input as in the panoramic grid, then the normalised atlas coordinates of
+    /// the green view ray (lon/lat of the head-locked view: the unseen grid's input).
     std::vector<float> camera;
     /// Cells by their top-left vertex (lens_grid_cell_vertex; never merged).
-    std::vector<std::uint32_t> inside, outside, exact;
+    std::vector<std::uint32_t> inside, outside, border, exact;
     /// Per entry of `inside`: the least distance (camera px) of a pixel's green camera pixel
     /// inside the image border; per entry of `outside`: the least distance beyond the
     /// border among the pixels whose green ray the camera sees (infinity when none). The
     /// outline is drawn within its width of the border on either side.
     std::vector<float> inside_clearance_px, outside_clearance_px;
-    /// Worst misplacement found: inside cells' camera lookups (camera px, any channel, over
-    /// every pixel), outside cells' view coordinates (atlas texels at the equator, as
-    /// LensGrid's bound, at the check points).
+    /// Per entry of `outside`: whether its camera coordinates also interpolate within the
+    /// bound, so that it may be drawn as a border cell where the outline reaches it.
+    std::vector<std::uint8_t> outside_interpolates;
+    /// Worst misplacement found: camera coordinates in inside and border cells (camera px,
+    /// any channel, over every pixel; outside cells drawn as border cells keep within the
+    /// bound too), view coordinates in outside and border cells (atlas texels at the
+    /// equator, as LensGrid's bound, at the check points).
     double max_error_px = 0;
     double max_error_texels = 0;
 };

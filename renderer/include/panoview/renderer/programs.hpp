@@ -20,9 +20,13 @@ struct ProgramVariant {
     /// (core/direct_lens_grid.hpp).
     enum class Lookup { PerPixel, Coordinates, Directions };
     Lookup lookup = Lookup::PerPixel;
-    /// UNSEEN_ONLY: cells that look only at never-filled atlas (core/atlas_coverage.hpp)
-    /// skip the lookups, which would read zeros; interpolated lookups only.
+    /// UNSEEN_ONLY: cells that look only at never-filled atlas (core/atlas_coverage.hpp),
+    /// or in direct mode outside the newest frame, skip the lookups, which would read
+    /// zeros; interpolated lookups only.
     bool unseen = false;
+    /// DIRECT_BORDER: direct mode's cells across the newest frame's border (interpolated
+    /// camera coordinates, each pixel tested against the border; core/direct_lens_grid.hpp).
+    bool border = false;
 };
 
 std::string splice_program_key();
