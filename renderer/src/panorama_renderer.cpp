@@ -238,8 +238,9 @@ void PanoramaRenderer::build_lens_grids() {
         const TimeNs t0 = monotonic_now_ns();
         for_both_eyes(build);
         const DirectLensGrid& d = direct_grids_[0];
-        spdlog::debug("renderer: direct mode's grid in {:.0f} ms: per eye {} cells inside the image, {} outside, {} per pixel",
-                      double(monotonic_now_ns() - t0) / 1e6, d.inside.size(), d.outside.size(), d.exact.size());
+        spdlog::debug("renderer: direct mode's grid in {:.0f} ms: per eye {} cells inside the image, {} outside, {} across its "
+                      "border, {} per pixel",
+                      double(monotonic_now_ns() - t0) / 1e6, d.inside.size(), d.outside.size(), d.border.size(), d.exact.size());
     }
     const std::size_t vertices = std::size_t(grids_[0].stride()) * (grids_[0].rows() + 1);
     const std::size_t cells = std::size_t(grids_[0].cell_count());
