@@ -205,25 +205,40 @@ void BM_StereoPassAtlasSize(benchmark::State& st) {
 }
 BENCHMARK(BM_StereoPassAtlasSize)->Arg(2048)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Each side's median and the median of the paired differences (B - A).
-void report_paired(benchmark::State& st, const std::array<std::vector<double>, 2>& ms) {
-    std::vector<double> diff(ms[0].size());
-    for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = ms[1][i] - ms[0][i];
-    auto median = [](std::vector<double> x) {
-        std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
-        return x.empty() ? 0.0 : x[x.size() / 2];
-    };
-    st.counters["A_ms"] = median(ms[0]);
-    st.counters["B_ms"] = median(ms[1]);
-    st.counters["B-A_ms"] = median(diff);
-}
+// Paired timing of two sides, A (0) and B (1): each round runs both, A-B then B-A, so
+// drift reaches both alike; reports each side's median and the median of the paired
+// differences (B - A).
+struct Paired {
+    std::array<std::vector<double>, 2> ms;
+    // One round: work(side) for both sides, each timed to its finished GPU work.
+    template <typename F>
+    void round(F&& work) {
+        const bool b_first = ms[0].size() % 2 == 1;
+        for (int k = 0; k < 2; ++k) {
+            const int side = (k == 0) == b_first ? 1 : 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            work(side);
+            gl::finish();
+            ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    void report(benchmark::State& st) const {
+        std::vector<double> diff(ms[0].size());
+        for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = ms[1][i] - ms[0][i];
+        auto median = [](std::vector<double> x) {
+            std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
+            return x.empty() ? 0.0 : x[x.size() / 2];
+        };
+        st.counters["A_ms"] = median(ms[0]);
+        st.counters["B_ms"] = median(ms[1]);
+        st.counters["B-A_ms"] = median(diff);
+    }
+};
 
 // Two settings side by side in one process, for this project's VMs (whose speed drifts
 // by up to 15 % within an hour, more than most changes are worth): renderers A (the
 // PANOVIEW_* settings) and B (PANOVIEW_B_* over those) draw alternate frames of the same
-// turning view, A-B then B-A, so drift reaches both alike. Reports each side's median
-// frame and the median of the paired differences (B - A). Args: pitch, overlays, direct
-// mode (1) or panoramic (0).
+// turning view (Paired). Args: pitch, overlays, direct mode (1) or panoramic (0).
 // PANOVIEW_B_OUTLINE_NEAR_BORDER=0 build/bench/panoview_bench --benchmark_filter=BM_PairedAB
 void BM_PairedAB(benchmark::State& st) {
     Setup a("dk2"), b("dk2", {4096, 2048}, true);
@@ -234,20 +249,13 @@ void BM_PairedAB(benchmark::State& st) {
     renderer::ViewParams v;
     v.overlays = std::uint32_t(st.range(1));
     v.mode = st.range(2) ? renderer::ViewMode::Direct : renderer::ViewMode::Panoramic;
-    std::array<std::vector<double>, 2> ms;
+    Paired p;
     double yaw = 0;
     for (auto _ : st) {
         v.hmd = {yaw = std::fmod(yaw + 1.0, 40.0), double(st.range(0)), 0};
-        const bool b_first = ms[0].size() % 2 == 1;
-        for (int k = 0; k < 2; ++k) {
-            const int side = (k == 0) == b_first ? 1 : 0;
-            const auto t0 = std::chrono::steady_clock::now();
-            (side ? b : a).r->render(v);
-            gl::finish();
-            ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-        }
+        p.round([&](int side) { (side ? b : a).r->render(v); });
     }
-    report_paired(st, ms);
+    p.report(st);
 }
 BENCHMARK(BM_PairedAB)
     ->Args({5, renderer::kOverlayNone, 0})
@@ -258,27 +266,20 @@ BENCHMARK(BM_PairedAB)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The splice, paired the same way: A and B splice the same frames in turn (A-B, then
-// B-A), each its own atlas, every frame newer than the last. For shader changes:
+// The splice, paired the same way: A and B splice the same frames in turn, each into its
+// own atlas, every frame newer than the last. For shader changes:
 // PANOVIEW_B_SHADER_DIR=/tmp/edited-shaders build/bench/panoview_bench --benchmark_filter=BM_PairedSplice
 void BM_PairedSplice(benchmark::State& st) {
     Setup a("dk2"), b("dk2", {4096, 2048}, true);
-    std::array<std::vector<double>, 2> ms;
+    Paired p;
     TimeNs t = 10'000'000'000;
     std::size_t i = 0;
     for (auto _ : st) {
         StampedFrame f = a.frames[i++ % a.frames.size()];
         f.stamp.capture_time_ns = t += 1'000'000;
-        const bool b_first = ms[0].size() % 2 == 1;
-        for (int k = 0; k < 2; ++k) {
-            const int side = (k == 0) == b_first ? 1 : 0;
-            const auto t0 = std::chrono::steady_clock::now();
-            (side ? b : a).r->splice(f);
-            gl::finish();
-            ms[side].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-        }
+        p.round([&](int side) { (side ? b : a).r->splice(f); });
     }
-    report_paired(st, ms);
+    p.report(st);
 }
 BENCHMARK(BM_PairedSplice)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
