@@ -29,9 +29,10 @@ constexpr std::uint8_t kOutlineInside = 1, kOutlineBeyondLeft = 2, kOutlineBeyon
 // pixel, stereo.frag.glsl) and the interpolated camera pixels' error (a quarter pixel).
 constexpr double kOutlineSlackPx = 1.0;
 constexpr std::int64_t kSlotWaitNs = 200'000'000;
-// Direct mode's grid: the largest misplacement of a camera lookup an inside cell may
-// interpolate with (camera pixels; the panoramic grid's bound is 0.25 atlas texels, and
-// the eye cameras have about as many pixels per degree as the 4096 atlas).
+// Direct mode's grid: the largest misplacement of a camera lookup (or of the frame's
+// border) its cells may interpolate with, in camera pixels (the panoramic grid's bound is
+// 0.25 atlas texels, and the eye cameras have about as many pixels per degree as the 4096
+// atlas).
 constexpr double kDirectGridMaxErrorPx = 0.25;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
@@ -227,8 +228,8 @@ void PanoramaRenderer::build_lens_grids() {
     for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
     if (cfg_.direct_lens_grid) {
         // Direct mode's view is head-locked: its grid is fixed for the HMD and cameras,
-        // classified here at every pixel (~0.1 s per eye on this project's machines), the
-        // eyes side by side, never in the display loop.
+        // classified here at every pixel (80 ms for both eyes side by side on this
+        // project's machines), never in the display loop.
         auto build = [this](int e) {
             const PlacedCamera pc = place_camera(cameras_[e], YprDeg{});
             direct_grids_[e] = make_direct_lens_grid(hmd_, Eye(e), cfg_.lens_grid_cell_px,
