@@ -9,8 +9,8 @@
 //   OVERLAY_AGE_TINT   older content turns blue
 //   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
 //                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
-//                      with DIRECT_MODE, the newest frame's camera coordinates (the
-//                      direct grid's inside cells, core/direct_lens_grid.hpp)
+//                      with DIRECT_MODE, the newest frame's camera coordinates (direct
+//                      mode's fixed grid, core/direct_lens_grid.hpp)
 //   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
 //                      each pixel maps its own to the atlas (near the poles)
 //   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas (in direct
