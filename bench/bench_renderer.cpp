@@ -11,7 +11,8 @@
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
 // PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant,
 // PANOVIEW_WARM_UP_PROGRAMS=0 leaves the programs' first draws to the frames;
-// PANOVIEW_DIRECT_LENS_GRID=0 draws direct mode per pixel;
+// PANOVIEW_DIRECT_LENS_GRID=0 draws direct mode per pixel; PANOVIEW_SKIP_COVERED_BLEND=0
+// blends the unseen grid in fully covered cells too;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
@@ -73,6 +74,7 @@ struct Setup {
             if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
             if (const char* c = env("WARM_UP_PROGRAMS")) cfg.warm_up_programs = std::atoi(c) != 0;
             if (const char* c = env("DIRECT_LENS_GRID")) cfg.direct_lens_grid = std::atoi(c) != 0;
+            if (const char* c = env("SKIP_COVERED_BLEND")) cfg.skip_covered_blend = std::atoi(c) != 0;
             if (const char* c = env("SHADER_DIR")) cfg.shader_dir = c;  // a shader edit against the tree's
         }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));

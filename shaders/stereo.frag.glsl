@@ -18,6 +18,8 @@
 //                      without the lookups (which would read zeros)
 //   DIRECT_BORDER      direct mode's interpolated cells across the newest frame's border:
 //                      each pixel tests its camera coordinates against it
+//   COVERED            with INTERPOLATED_LOOKUP: every lookup of the cell reads fully
+//                      covered atlas (core/atlas_coverage.hpp), so no unseen-grid blend
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -126,9 +128,12 @@ void main() {
     vec3 rgb = g.rgb;
     vec3 cover = vec3(g.a);
 #endif
-    // The grid only where some channel is not fully covered.
+    // The grid only where some channel is not fully covered (COVERED: nowhere in the cell;
+    // llvmpipe pays for the grid wherever the test is compiled in).
     vec3 color = rgb;
+#ifndef COVERED
     if (min(cover.r, min(cover.g, cover.b)) < 1.0) color = mix(unseen_grid(ll_deg), rgb, cover);
+#endif
 
 #if defined(OVERLAY_AGE_TINT) && !defined(DIRECT_MODE)
     if (g.a > 0.0) {

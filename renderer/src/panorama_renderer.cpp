@@ -37,28 +37,44 @@ constexpr double kDirectGridMaxErrorPx = 0.25;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
 
-// Whether a lens-grid cell may see atlas content: the box of its corners' coordinates (all
-// channels, u unwrapped from the first corner) against the coverage map, which looks one
-// coarse cell further (the interpolation stays within a fraction of a texel of that box).
-// A direction cell near a pole, or whose corners spread far in u, may wrap around the
-// pole: it is tested against the whole cap beyond its nearest corner.
-bool cell_may_see_content(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, bool direction,
-                          const AtlasCoverage& coverage) {
+// The box of a lens-grid cell's corner coordinates (all channels, u unwrapped from the
+// first corner): its lookups stay within a fraction of a texel of it.
+struct UvBox {
+    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+};
+UvBox cell_uv_box(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell) {
     const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
     const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * std::uint32_t(g.stride()), k00 + n * std::uint32_t(g.stride() + 1)};
     const float u_ref = f.vertices[k00].uv_g[0];
-    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+    UvBox b;
     for (std::uint32_t k : corners)
         for (const float* uv : {f.vertices[k].uv_r, f.vertices[k].uv_g, f.vertices[k].uv_b}) {
             const double du = uv[0] - u_ref, u = u_ref + du - std::round(du);
-            u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, double(uv[1])), v1 = std::max(v1, double(uv[1]));
+            b.u0 = std::min(b.u0, u), b.u1 = std::max(b.u1, u), b.v0 = std::min(b.v0, double(uv[1])), b.v1 = std::max(b.v1, double(uv[1]));
         }
-    if (direction && (u1 - u0 > 0.25 || v0 < 0.1 || v1 > 0.9)) {
-        u0 = 0, u1 = 1;
-        if (v0 < 0.5) v0 = 0;
-        if (v1 > 0.5) v1 = 1;
+    return b;
+}
+
+// Whether a lens-grid cell may see atlas content: its box against the coverage map, which
+// looks one coarse cell further. A direction cell near a pole, or whose corners spread far
+// in u, may wrap around the pole: it is tested against the whole cap beyond its nearest
+// corner.
+bool cell_may_see_content(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, bool direction,
+                          const AtlasCoverage& coverage) {
+    UvBox b = cell_uv_box(f, g, cell);
+    if (direction && (b.u1 - b.u0 > 0.25 || b.v0 < 0.1 || b.v1 > 0.9)) {
+        b.u0 = 0, b.u1 = 1;
+        if (b.v0 < 0.5) b.v0 = 0;
+        if (b.v1 > 0.5) b.v1 = 1;
     }
-    return coverage.any(u0, u1, v0, v1);
+    return coverage.any(b.u0, b.u1, b.v0, b.v1);
+}
+
+// Whether every lookup of an interpolated cell reads fully covered atlas: its box (and a
+// coarse cell around it) in the map of where splices wrote at full weight.
+bool cell_fully_covered(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, const AtlasCoverage& full) {
+    const UvBox b = cell_uv_box(f, g, cell);
+    return full.all(b.u0, b.u1, b.v0, b.v1);
 }
 
 }  // namespace
@@ -126,6 +142,7 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
         s.atlas_color.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
         s.atlas_stamp = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rg32ui);
         s.coverage = AtlasCoverage(cfg_.atlas);
+        s.full = AtlasCoverage(cfg_.atlas);
         const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
         for (int i = 0; i < cfg_.frame_slots; ++i) {
             Slot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
@@ -150,7 +167,8 @@ void PanoramaRenderer::build_programs() {
     program(splice_program_key());
     std::vector<std::string> stereo;
     for (const ProgramVariant& v :
-         stereo_variants(hmd_.has_aberration(), cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells, cfg_.direct_lens_grid))
+         stereo_variants(hmd_.has_aberration(), {cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells,
+                                                 cfg_.direct_lens_grid, cfg_.skip_covered_blend}))
         stereo.push_back(stereo_program_key(v));
     for (const std::string& k : stereo) program(k);
     program("hud");
@@ -258,6 +276,7 @@ void PanoramaRenderer::clear() {
         s.atlas_color.clear_zero();
         s.atlas_stamp.clear_zero();
         s.coverage.clear();
+        s.full.clear();
         s.newest_slot = -1;
         s.newest_stamp = {};
     }
@@ -358,7 +377,8 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     s.atlas_color.bind_image(0, gl::Access::ReadWrite);
     s.atlas_stamp.bind_image(1, gl::Access::ReadWrite);
     slot.texture.bind_sampler(0);
-    for (const TexelRect& r : atlas_footprint(cfg_.atlas, pc, cfg_.sphere_radius_m)) {
+    const Footprint footprint = atlas_footprint(cfg_.atlas, pc, cfg_.sphere_radius_m);
+    for (const TexelRect& r : footprint) {
         block.rect[0] = r.x0;
         block.rect[1] = r.y0;
         block.rect[2] = r.w;
@@ -378,6 +398,11 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     // splice is done rather than after the next frame's draws.
     gl::flush();
     gl::check("splice");
+    // Where the frame writes at full weight (its feather inside), the atlas is fully
+    // covered from now on, whatever arrives later. After the flush: the GPU splices
+    // meanwhile (0.2 ms of CPU per frame here).
+    if (cfg_.skip_covered_blend)
+        for (const TexelRect& r : footprint) s.full.mark_inside(pc, cfg_.sphere_radius_m, s.r2_limit, cfg_.feather_px, r);
     ++stats_.frames_spliced;
     if (s.newest_slot < 0 || f.stamp.capture_time_ns >= s.newest_stamp.capture_time_ns) {
         s.newest_slot = slot_index;
@@ -480,6 +505,16 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
                            }) -
             f.interpolated.begin());
     }
+    // Within each of those two groups, the cells whose lookups all read fully covered atlas
+    // first: drawn without the unseen grid's blend.
+    job.covered = {0, 0};
+    if (cfg_.skip_covered_blend && interpolate && !s.full.empty()) {
+        auto covered = [&](std::uint32_t c) { return cell_fully_covered(f, grids_[e], c, s.full); };
+        const auto begin = f.interpolated.begin(), mid = begin + std::ptrdiff_t(job.outline_cells),
+                   end = begin + std::ptrdiff_t(interp_seen);
+        job.covered = {std::size_t(std::partition(begin, mid, covered) - begin),
+                       std::size_t(std::partition(mid, end, covered) - mid)};
+    }
 }
 
 // Direct mode's grid for one eye this frame: the fixed vertices and camera buffer into the
@@ -495,6 +530,7 @@ void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     f.exact.clear();
     job.seen = {0, 0};
     job.outline_cells = 0;
+    job.covered = {0, 0};  // (its inside cells have no unseen grid to skip)
     if (eyes_[e].newest_slot < 0) {
         f.exact.assign(1, 0x80000000u);  // lens_grid.vert.glsl's kWholeViewport
         return;
@@ -538,12 +574,22 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const gl::Program* interp_unseen_prog = nullptr;
     const gl::Program* direction_unseen_prog = nullptr;
     const gl::Program* interp_plain_prog = nullptr;  // seen cells that cannot hold the outline
+    // The same two for cells whose lookups all read fully covered atlas.
+    const gl::Program* interp_covered_prog = nullptr;
+    const gl::Program* interp_plain_covered_prog = nullptr;
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
         interp_prog = &program(stereo_program_key(variant));
         ProgramVariant plain = variant;
         plain.footprint = false;
         interp_plain_prog = &program(stereo_program_key(plain));
+        if (cfg_.skip_covered_blend) {
+            ProgramVariant covered = variant;
+            covered.covered = true;
+            interp_covered_prog = &program(stereo_program_key(covered));
+            covered.footprint = false;
+            interp_plain_covered_prog = &program(stereo_program_key(covered));
+        }
         variant.lookup = ProgramVariant::Lookup::Directions;
         direction_prog = &program(stereo_program_key(variant));
         if (cfg_.skip_unseen_cells) {
@@ -583,11 +629,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const gl::Program* prog = nullptr;
         int first = 0, count = 0;
     };
-    std::array<std::array<Batch, 6>, 2> batches{};
+    std::array<std::array<Batch, 8>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
-    stats_.grid_cells_drawn = stats_.grid_cells_unseen = stats_.grid_cells_outline = 0;
+    stats_.grid_cells_drawn = stats_.grid_cells_unseen = stats_.grid_cells_outline = stats_.grid_cells_covered = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -636,18 +682,22 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const LensGridFrame& f = grid_frames_[e];
         const auto [interp_seen, dir_seen] = eye_jobs_[e].seen;
         const std::size_t interp_outline = eye_jobs_[e].outline_cells;
+        const auto [covered_outline, covered_plain] = eye_jobs_[e].covered;
         struct Part {
             const std::vector<std::uint32_t>* list;
             std::size_t first, count;
             const gl::Program* prog;
         };
-        const Part parts[6] = {{&f.interpolated, 0, interp_outline, interp_prog},
-                               {&f.interpolated, interp_outline, interp_seen - interp_outline, interp_plain_prog},
-                               {&f.interpolated, interp_seen, f.interpolated.size() - interp_seen, interp_unseen_prog},
-                               {&f.direction, 0, dir_seen, direction_prog},
-                               {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog},
-                               {&f.exact, 0, f.exact.size(), &exact_prog}};
-        for (int i = 0; i < 6; ++i) {
+        const Part parts[8] = {
+            {&f.interpolated, 0, covered_outline, interp_covered_prog},
+            {&f.interpolated, covered_outline, interp_outline - covered_outline, interp_prog},
+            {&f.interpolated, interp_outline, covered_plain, interp_plain_covered_prog},
+            {&f.interpolated, interp_outline + covered_plain, interp_seen - interp_outline - covered_plain, interp_plain_prog},
+            {&f.interpolated, interp_seen, f.interpolated.size() - interp_seen, interp_unseen_prog},
+            {&f.direction, 0, dir_seen, direction_prog},
+            {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog},
+            {&f.exact, 0, f.exact.size(), &exact_prog}};
+        for (int i = 0; i < 8; ++i) {
             batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
             std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));
             n_cells += parts[i].count;
@@ -655,6 +705,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
         for (std::size_t i = interp_seen; i < f.interpolated.size(); ++i)
             stats_.grid_cells_unseen += std::uint32_t(lens_grid_cell_span(f.interpolated[i]) * lens_grid_cell_span(f.interpolated[i]));
         stats_.grid_cells_unseen += std::uint32_t(f.direction.size() - dir_seen);
+        stats_.grid_cells_covered += std::uint32_t(covered_outline + covered_plain);
         std::uint32_t interpolated = 0;
         for (std::uint32_t c : f.interpolated) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
         // (Direct mode's border cells, drawn in the direction cells' slot, interpolate.)

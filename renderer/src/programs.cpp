@@ -16,6 +16,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (!v.direct && v.lookup == ProgramVariant::Lookup::Directions) k += "+INTERPOLATED_DIRECTION";
     if (v.unseen && v.lookup != ProgramVariant::Lookup::PerPixel) k += "+UNSEEN_ONLY";
     if (v.direct && v.border && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+DIRECT_BORDER";
+    if (!v.direct && v.covered && !v.unseen && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+COVERED";
     return k;
 }
 
@@ -26,42 +27,47 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
-                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER"})
+                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER", "COVERED"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
     throw Error("programs", "unknown program '" + key + "'");
 }
 
-std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells, bool direct_grid) {
+std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& set) {
     using L = ProgramVariant::Lookup;
     std::vector<ProgramVariant> out;
     for (int overlays = 0; overlays < 4; ++overlays) {
         const bool footprint = overlays & 1, age = overlays & 2;
         for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
-            if (lookup != L::PerPixel && !interpolation) continue;
+            if (lookup != L::PerPixel && !set.interpolation) continue;
             out.push_back({false, chromatic, footprint, age, lookup});
-            if (lookup != L::PerPixel && unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
+            if (lookup != L::PerPixel && set.unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
+            if (lookup == L::Coordinates && set.covered_cells) {
+                ProgramVariant covered{false, chromatic, footprint, age, lookup};
+                covered.covered = true;
+                out.push_back(covered);
+            }
         }
         // Direct mode has no age tint or direction cells; its grid's cells inside the newest
         // frame and across its border interpolate camera coordinates.
         if (!age) {
             out.push_back({true, chromatic, footprint, false});
-            if (direct_grid) {
+            if (set.direct_grid) {
                 out.push_back({true, chromatic, footprint, false, L::Coordinates});
                 out.push_back({true, chromatic, footprint, false, L::Coordinates, false, true});
             }
         }
     }
     // Its cells outside the frame: the unseen grid alone (the outline never reaches them).
-    if (direct_grid) out.push_back({true, chromatic, false, false, L::Coordinates, true});
+    if (set.direct_grid) out.push_back({true, chromatic, false, false, L::Coordinates, true});
     return out;
 }
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
     for (bool chromatic : {false, true})
-        for (const ProgramVariant& v : stereo_variants(chromatic, true, true, true)) keys.push_back(stereo_program_key(v));
+        for (const ProgramVariant& v : stereo_variants(chromatic)) keys.push_back(stereo_program_key(v));
     return keys;
 }
 

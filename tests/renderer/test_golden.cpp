@@ -148,6 +148,35 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
     EXPECT_EQ(skip->stats().grid_cells_unseen, skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction);
 }
 
+TEST_F(Golden, CoveredCellsSkipTheBlendWithoutChangingThePicture) {
+    // Interpolated cells whose lookups all read atlas the splices covered fully draw
+    // without the unseen grid's blend: the same picture to the bit, with every overlay,
+    // at the covered content's edge, across the seam and past the robot's reach.
+    auto skip = demo_renderer("dk2", {4096, 2048});
+    auto full = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.skip_covered_blend = false; });
+    using View = std::pair<YprDeg, std::uint32_t>;
+    for (const auto& [hmd, overlays] : {View{{10, 5, 0}, renderer::kOverlayNone},
+                                        View{{10, 5, 0}, renderer::kOverlayFootprint | renderer::kOverlayAgeTint},
+                                        View{{-40, 25, 10}, renderer::kOverlayFootprint},
+                                        View{{175, 0, 0}, renderer::kOverlayAgeTint},
+                                        View{{0, 60, 0}, renderer::kOverlayNone}}) {
+        const test::ImageDiff d = render_both(*skip, *full, hmd, overlays);
+        EXPECT_EQ(full->stats().grid_cells_covered, 0u);
+        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
+        std::printf("view (%g %g %g): %u of %u drawn cells covered, max difference %d\n", hmd.yaw, hmd.pitch, hmd.roll,
+                    skip->stats().grid_cells_covered, skip->stats().grid_cells_drawn, d.max_abs);
+    }
+    // Looking where the demo's frames reached, most cells are covered.
+    renderer::ViewParams v;
+    v.hmd = {10, 5, 0};
+    skip->render(v);
+    EXPECT_GT(skip->stats().grid_cells_covered * 2, skip->stats().grid_cells_drawn);
+    // Cleared: nothing is covered any more.
+    skip->clear();
+    skip->render(v);
+    EXPECT_EQ(skip->stats().grid_cells_covered, 0u);
+}
+
 TEST_F(Golden, OutlineOnlyWhereItCanBeKeepsThePicture) {
     // With the footprint outline, cells that cannot hold an outline pixel (all corners
     // well inside the newest frame or beyond one of its sides) draw the variant without

@@ -55,6 +55,10 @@ struct RendererConfig {
     /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
     /// unseen grid without their lookups: the same picture, cheaper.
     bool skip_unseen_cells = true;
+    /// Interpolated cells whose lookups all read atlas the splices covered fully (coarse
+    /// cells marked where a frame wrote at full weight) skip the unseen grid's blend: the
+    /// same picture, cheaper (the blend cost 1.5 ms per DK2 frame on llvmpipe).
+    bool skip_covered_blend = true;
     /// With the footprint outline: interpolated cells whose corners all lie well inside
     /// the newest frame, or all beyond one of its sides, cannot hold an outline pixel and
     /// draw the variant without it: the same picture, cheaper.
@@ -101,6 +105,8 @@ struct RendererStats {
     std::uint32_t grid_cells_unseen = 0;
     /// Cells drawn with the footprint outline's variant (0 without the outline).
     std::uint32_t grid_cells_outline = 0;
+    /// Interpolated cells drawn without the unseen grid's blend (all their atlas covered).
+    std::uint32_t grid_cells_covered = 0;
     /// Programs built so far (all of them at start; more only after set_hmd or a reload).
     std::uint32_t programs_built = 0;
 };
@@ -187,6 +193,7 @@ private:
         gl::Texture2D atlas_color;
         gl::Texture2D atlas_stamp;
         AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
+        AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
         std::vector<Slot> slots;
         int next_slot = 0;
         int newest_slot = -1;
@@ -217,6 +224,9 @@ private:
         /// that may see content, and of the former those that may hold the outline.
         std::pair<std::size_t, std::size_t> seen{0, 0};
         std::size_t outline_cells = 0;
+        /// Of the outline cells and of the other seen interpolated cells, those (from the
+        /// front of each group) whose lookups all read fully covered atlas.
+        std::pair<std::size_t, std::size_t> covered{0, 0};
     };
     void prepare_eye_grid(int e, EyeGridJob& job);
     /// The same for direct mode: the eye's fixed grid, its cell lists for the outline.

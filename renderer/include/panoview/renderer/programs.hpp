@@ -27,16 +27,26 @@ struct ProgramVariant {
     /// DIRECT_BORDER: direct mode's cells across the newest frame's border (interpolated
     /// camera coordinates, each pixel tested against the border; core/direct_lens_grid.hpp).
     bool border = false;
+    /// COVERED: interpolated cells whose lookups all read fully covered atlas skip the
+    /// unseen grid's blend, which could not show there.
+    bool covered = false;
+};
+
+/// Which of the renderer's optional cell kinds a variant list includes.
+struct VariantSet {
+    bool interpolation = true;  ///< the lens grid's interpolated and direction cells
+    bool unseen_cells = true;   ///< cells that skip their lookups (UNSEEN_ONLY)
+    bool direct_grid = true;    ///< direct mode's grid (INTERPOLATED_LOOKUP, DIRECT_BORDER)
+    bool covered_cells = true;  ///< cells that skip the unseen grid's blend (COVERED)
 };
 
 std::string splice_program_key();
 std::string stereo_program_key(const ProgramVariant& v);
 /// Stages of a program by key; throws panoview::Error for an unknown key.
 std::vector<gl::ShaderSource> program_sources(const std::string& key);
-/// Every distinct stereo variant for a panel with or without chromatic aberration, with
-/// the lens grid's variants when it interpolates, the unseen-cell ones when skipped and
-/// direct mode's grid variants when it has one.
-std::vector<ProgramVariant> stereo_variants(bool chromatic, bool interpolation, bool unseen_cells, bool direct_grid);
+/// Every distinct stereo variant for a panel with or without chromatic aberration and the
+/// cell kinds in `set`.
+std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& set = {});
 std::vector<std::string> all_program_keys();
 
 }  // namespace panoview::renderer
