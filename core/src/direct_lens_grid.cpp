@@ -52,21 +52,18 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
     const std::array<int, 3> channel = chromatic ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 1, 1};
     const int channels = chromatic ? 3 : 1;
     // One lens evaluation per pixel: a channel's tangent is the green one scaled by its
-    // aberration factor (lens_tangent's model); the camera's axes folded into the view's.
+    // aberration factor (lens_tangent's model). The camera placed in the eye's frame, so
+    // that eye rays project without a rotation to the world first (radius 0: directions).
     const double ab_g = hmd.aberration[1];
     const std::array<double, 3> ab_ratio{hmd.aberration[channel[0]] / ab_g, 1.0, hmd.aberration[channel[2]] / ab_g};
-    const Mat3 R_cam_view = pc.R_world_cam.transpose() * R_world_view;
+    PlacedCamera pc_eye = pc;
+    pc_eye.R_world_cam = R_world_view.transpose() * pc.R_world_cam;
     auto rays_of = [&](const Vec2& panel, std::array<Ray, 3>& out) {
         const Vec2 tg = lens_tangent(hmd, eye, panel, 1);
         for (int c = 0; c < channels; ++c) {
             const Vec2 t = tg * ab_ratio[c];
-            Ray& r = out[c];
-            r.view = Vec3(1.0, -t.x(), t.y());
-            // camera_pixel_for_direction (radius 0), with the rotation precomputed.
-            const Vec3 q = R_cam_view * r.view;
-            r.view = R_world_view * r.view;
-            r.cam.reset();
-            if (q.z() > 1e-12 && q.x() * q.x() + q.y() * q.y() <= r2_limit * q.z() * q.z()) r.cam = project_point(K, q);
+            const Vec3 eye_ray(1.0, -t.x(), t.y());
+            out[c] = {R_world_view * eye_ray, camera_pixel_for_direction(pc_eye, eye_ray, 0.0, r2_limit)};
         }
         for (int c = channels; c < 3; ++c) out[c] = out[0];
     };

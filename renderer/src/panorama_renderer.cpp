@@ -246,7 +246,7 @@ void PanoramaRenderer::build_lens_grids() {
     for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
     if (cfg_.direct_lens_grid) {
         // Direct mode's view is head-locked: its grid is fixed for the HMD and cameras,
-        // classified here at every pixel (80 ms for both eyes side by side on this
+        // classified here at every pixel (0.1 s for both eyes side by side on this
         // project's machines), never in the display loop.
         auto build = [this](int e) {
             const PlacedCamera pc = place_camera(cameras_[e], YprDeg{});
