@@ -53,6 +53,18 @@ test::ImageDiff render_both(renderer::PanoramaRenderer& a, renderer::PanoramaRen
     return test::compare_rgb(a.read_output(), b.read_output());
 }
 
+// A cheaper path must leave the picture as it was, to the bit: each view (HMD pose,
+// overlays) through both renderers; `check` adds the view's own expectations and report.
+using View = std::pair<YprDeg, std::uint32_t>;
+void expect_same_pictures(renderer::PanoramaRenderer& cheap, renderer::PanoramaRenderer& reference,
+                          std::initializer_list<View> views, const std::function<void(const YprDeg&, int)>& check) {
+    for (const auto& [hmd, overlays] : views) {
+        const test::ImageDiff d = render_both(cheap, reference, hmd, overlays);
+        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch << " " << hmd.roll << ", overlays " << overlays;
+        check(hmd, d.max_abs);
+    }
+}
+
 // llvmpipe is deterministic on one machine; the margin absorbs LLVM/Mesa rounding
 // differences between builds, and is far below any geometric error (a 1 px shift of the
 // demo's edges costs > 10 dB).
@@ -118,24 +130,23 @@ TEST_F(Golden, UnseenCellsSkipTheirLookupsWithoutChangingThePicture) {
     // past the robot's reach, with every overlay.
     auto skip = demo_renderer("dk2", {4096, 2048});
     auto full = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.skip_unseen_cells = false; });
-    using View = std::pair<YprDeg, std::uint32_t>;
-    for (const auto& [hmd, overlays] : {View{{10, 5, 0}, renderer::kOverlayFootprint},
-                                        View{{70, 20, 0}, renderer::kOverlayAgeTint | renderer::kOverlayFootprint},
-                                        View{{180, 0, 0}, renderer::kOverlayNone},
-                                        View{{-20, 75, 10}, renderer::kOverlayFootprint},
-                                        View{{30, -88, 0}, renderer::kOverlayAgeTint}}) {
-        const test::ImageDiff d = render_both(*skip, *full, hmd, overlays);
-        EXPECT_EQ(full->stats().grid_cells_unseen, 0u);
-        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
-        std::printf("view (%g %g %g): %u of %u grid cells unseen, max difference %d\n", hmd.yaw, hmd.pitch, hmd.roll,
-                    skip->stats().grid_cells_unseen,
-                    skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction + skip->stats().grid_cells_exact,
-                    d.max_abs);
-        // Behind the robot and straight up or down nothing was ever seen.
-        if (std::abs(hmd.yaw) > 150 || std::abs(hmd.pitch) > 70) {
-            EXPECT_GT(skip->stats().grid_cells_unseen, 1000u) << hmd.yaw << " " << hmd.pitch;
-        }
-    }
+    expect_same_pictures(*skip, *full,
+                         {View{{10, 5, 0}, renderer::kOverlayFootprint},
+                          View{{70, 20, 0}, renderer::kOverlayAgeTint | renderer::kOverlayFootprint},
+                          View{{180, 0, 0}, renderer::kOverlayNone}, View{{-20, 75, 10}, renderer::kOverlayFootprint},
+                          View{{30, -88, 0}, renderer::kOverlayAgeTint}},
+                         [&](const YprDeg& hmd, int max_abs) {
+                             EXPECT_EQ(full->stats().grid_cells_unseen, 0u);
+                             std::printf("view (%g %g %g): %u of %u grid cells unseen, max difference %d\n", hmd.yaw,
+                                         hmd.pitch, hmd.roll, skip->stats().grid_cells_unseen,
+                                         skip->stats().grid_cells_interpolated + skip->stats().grid_cells_direction +
+                                             skip->stats().grid_cells_exact,
+                                         max_abs);
+                             // Behind the robot and straight up or down nothing was ever seen.
+                             if (std::abs(hmd.yaw) > 150 || std::abs(hmd.pitch) > 70) {
+                                 EXPECT_GT(skip->stats().grid_cells_unseen, 1000u) << hmd.yaw << " " << hmd.pitch;
+                             }
+                         });
     // The second eye's grid on the worker thread or not: the same picture.
     auto one_thread = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.lens_grid_threads = 1; });
     EXPECT_EQ(render_both(*skip, *one_thread, {20, 10, 5}, renderer::kOverlayFootprint).max_abs, 0);
@@ -154,18 +165,17 @@ TEST_F(Golden, CoveredCellsSkipTheBlendWithoutChangingThePicture) {
     // at the covered content's edge, across the seam and past the robot's reach.
     auto skip = demo_renderer("dk2", {4096, 2048});
     auto full = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.skip_covered_blend = false; });
-    using View = std::pair<YprDeg, std::uint32_t>;
-    for (const auto& [hmd, overlays] : {View{{10, 5, 0}, renderer::kOverlayNone},
-                                        View{{10, 5, 0}, renderer::kOverlayFootprint | renderer::kOverlayAgeTint},
-                                        View{{-40, 25, 10}, renderer::kOverlayFootprint},
-                                        View{{175, 0, 0}, renderer::kOverlayAgeTint},
-                                        View{{0, 60, 0}, renderer::kOverlayNone}}) {
-        const test::ImageDiff d = render_both(*skip, *full, hmd, overlays);
-        EXPECT_EQ(full->stats().grid_cells_covered, 0u);
-        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
-        std::printf("view (%g %g %g): %u of %u drawn cells covered, max difference %d\n", hmd.yaw, hmd.pitch, hmd.roll,
-                    skip->stats().grid_cells_covered, skip->stats().grid_cells_drawn, d.max_abs);
-    }
+    expect_same_pictures(*skip, *full,
+                         {View{{10, 5, 0}, renderer::kOverlayNone},
+                          View{{10, 5, 0}, renderer::kOverlayFootprint | renderer::kOverlayAgeTint},
+                          View{{-40, 25, 10}, renderer::kOverlayFootprint}, View{{175, 0, 0}, renderer::kOverlayAgeTint},
+                          View{{0, 60, 0}, renderer::kOverlayNone}},
+                         [&](const YprDeg& hmd, int max_abs) {
+                             EXPECT_EQ(full->stats().grid_cells_covered, 0u);
+                             std::printf("view (%g %g %g): %u of %u drawn cells covered, max difference %d\n", hmd.yaw,
+                                         hmd.pitch, hmd.roll, skip->stats().grid_cells_covered,
+                                         skip->stats().grid_cells_drawn, max_abs);
+                         });
     // Looking where the demo's frames reached, most cells are covered.
     renderer::ViewParams v;
     v.hmd = {10, 5, 0};
@@ -183,15 +193,18 @@ TEST_F(Golden, OutlineOnlyWhereItCanBeKeepsThePicture) {
     // it: the picture must be the same to the bit, the frame's border in view or not.
     auto near = demo_renderer("dk2", {4096, 2048});
     auto every = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.outline_only_near_border = false; });
-    for (const YprDeg hmd : {YprDeg{10, 5, 0}, YprDeg{-25, 12, 8}, YprDeg{40, -20, -10}, YprDeg{0, 60, 0}, YprDeg{170, 0, 0}}) {
-        const test::ImageDiff d = render_both(*near, *every, hmd, renderer::kOverlayFootprint | renderer::kOverlayAgeTint);
-        EXPECT_EQ(d.max_abs, 0) << hmd.yaw << " " << hmd.pitch;
-        EXPECT_EQ(every->stats().grid_cells_outline, every->stats().grid_cells_drawn);
-        EXPECT_LE(near->stats().grid_cells_outline, every->stats().grid_cells_outline);
-        std::printf("view (%g %g %g): %u of %u drawn cells with the outline's variant (%u without this), max difference %d\n",
-                    hmd.yaw, hmd.pitch, hmd.roll, near->stats().grid_cells_outline, near->stats().grid_cells_drawn,
-                    every->stats().grid_cells_outline, d.max_abs);
-    }
+    const std::uint32_t both = renderer::kOverlayFootprint | renderer::kOverlayAgeTint;
+    expect_same_pictures(*near, *every,
+                         {View{{10, 5, 0}, both}, View{{-25, 12, 8}, both}, View{{40, -20, -10}, both},
+                          View{{0, 60, 0}, both}, View{{170, 0, 0}, both}},
+                         [&](const YprDeg& hmd, int max_abs) {
+                             EXPECT_EQ(every->stats().grid_cells_outline, every->stats().grid_cells_drawn);
+                             EXPECT_LE(near->stats().grid_cells_outline, every->stats().grid_cells_outline);
+                             std::printf("view (%g %g %g): %u of %u drawn cells with the outline's variant (%u without "
+                                         "this), max difference %d\n",
+                                         hmd.yaw, hmd.pitch, hmd.roll, near->stats().grid_cells_outline,
+                                         near->stats().grid_cells_drawn, every->stats().grid_cells_outline, max_abs);
+                         });
     // Looking at the newest frame, most cells are well inside or outside it.
     renderer::ViewParams v;
     v.hmd = {10, 5, 0};
