@@ -70,9 +70,6 @@ void AtlasCoverage::mark_inside(const PlacedCamera& pc, double radius_m, double 
         }
         return row.px[std::size_t(i)];
     };
-    auto edge = [&](const Vec2& px) {  // as the shaders' image_edge_distance
-        return std::min({px.x() + 0.5, px.y() + 0.5, K.width - 0.5 - px.x(), K.height - 0.5 - px.y()});
-    };
     for (int y = y0; y <= y1; ++y) {
         for (int x = x0; x <= x1; ++x) {
             const int cx = ((x % nx_) + nx_) % nx_, i = x - x0;
@@ -83,7 +80,7 @@ void AtlasCoverage::mark_inside(const PlacedCamera& pc, double radius_m, double 
             if (!seen) continue;
             double spread = 0, least = 1e300;
             for (int a = 0; a < 4; ++a) {
-                least = std::min(least, edge(**c[a]));
+                least = std::min(least, image_edge_distance(K, **c[a]));
                 for (int b = a + 1; b < 4; ++b) spread = std::max(spread, (**c[a] - **c[b]).norm());
             }
             if (least >= inset_px + spread + 1.0) set(cx, y);

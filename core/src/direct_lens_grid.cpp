@@ -19,11 +19,6 @@ struct Ray {
     std::optional<Vec2> cam;   // the camera pixel, where seen
 };
 
-double edge_distance(const CameraIntrinsics& K, const Vec2& px) {
-    // As the shader's image_edge_distance: > 0 inside.
-    return std::min({px.x() + 0.5, px.y() + 0.5, K.width - 0.5 - px.x(), K.height - 0.5 - px.y()});
-}
-
 }  // namespace
 
 std::optional<Vec2> direct_camera_pixel(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
@@ -106,7 +101,7 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
                     rays_of(p, rays);
                     for (int c = 0; c < channels; ++c) {
                         const Ray& r = rays[c];
-                        const double e = r.cam ? edge_distance(K, *r.cam) : -1e9;
+                        const double e = r.cam ? image_edge_distance(K, *r.cam) : -1e9;
                         if (c == 1 || channels == 1) {  // the outline follows the green ray
                             if (r.cam) clear_in = std::min(clear_in, float(e)), clear_out = std::min(clear_out, float(-e));
                         }

@@ -56,7 +56,7 @@ TEST(AtlasCoverage, InsideCellsHoldOnlyTexelsWellInsideTheImage) {
         for (const TexelRect& r : atlas_footprint(atlas, pc, radius)) c.mark_inside(pc, radius, r2_limit, inset, r);
         auto edge_at = [&](double tx, double ty) {
             const auto px = camera_pixel_for_direction(pc, atlas_direction_from_pixel(atlas, {tx, ty}), radius, r2_limit);
-            return px ? std::min({px->x() + 0.5, px->y() + 0.5, K.width - 0.5 - px->x(), K.height - 0.5 - px->y()}) : -1e9;
+            return px ? image_edge_distance(K, *px) : -1e9;
         };
         const double cw = atlas.width / 360.0, ch = atlas.height / 180.0;
         int marked = 0, deep = 0, deep_marked = 0;

@@ -54,8 +54,7 @@ Vec2 interpolate(const DirectLensGrid& g, std::uint32_t k00, const Vec2& p, int 
 }
 
 bool inside_image(const CameraIntrinsics& K, const std::optional<Vec2>& px, double margin = 0.0) {
-    return px && px->x() > margin - 0.5 && px->y() > margin - 0.5 && px->x() < K.width - 0.5 - margin &&
-           px->y() < K.height - 0.5 - margin;
+    return px && image_edge_distance(K, *px) > margin;
 }
 
 template <typename F>
@@ -96,8 +95,7 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
                     worst = std::max(worst, (px - *exact).norm());
                 }
                 const auto green = direct_camera_pixel(d.hmd, eye, p, 1, d.R, d.pc, 2.0);
-                const double edge = std::min({green->x() + 0.5, green->y() + 0.5, K.width - 0.5 - green->x(),
-                                              K.height - 0.5 - green->y()});
+                const double edge = image_edge_distance(K, *green);
                 EXPECT_GE(edge, g.inside_clearance_px[n] - 1e-4);
             });
         // Border cells: every pixel's camera pixels interpolate within the bound, so each
@@ -112,8 +110,7 @@ TEST_P(DirectLensGridPerHmd, EveryPixelOfAClassifiedCellIsWhatPerPixelRaysWouldS
                     const Vec2 uv = interpolate(g, k, p, ch);
                     const Vec2 px(uv.x() * K.width - 0.5, uv.y() * K.height - 0.5);
                     worst = std::max(worst, (px - *exact).norm());
-                    const double edge = std::min({exact->x() + 0.5, exact->y() + 0.5, K.width - 0.5 - exact->x(),
-                                                  K.height - 0.5 - exact->y()});
+                    const double edge = image_edge_distance(K, *exact);
                     if (std::abs(edge) > kBoundPx + 1e-3) {
                         EXPECT_EQ(inside_image(K, px), edge > 0) << "pixel " << p.transpose() << " channel " << ch;
                     }

@@ -5,6 +5,7 @@
 //
 // Frames: the camera frame is OpenCV's (x right, y down, z forward); pixel (0,0) is the
 // centre of the top-left pixel, as in cv::projectPoints.
+#include <algorithm>
 #include <optional>
 #include <string>
 
@@ -48,5 +49,12 @@ std::optional<Vec2> project_point(const CameraIntrinsics& K, const Vec3& p_cam);
 
 /// Pixel -> unit ray in the camera frame (through undistortion).
 Vec3 unproject_pixel(const CameraIntrinsics& K, const Vec2& px);
+
+/// Signed distance (pixels) from a pixel position to the image border, > 0 inside (pixel
+/// centres at integers, the border half a pixel beyond the outer ones): the CPU reference
+/// of the shaders' image_edge_distance.
+inline double image_edge_distance(const CameraIntrinsics& K, const Vec2& px) {
+    return std::min({px.x() + 0.5, px.y() + 0.5, K.width - 0.5 - px.x(), K.height - 0.5 - px.y()});
+}
 
 }  // namespace panoview
