@@ -59,22 +59,13 @@ UvBox cell_uv_box(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell)
 // looks one coarse cell further. A direction cell near a pole, or whose corners spread far
 // in u, may wrap around the pole: it is tested against the whole cap beyond its nearest
 // corner.
-bool cell_may_see_content(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, bool direction,
-                          const AtlasCoverage& coverage) {
-    UvBox b = cell_uv_box(f, g, cell);
+bool cell_may_see_content(UvBox b, bool direction, const AtlasCoverage& coverage) {
     if (direction && (b.u1 - b.u0 > 0.25 || b.v0 < 0.1 || b.v1 > 0.9)) {
         b.u0 = 0, b.u1 = 1;
         if (b.v0 < 0.5) b.v0 = 0;
         if (b.v1 > 0.5) b.v1 = 1;
     }
     return coverage.any(b.u0, b.u1, b.v0, b.v1);
-}
-
-// Whether every lookup of an interpolated cell reads fully covered atlas: its box (and a
-// coarse cell around it) in the map of where splices wrote at full weight.
-bool cell_fully_covered(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, const AtlasCoverage& full) {
-    const UvBox b = cell_uv_box(f, g, cell);
-    return full.all(b.u0, b.u1, b.v0, b.v1);
 }
 
 }  // namespace
@@ -479,18 +470,39 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
         // kWholeViewport) instead of thousands of small triangles.
         f.exact.assign(1, 0x80000000u);
     }
+    // Per interpolated cell, from its corner box (worked out once): whether it may see
+    // content, and whether every lookup reads fully covered atlas (the map of where
+    // splices wrote at full weight), as flags at its head vertex.
+    constexpr std::uint8_t kMaySee = 1, kCovered = 2;
+    const bool test_unseen = cfg_.skip_unseen_cells && interpolate;
+    const bool test_covered = cfg_.skip_covered_blend && interpolate && !s.full.empty();
+    std::vector<std::uint8_t>& flags = grid_cell_flags_[e];
+    flags.resize(f.vertices.size());
+    if (test_unseen || test_covered)
+        for (std::uint32_t c : f.interpolated) {
+            const UvBox b = cell_uv_box(f, grids_[e], c);
+            flags[lens_grid_cell_vertex(c)] =
+                std::uint8_t((!test_unseen || cell_may_see_content(b, false, s.coverage) ? kMaySee : 0) |
+                             (test_covered && s.full.all(b.u0, b.u1, b.v0, b.v1) ? kCovered : 0));
+        }
+    auto has = [&](std::uint8_t flag) {
+        return [&flags, flag](std::uint32_t c) { return (flags[lens_grid_cell_vertex(c)] & flag) != 0; };
+    };
     // Cells that look only at never-filled atlas to the back of their lists, drawn
     // without lookups.
-    auto unseen_from = [&](std::vector<std::uint32_t>& list, bool direction) {
-        if (!cfg_.skip_unseen_cells || !interpolate) return list.size();
-        return std::size_t(std::partition(list.begin(), list.end(),
-                                          [&](std::uint32_t c) {
-                                              return cell_may_see_content(f, grids_[e], c, direction, s.coverage);
-                                          }) -
-                           list.begin());
-    };
-    const std::size_t interp_seen = unseen_from(f.interpolated, false);
-    job.seen = {interp_seen, unseen_from(f.direction, true)};
+    const std::size_t interp_seen =
+        test_unseen ? std::size_t(std::partition(f.interpolated.begin(), f.interpolated.end(), has(kMaySee)) -
+                                  f.interpolated.begin())
+                    : f.interpolated.size();
+    const std::size_t dir_seen =
+        test_unseen ? std::size_t(std::partition(f.direction.begin(), f.direction.end(),
+                                                 [&](std::uint32_t c) {
+                                                     return cell_may_see_content(cell_uv_box(f, grids_[e], c), true,
+                                                                                 s.coverage);
+                                                 }) -
+                                  f.direction.begin())
+                    : f.direction.size();
+    job.seen = {interp_seen, dir_seen};
     // Of the cells that may see content, those that may hold an outline pixel first
     // (none without a newest frame).
     job.outline_cells = outline ? interp_seen : 0;
@@ -508,12 +520,11 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     // Within each of those two groups, the cells whose lookups all read fully covered atlas
     // first: drawn without the unseen grid's blend.
     job.covered = {0, 0};
-    if (cfg_.skip_covered_blend && interpolate && !s.full.empty()) {
-        auto covered = [&](std::uint32_t c) { return cell_fully_covered(f, grids_[e], c, s.full); };
+    if (test_covered) {
         const auto begin = f.interpolated.begin(), mid = begin + std::ptrdiff_t(job.outline_cells),
                    end = begin + std::ptrdiff_t(interp_seen);
-        job.covered = {std::size_t(std::partition(begin, mid, covered) - begin),
-                       std::size_t(std::partition(mid, end, covered) - mid)};
+        job.covered = {std::size_t(std::partition(begin, mid, has(kCovered)) - begin),
+                       std::size_t(std::partition(mid, end, has(kCovered)) - mid)};
     }
 }
 

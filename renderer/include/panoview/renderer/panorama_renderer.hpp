@@ -254,6 +254,7 @@ private:
     std::array<std::vector<float>, 2> grid_camera_;          ///< reused, per eye: per-vertex camera pixels (4 floats each)
     std::array<std::vector<std::uint8_t>, 2> grid_regions_;  ///< reused, per eye: inside / outside / on the outline
     std::array<std::vector<std::uint8_t>, 2> grid_outline_;  ///< reused, per eye: kOutline* bits per vertex
+    std::array<std::vector<std::uint8_t>, 2> grid_cell_flags_;  ///< reused, per eye: per cell head vertex, may see / covered
     std::array<EyeGridJob, 2> eye_jobs_;
     std::unique_ptr<class Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
