@@ -312,7 +312,8 @@ PanoramaRenderer::ReloadResult PanoramaRenderer::poll_hot_reload() {
 }
 
 std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const {
-    const auto s = compiler_.files_read();
+    auto s = compiler_.files_read();
+    s.merge(compiler_.files_absent());  // a new file there would shadow an include
     return {s.begin(), s.end()};
 }
 

@@ -88,6 +88,26 @@ TEST_F(Shaders, SpirvIsReusedOnlyWhileEveryFileReadsTheSame) {
     EXPECT_EQ(gl::ShaderCompiler(dir, gl::ShaderBackend::Spirv).compile_spirv(splice), first);
 }
 
+// A new file that an include would now find first (the search runs beside the including
+// file before include/) changes what the build reads: no reuse then either.
+TEST_F(Shaders, SpirvIsNotReusedWhenANewFileShadowsAnInclude) {
+    const fs::path dir = copy_shaders("spirv_shadow");
+    const gl::ShaderSource splice = renderer::program_sources("splice").front();
+    gl::ShaderCompiler a(dir, gl::ShaderBackend::Spirv);
+    const std::vector<std::uint32_t> first = a.compile_spirv(splice);
+    EXPECT_EQ(a.files_absent().count(fs::weakly_canonical(dir / "camera_model.inc.glsl")), 1u);
+    EXPECT_EQ(a.files_read().count(fs::weakly_canonical(dir / "camera_model.inc.glsl")), 0u);
+
+    fs::copy_file(dir / "include/camera_model.inc.glsl", dir / "camera_model.inc.glsl");
+    replace_in(dir / "camera_model.inc.glsl", "float r2 = dot(p, p);", "float r2 = dot(p, p) * 1.0001;");
+    gl::ShaderCompiler b(dir, gl::ShaderBackend::Spirv);
+    EXPECT_NE(b.compile_spirv(splice), first);
+    EXPECT_EQ(b.files_read().count(fs::weakly_canonical(dir / "camera_model.inc.glsl")), 1u);
+
+    fs::remove(dir / "camera_model.inc.glsl");
+    EXPECT_EQ(b.compile_spirv(splice), first);
+}
+
 TEST_F(Shaders, MissingFilesAreClearErrors) {
     const fs::path dir = copy_shaders("missing_include");
     replace_in(dir / "splice.comp.glsl", "#include \"stamp.inc.glsl\"", "#include \"no_such.inc.glsl\"");
@@ -123,6 +143,30 @@ TEST_F(Shaders, ReloadKeepsWorkingProgramsOnError) {
     EXPECT_EQ(after.pixels[0], 255);
     EXPECT_EQ(after.pixels[1], 0);
     EXPECT_EQ(after.pixels[2], 255);
+}
+
+// Hot reload also watches where a new file would shadow an include: creating a broken one
+// there fails the reload (naming it), removing it recovers.
+TEST_F(Shaders, HotReloadNoticesAFileThatShadowsAnInclude) {
+    const fs::path dir = copy_shaders("hot_reload_shadow");
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::RendererConfig cfg = config(1024, 512);
+    cfg.shader_dir = dir;
+    renderer::PanoramaRenderer r(cfg, cams, pinhole_of(cams[0].intrinsics));
+    r.enable_hot_reload();
+    auto wait_for = [&](renderer::PanoramaRenderer::ReloadResult want) {
+        for (int i = 0; i < 100; ++i) {
+            if (r.poll_hot_reload() == want) return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        return false;
+    };
+    std::ofstream(dir / "frames.inc.glsl") << "const float PI = broken;\n";
+    ASSERT_TRUE(wait_for(renderer::PanoramaRenderer::ReloadResult::Failed));
+    EXPECT_NE(r.shader_error().find("frames.inc.glsl:"), std::string::npos) << r.shader_error();
+    fs::remove(dir / "frames.inc.glsl");
+    ASSERT_TRUE(wait_for(renderer::PanoramaRenderer::ReloadResult::Reloaded));
+    EXPECT_TRUE(r.shader_error().empty());
 }
 
 // SPIR-V and GLSL source paths give the same picture within a small tolerance.

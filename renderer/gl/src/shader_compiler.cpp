@@ -45,12 +45,18 @@ struct IncludeResult : shaderc_include_result {
     std::string name_str, content_str;
 };
 
+// A file one compile depended on: its contents, or nullopt where it was searched for and
+// absent (an include candidate ahead of the one used, whose creation would shadow it).
+using FileRead = std::pair<fs::path, std::optional<std::string>>;
+
 // Resolves #include "x" relative to the including file, then to the shader directory
-// and its include/ folder; records every file it reads for hot reload.
+// and its include/ folder; records every file it reads, and the candidates it found absent
+// before it, for hot reload and the SPIR-V reuse check.
 class Includer : public shaderc::CompileOptions::IncluderInterface {
 public:
-    Includer(fs::path dir, std::set<fs::path>* read, std::mutex* mu, std::vector<std::pair<fs::path, std::string>>* used)
-        : dir_(std::move(dir)), read_(read), mu_(mu), used_(used) {}
+    Includer(fs::path dir, std::set<fs::path>* read, std::set<fs::path>* absent, std::mutex* mu,
+             std::vector<FileRead>* used)
+        : dir_(std::move(dir)), read_(read), absent_(absent), mu_(mu), used_(used) {}
 
     shaderc_include_result* GetInclude(const char* requested, shaderc_include_type, const char* requesting,
                                        size_t) override {
@@ -58,14 +64,19 @@ public:
         const fs::path from = fs::path(requesting).parent_path();
         for (const fs::path& cand : {dir_ / from / requested, dir_ / requested, dir_ / "include" / requested}) {
             std::error_code ec;
+            const fs::path canonical = fs::weakly_canonical(cand);
             if (fs::is_regular_file(cand, ec)) {
                 r->content_str = try_read(cand).value_or("");
                 r->name_str = fs::relative(cand, dir_).lexically_normal().string();
-                const fs::path canonical = fs::weakly_canonical(cand);
                 std::lock_guard<std::mutex> lk(*mu_);
                 read_->insert(canonical);
                 if (used_) used_->emplace_back(canonical, r->content_str);
                 break;
+            }
+            if (fs::is_directory(canonical.parent_path(), ec)) {
+                std::lock_guard<std::mutex> lk(*mu_);
+                absent_->insert(canonical);
+                if (used_) used_->emplace_back(canonical, std::nullopt);
             }
         }
         // An empty name tells shaderc the include failed; the content is its message.
@@ -82,16 +93,18 @@ public:
 private:
     fs::path dir_;
     std::set<fs::path>* read_;
+    std::set<fs::path>* absent_;
     std::mutex* mu_;
-    std::vector<std::pair<fs::path, std::string>>* used_;
+    std::vector<FileRead>* used_;
 };
 
 // SPIR-V already compiled in this process (every renderer builds the same two dozen
 // programs; tests build many renderers), keyed by file, stage and defines. An entry holds
 // the contents of every file that compile read and is used only while all of them still
-// read the same, so an edit (hot reload) compiles again.
+// read the same and every include candidate it found absent is still absent, so an edit
+// (hot reload) or a new file that shadows an include compiles again.
 struct SpirvCacheEntry {
-    std::vector<std::pair<fs::path, std::string>> files;
+    std::vector<FileRead> files;
     std::vector<std::uint32_t> spirv;
 };
 std::mutex g_cache_mu;
@@ -99,7 +112,7 @@ std::map<std::string, SpirvCacheEntry> g_cache;
 
 // `stage_text` is the stage file as just read (the entry's first file).
 bool unchanged(const SpirvCacheEntry& e, const std::string& stage_text) {
-    if (e.files.front().second != stage_text) return false;
+    if (e.files.front().second != std::optional<std::string>(stage_text)) return false;
     for (std::size_t i = 1; i < e.files.size(); ++i)
         if (try_read(e.files[i].first) != e.files[i].second) return false;
     return true;
@@ -109,11 +122,11 @@ bool unchanged(const SpirvCacheEntry& e, const std::string& stage_text) {
 
 struct ShaderCompiler::Impl {
     shaderc::Compiler compiler;
-    mutable std::set<fs::path> read;
+    mutable std::set<fs::path> read, absent;
     mutable std::mutex mu;
 
     shaderc::CompileOptions options(const fs::path& dir, const ShaderSource& src,
-                                    std::vector<std::pair<fs::path, std::string>>* used = nullptr) const {
+                                    std::vector<FileRead>* used = nullptr) const {
         shaderc::CompileOptions o;
         o.SetTargetEnvironment(shaderc_target_env_opengl, shaderc_env_version_opengl_4_5);
         o.SetSourceLanguage(shaderc_source_language_glsl);
@@ -122,7 +135,7 @@ struct ShaderCompiler::Impl {
         // No SetGenerateDebugInfo(): Mesa 22.3 rejects SPIR-V carrying debug info
         // (glSpecializeShaderARB fails with GL_INVALID_VALUE and an empty log; measured).
         for (const auto& [k, v] : src.defines) o.AddMacroDefinition(k, v);
-        o.SetIncluder(std::make_unique<Includer>(dir, &read, &mu, used));
+        o.SetIncluder(std::make_unique<Includer>(dir, &read, &absent, &mu, used));
         return o;
     }
 };
@@ -158,7 +171,8 @@ std::vector<std::uint32_t> ShaderCompiler::compile_spirv(const ShaderSource& src
         const auto it = g_cache.find(key);
         if (it != g_cache.end() && unchanged(it->second, text)) {
             std::lock_guard<std::mutex> lk2(impl_->mu);
-            for (const auto& f : it->second.files) impl_->read.insert(f.first);  // hot reload watches them too
+            for (const auto& f : it->second.files)  // hot reload watches them too
+                (f.second ? impl_->read : impl_->absent).insert(f.first);
             return it->second.spirv;
         }
     }
@@ -208,6 +222,11 @@ Program ShaderCompiler::build(const std::vector<ShaderSource>& stages) const {
 std::set<fs::path> ShaderCompiler::files_read() const {
     std::lock_guard<std::mutex> lk(impl_->mu);
     return impl_->read;
+}
+
+std::set<fs::path> ShaderCompiler::files_absent() const {
+    std::lock_guard<std::mutex> lk(impl_->mu);
+    return impl_->absent;
 }
 
 }  // namespace panoview::gl

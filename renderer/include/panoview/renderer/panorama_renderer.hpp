@@ -145,7 +145,8 @@ public:
     /// Rebuild every shader program from the files. On failure the previous programs stay
     /// in use and the error is rethrown, so a typo never blanks the display.
     void reload_shaders();
-    /// Files whose change should trigger reload_shaders().
+    /// Files whose change should trigger reload_shaders(): those the programs read, and
+    /// include candidates searched ahead of them (creating one changes what is read).
     std::vector<std::filesystem::path> shader_files() const;
 
     /// Hot reload for tuning: watch every shader file; poll_hot_reload(), called between

@@ -41,6 +41,9 @@ public:
 
     /// Every file (sources and includes) read by the builds so far.
     std::set<std::filesystem::path> files_read() const;
+    /// Include candidates the builds searched before the file they used, and found absent
+    /// (in folders that exist): creating one changes what a build reads.
+    std::set<std::filesystem::path> files_absent() const;
     const std::filesystem::path& directory() const { return dir_; }
     ShaderBackend backend() const { return backend_; }
 
