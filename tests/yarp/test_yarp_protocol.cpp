@@ -244,6 +244,10 @@ TEST(YarpProtocol, BadInputIsRefusedWithAReason) {
     EXPECT_THROW(decode_bottle(absurd.data(), absurd.size(), WireVersion::Yarp4), Error);
     EXPECT_FALSE(parse_envelope("D x 12"));
     EXPECT_FALSE(parse_envelope("D 1 nan"));
+    // Past what int64 nanoseconds hold (found by fuzz.yarp_protocol: the conversion overflowed).
+    EXPECT_FALSE(parse_envelope("D 12 1751700000000"));
+    EXPECT_FALSE(parse_envelope("D 12 1e300"));
+    EXPECT_EQ(parse_envelope("D 12 9199999999.5")->time_ns, 9'199'999'999'500'000'000);
     EXPECT_EQ(parse_envelope("D 5 12.5")->time_ns, 12'500'000'000);
     const auto mixed = encode_bottle({Value{std::int32_t(3)}, Value{std::string("hi")}, Value{List{Value{1.5}}}}, WireVersion::Yarp4);
     const List back = decode_bottle(mixed.data(), mixed.size(), WireVersion::Yarp4);

@@ -315,7 +315,10 @@ std::optional<Envelope> parse_envelope(const std::string& text) {
     auto [p, ec] = std::from_chars(seq.data(), seq.data() + seq.size(), e.seq);
     if (ec != std::errc() || p != seq.data() + seq.size()) return std::nullopt;
     auto [q, ec2] = std::from_chars(time.data(), time.data() + time.size(), e.time_s);
-    if (ec2 != std::errc() || q != time.data() + time.size() || !std::isfinite(e.time_s) || e.time_s < 0) return std::nullopt;
+    // Beyond int64 nanoseconds (the year 2262) a time is garbage, not a clock reading.
+    if (ec2 != std::errc() || q != time.data() + time.size() || !std::isfinite(e.time_s) || e.time_s < 0 ||
+        e.time_s >= 9.2e9)
+        return std::nullopt;
     // Exact nanoseconds from the digits (a double loses the last microseconds of an epoch).
     const auto dot = time.find('.');
     std::int64_t whole = 0, frac = 0;
