@@ -132,8 +132,11 @@ add_test(NAME layering.gl_headers_only_in_gl_layer
 # seed corpus (regenerate it with: build/tests/panoview_make_fuzz_corpus tests/fuzz/corpus).
 add_executable(panoview_make_fuzz_corpus fuzz/make_corpus.cpp)
 target_link_libraries(panoview_make_fuzz_corpus PRIVATE panoview::net)
+# The same for the YARP protocol (regenerate: build/tests/panoview_make_yarp_fuzz_corpus tests/fuzz/yarp_corpus).
+add_executable(panoview_make_yarp_fuzz_corpus fuzz/make_yarp_corpus.cpp)
+target_link_libraries(panoview_make_yarp_fuzz_corpus PRIVATE panoview::yarp)
 find_program(PANOVIEW_CLANGXX NAMES clang++ clang++-14)
-set(PANOVIEW_FUZZ_SECONDS 20 CACHE STRING "Seconds the test suite fuzzes the packet decoder")
+set(PANOVIEW_FUZZ_SECONDS 20 CACHE STRING "Seconds the test suite fuzzes each decoder")
 if(PANOVIEW_CLANGXX)
   set(_fuzz_bin "${CMAKE_CURRENT_BINARY_DIR}/fuzz/packet_decoder_fuzzer")
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/fuzz")
@@ -148,12 +151,26 @@ if(PANOVIEW_CLANGXX)
             ${_fuzz_src} -o "${_fuzz_bin}"
     DEPENDS ${_fuzz_src}
     COMMENT "Building the packet-decoder fuzzer with clang/libFuzzer")
-  add_custom_target(panoview_fuzzers ALL DEPENDS "${_fuzz_bin}")
+  # YARP's protocol: stand-alone, so only its own source.
+  set(_yarp_fuzz_bin "${CMAKE_CURRENT_BINARY_DIR}/fuzz/yarp_protocol_fuzzer")
+  set(_yarp_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_yarp_protocol.cpp ${CMAKE_SOURCE_DIR}/net/yarp/src/protocol.cpp)
+  add_custom_command(OUTPUT "${_yarp_fuzz_bin}"
+    COMMAND "${PANOVIEW_CLANGXX}" -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined -I${CMAKE_SOURCE_DIR}/net/yarp/include
+            ${_yarp_fuzz_src} -o "${_yarp_fuzz_bin}"
+    DEPENDS ${_yarp_fuzz_src}
+    COMMENT "Building the YARP protocol fuzzer with clang/libFuzzer")
+  add_custom_target(panoview_fuzzers ALL DEPENDS "${_fuzz_bin}" "${_yarp_fuzz_bin}")
   add_test(NAME fuzz.packet_decoder
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
             sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && exec \"$0\" -max_total_time=${PANOVIEW_FUZZ_SECONDS} -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""
             "${_fuzz_bin}" "${PANOVIEW_TEST_OUTPUT_DIR}/fuzz-corpus" "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
   set_tests_properties(fuzz.packet_decoder PROPERTIES LABELS fuzz TIMEOUT 300)
+  add_test(NAME fuzz.yarp_protocol
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+            sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && exec \"$0\" -max_total_time=${PANOVIEW_FUZZ_SECONDS} -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""
+            "${_yarp_fuzz_bin}" "${PANOVIEW_TEST_OUTPUT_DIR}/yarp-fuzz-corpus" "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/yarp_corpus")
+  set_tests_properties(fuzz.yarp_protocol PROPERTIES LABELS fuzz TIMEOUT 300)
 else()
-  message(WARNING "clang++ not found: the packet-decoder fuzz test is not built (scripts/install-deps.sh installs it)")
+  message(WARNING "clang++ not found: the fuzz tests are not built (scripts/install-deps.sh installs it)")
 endif()
