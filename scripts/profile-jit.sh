@@ -34,7 +34,9 @@ perf record -q -p $pid -o "$out/perf.data" -- sleep "$seconds" 2>/dev/null
 perf report -i "$out/perf.data" --sort comm,dso --stdio 2>/dev/null | grep -v '^#' | grep -v '^$' | head -12
 perf script -i "$out/perf.data" -F comm,ip 2>/dev/null >"$out/samples.txt"
 cp "/proc/$pid/maps" "$out/maps.txt"
-# The hottest anonymous executable mappings of the raster threads: llvmpipe's JIT code.
+# The hottest anonymous executable mappings: llvmpipe's JIT code, whichever thread ran it
+# (fragment shaders on the llvmpipe-N raster threads, compute shaders on llvmpipe's
+# compute pool, whose threads carry the process's name).
 python3 - "$out" >"$out/regions.txt" <<'EOF'
 import collections, sys
 out = sys.argv[1]
@@ -48,13 +50,13 @@ hits = collections.Counter()
 total = 0
 for line in open(f"{out}/samples.txt"):
     f = line.split()
-    if len(f) < 2 or not f[0].startswith("llvmpipe"):
+    if len(f) < 2:
         continue
-    total += 1
-    ip = int(f[1], 16)
+    ip = int(f[-1], 16)
     for lo, hi in maps:
         if lo <= ip < hi:
             hits[(lo, hi)] += 1
+            total += 1
             break
 for (lo, hi), n in hits.most_common(3):
     print(f"{lo:x} {hi:x} {100.0 * n / max(total, 1):.1f}")
@@ -69,8 +71,8 @@ out, n, lo, hi, share = sys.argv[1], sys.argv[2], int(sys.argv[3], 16), int(sys.
 hits = collections.Counter()
 for line in open(f"{out}/samples.txt"):
     f = line.split()
-    if len(f) >= 2 and f[0].startswith("llvmpipe"):
-        hits[int(f[1], 16)] += 1
+    if len(f) >= 2:
+        hits[int(f[-1], 16)] += 1
 rows = []
 for line in open(f"{out}/jit{n}.s"):
     m = re.match(r"\s*(0x[0-9a-f]+)[^:]*:\s*(.*)", line)
@@ -83,7 +85,7 @@ in_fn = sum(hits[a] for a, _ in rows)
 gathers = sum(1 for _, ins in rows if "gather" in ins)
 # Samples land on the instruction after the one that stalled: count a gather's successor with it.
 near = sum(hits[rows[i + 1][0]] + hits[a] for i, (a, ins) in enumerate(rows[:-1]) if "gather" in ins)
-print(f"\nJIT code {lo:x}-{hi:x}: {share}% of the raster threads' samples, {len(rows)} instructions, "
+print(f"\nJIT code {lo:x}-{hi:x}: {share}% of the samples in JIT code, {len(rows)} instructions, "
       f"{gathers} gathers holding {100.0 * near / max(in_fn, 1):.0f}% of its samples ({out}/jit{n}.annotated)")
 for a, ins in sorted(rows, key=lambda r: -hits[r[0]])[:8]:
     print(f"  {hits[a]:6d} {a:x} {ins}")

@@ -6,34 +6,46 @@
 #include "stamp.inc.glsl"
 #include "splice_block.inc.glsl"
 
-layout(local_size_x = 16, local_size_y = 8) in;
+// Rows of 32 texels: a group's texels span 4 atlas rows, not 8 (fewer line fills the
+// prefetcher cannot see coming; 16x8 measured 1 ms slower per splice, docs/performance.md).
+layout(local_size_x = 32, local_size_y = 4) in;
 
 layout(binding = 0, rgba8) uniform restrict image2D atlas_color;
 layout(binding = 1, rg32ui) uniform restrict uimage2D atlas_stamp;
 layout(binding = 0) uniform sampler2D frame;
 
 void main() {
-    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
-    if (g.x >= splice.rect.z || g.y >= splice.rect.w) return;
-    ivec2 t = ivec2((splice.rect.x + g.x) % splice.atlas_size.x, splice.rect.y + g.y);
+    // The block is read here, before any invocation returns: llvmpipe loads a uniform
+    // block's member after control flow has diverged with a bounds-checked load per
+    // invocation (~20 instructions per float), before it with one load (docs/performance.md).
+    const CameraBlock cam = splice.cam;
+    const ivec4 rect = splice.rect;
+    const int atlas_w = splice.atlas_size.x, atlas_h = splice.atlas_size.y;
+    const uvec2 stamp = splice.stamp.xy;
 
-    vec3 dir = atlas_direction(vec2(t) + 0.5, vec2(splice.atlas_size.xy));
+    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+    if (g.x >= rect.z || g.y >= rect.w) return;
+    // Footprint rectangles lie inside the atlas (one each side of the seam: TexelRect), so
+    // no wrap is needed here; a `%` was one integer division per invocation on llvmpipe.
+    ivec2 t = rect.xy + g;
+
+    vec3 dir = atlas_direction(vec2(t) + 0.5, vec2(atlas_w, atlas_h));
     vec2 px;
-    if (!camera_pixel(splice.cam, dir, px)) return;
-    float edge = image_edge_distance(splice.cam, px);
+    if (!camera_pixel(cam, dir, px)) return;
+    float edge = image_edge_distance(cam, px);
     if (edge <= 0.0) return;
 
     // Newest on top: a frame that arrives late goes under newer content, so it fills only
     // what that left uncovered (a newer frame's feathered edge), and nothing where the
     // newer content covers the texel fully.
-    const bool newer = !stamp_less(splice.stamp.xy, imageLoad(atlas_stamp, t).xy);
+    const bool newer = !stamp_less(stamp, imageLoad(atlas_stamp, t).xy);
     vec4 old = imageLoad(atlas_color, t);
     if (!newer && old.a >= 1.0) return;
 
     // Feathered edges: the frame fades in over `feather` pixels from its border.
-    float feather = splice.cam.k3_size.w;
+    float feather = cam.k3_size.w;
     float w = feather > 0.0 ? smoothstep(0.0, feather, edge) : 1.0;
-    vec3 c = textureLod(frame, (px + 0.5) / splice.cam.k3_size.yz, 0.0).rgb;
+    vec3 c = textureLod(frame, (px + 0.5) / cam.k3_size.yz, 0.0).rgb;
 
     // "Over" (or "under") compositing in straight alpha: alpha is coverage (0 = never
     // seen). Either gives what splicing in capture order would: the order frames
@@ -41,5 +53,5 @@ void main() {
     float a = w + old.a * (1.0 - w);
     vec3 rgb = newer ? c * w + old.rgb * old.a * (1.0 - w) : old.rgb * old.a + c * w * (1.0 - old.a);
     imageStore(atlas_color, t, vec4(rgb / max(a, 1e-6), a));
-    if (newer) imageStore(atlas_stamp, t, uvec4(splice.stamp.xy, 0u, 0u));
+    if (newer) imageStore(atlas_stamp, t, uvec4(stamp, 0u, 0u));
 }

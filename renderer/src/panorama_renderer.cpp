@@ -13,7 +13,6 @@ namespace panoview::renderer {
 
 namespace {
 
-constexpr int kGroupX = 16, kGroupY = 8;  // splice.comp.glsl local size
 // Camera pixels beyond the outline's width that keep merged lens-grid cells off the newest
 // frame's border (their interpolated camera pixels stay well within this over a cell).
 constexpr double kOutlineMergeMarginPx = 24.0;
@@ -365,7 +364,10 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     block.atlas_size[1] = cfg_.atlas.height;
     store_stamp(f.stamp.capture_time_ns, block.stamp);
 
-    program(splice_program_key()).use();
+    const gl::Program& splice_prog = program(splice_program_key());
+    splice_prog.use();
+    // The shader's local size, whatever a reloaded splice.comp.glsl declares.
+    const auto [group_x, group_y, group_z] = splice_prog.work_group_size();
     s.atlas_color.bind_image(0, gl::Access::ReadWrite);
     s.atlas_stamp.bind_image(1, gl::Access::ReadWrite);
     slot.texture.bind_sampler(0);
@@ -377,7 +379,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
         block.rect[3] = r.h;
         splice_ubo_.write(0, &block, sizeof(block));
         splice_ubo_.bind_uniform(0);
-        gl::dispatch_compute((r.w + kGroupX - 1) / kGroupX, (r.h + kGroupY - 1) / kGroupY, 1);
+        gl::dispatch_compute((r.w + group_x - 1) / group_x, (r.h + group_y - 1) / group_y, 1);
         stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
         s.coverage.mark(r);
         // Rects of one frame never overlap, but the next frame's may: order them.

@@ -479,10 +479,13 @@ Program::Program(const std::vector<Stage>& stages) {
         throw Error("gl: " + (stages.empty() ? std::string("program") : stages.front().name),
                     "link failed: " + std::string(log.c_str()));
     }
+    for (const Stage& st : stages)
+        if (st.stage == ShaderStage::Compute) glGetProgramiv(prog, GL_COMPUTE_WORK_GROUP_SIZE, local_size_.data());
     check("Program link");
 }
 
 void Program::use() const { glUseProgram(id()); }
+
 
 // ---- Framebuffer, VertexArray, state ----------------------------------------------------------
 

@@ -2,6 +2,7 @@
 // The thin GL layer: typed RAII objects over OpenGL 4.5 core. This folder is the only
 // place in panoview that includes EGL or GL headers; everything else uses these types.
 // Every call that can fail checks glGetError and throws panoview::Error naming the call.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -193,10 +194,13 @@ public:
     explicit Program(const std::vector<Stage>& stages);
     unsigned id() const { return h.id(); }
     void use() const;
+    /// A compute program's local size (x, y, z), from the shader's layout; {0, 0, 0} otherwise.
+    std::array<int, 3> work_group_size() const { return local_size_; }
     explicit operator bool() const { return bool(h); }
 
 private:
     Handle h;
+    std::array<int, 3> local_size_{0, 0, 0};
 };
 
 /// A colour-only framebuffer over one texture.
