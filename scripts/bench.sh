@@ -8,7 +8,7 @@ bash scripts/build.sh
 build=${BUILD_DIR:-build}
 out="$build/bench-results"
 mkdir -p "$out"
-"$build/app/panoview" info | tee "$out/info.txt"
+"$build/app/panoview" info 2>&1 | tee "$out/info.txt"  # (its report goes to the log, stderr)
 "$build/bench/panoview_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_enable_random_interleaving=true \
   --benchmark_out="$out/renderer.json" --benchmark_out_format=json "$@" | tee "$out/renderer.txt"
