@@ -169,6 +169,37 @@ TEST_F(Shaders, HotReloadNoticesAFileThatShadowsAnInclude) {
     EXPECT_TRUE(r.shader_error().empty());
 }
 
+// The splice dispatches by the local size the shader declares: a reloaded splice.comp.glsl
+// with other group shapes (ones that do not divide the footprint) writes the same atlas,
+// across the seam too.
+TEST_F(Shaders, SpliceDispatchFollowsTheShadersLocalSize) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
+    const renderer::RendererConfig cfg = config(2048, 1024);
+    auto splice_all = [&](renderer::PanoramaRenderer& r) {
+        r.splice(frame(Eye::Left, 1000, {10, 5, 0}, test::smooth_texture(640, 480, 3)));
+        r.splice(frame(Eye::Left, 2000, {178, -12, 4}, test::smooth_texture(640, 480, 4)));  // across the seam
+    };
+    renderer::PanoramaRenderer ref(cfg, cams, pinhole_of(cams[0].intrinsics));
+    splice_all(ref);
+    const std::regex local_size(R"(layout\(local_size_x = \d+, local_size_y = \d+\) in;)");
+    for (const auto& [x, y] : {std::pair{8, 2}, std::pair{64, 1}, std::pair{5, 7}}) {
+        const fs::path dir = copy_shaders("local_size_" + std::to_string(x) + "x" + std::to_string(y));
+        std::ifstream in(dir / "splice.comp.glsl");
+        const std::string src((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        in.close();
+        ASSERT_TRUE(std::regex_search(src, local_size)) << "splice.comp.glsl declares no local size";
+        std::ofstream(dir / "splice.comp.glsl")
+            << std::regex_replace(src, local_size,
+                                  "layout(local_size_x = " + std::to_string(x) + ", local_size_y = " + std::to_string(y) + ") in;");
+        renderer::RendererConfig c = cfg;
+        c.shader_dir = dir;
+        renderer::PanoramaRenderer r(c, cams, pinhole_of(cams[0].intrinsics));
+        splice_all(r);
+        EXPECT_TRUE(r.read_atlas(Eye::Left).pixels == ref.read_atlas(Eye::Left).pixels) << x << "x" << y;
+        EXPECT_EQ(r.read_atlas_stamps(Eye::Left), ref.read_atlas_stamps(Eye::Left)) << x << "x" << y;
+    }
+}
+
 // SPIR-V and GLSL source paths give the same picture within a small tolerance.
 TEST_F(Shaders, BackendsAgree) {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
