@@ -367,7 +367,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     const gl::Program& splice_prog = program(splice_program_key());
     splice_prog.use();
     // The shader's local size, whatever a reloaded splice.comp.glsl declares.
-    const auto [group_x, group_y, group_z] = splice_prog.work_group_size();
+    const std::array<int, 3> group = splice_prog.work_group_size();
     s.atlas_color.bind_image(0, gl::Access::ReadWrite);
     s.atlas_stamp.bind_image(1, gl::Access::ReadWrite);
     slot.texture.bind_sampler(0);
@@ -379,7 +379,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
         block.rect[3] = r.h;
         splice_ubo_.write(0, &block, sizeof(block));
         splice_ubo_.bind_uniform(0);
-        gl::dispatch_compute((r.w + group_x - 1) / group_x, (r.h + group_y - 1) / group_y, 1);
+        gl::dispatch_compute((r.w + group[0] - 1) / group[0], (r.h + group[1] - 1) / group[1], 1);
         stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
         s.coverage.mark(r);
         // Rects of one frame never overlap, but the next frame's may: order them.

@@ -486,7 +486,6 @@ Program::Program(const std::vector<Stage>& stages) {
 
 void Program::use() const { glUseProgram(id()); }
 
-
 // ---- Framebuffer, VertexArray, state ----------------------------------------------------------
 
 Framebuffer::Framebuffer(const Texture2D& color) {
