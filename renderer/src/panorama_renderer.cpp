@@ -713,7 +713,8 @@ void PanoramaRenderer::render(const ViewParams& v) {
             {&f.exact, 0, f.exact.size(), &exact_prog}};
         for (int i = 0; i < 8; ++i) {
             batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
-            std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));
+            if (parts[i].count > 0)  // (an empty list's data() may be null, which memcpy must not get)
+                std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));
             n_cells += parts[i].count;
         }
         for (std::size_t i = interp_seen; i < f.interpolated.size(); ++i)
