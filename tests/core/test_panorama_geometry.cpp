@@ -143,14 +143,15 @@ TEST(PanoramaGeometry, FootprintCoversEveryTexelTheCameraSees) {
 
 TEST(PanoramaGeometry, FootprintSplitsAtTheSeam) {
     const AtlasSize a{4096, 2048};
-    const PlacedCamera pc = place_camera(camera(false), {180, 0, 0});
+    const CameraModel cam = camera(false);
+    const PlacedCamera pc = place_camera(cam, {180, 0, 0});
     const auto rects = atlas_footprint(a, pc, 0.0);
     ASSERT_EQ(rects.size(), 2u);
     EXPECT_EQ(rects[0].x0 + rects[0].w, a.width);
     EXPECT_EQ(rects[1].x0, 0);
     // A forward-looking frame needs one rectangle a little wider than its 60 deg HFOV
     // (the corners and the barrel distortion reach further in longitude).
-    const auto fwd = atlas_footprint(a, place_camera(camera(false), {0, 0, 0}), 0.0);
+    const auto fwd = atlas_footprint(a, place_camera(cam, {0, 0, 0}), 0.0);
     ASSERT_EQ(fwd.size(), 1u);
     EXPECT_GT(fwd[0].w, a.width * 60.0 / 360.0);
     EXPECT_LT(fwd[0].w, a.width * 72.0 / 360.0);
@@ -158,7 +159,8 @@ TEST(PanoramaGeometry, FootprintSplitsAtTheSeam) {
 
 TEST(PanoramaGeometry, FootprintOverAPoleSpansAllLongitudes) {
     const AtlasSize a{4096, 2048};
-    const auto rects = atlas_footprint(a, place_camera(camera(false), {10, 80, 0}), 0.0);
+    const CameraModel cam = camera(false);
+    const auto rects = atlas_footprint(a, place_camera(cam, {10, 80, 0}), 0.0);
     ASSERT_EQ(rects.size(), 1u);
     EXPECT_EQ(rects[0].w, a.width);
     EXPECT_EQ(rects[0].y0, 0);

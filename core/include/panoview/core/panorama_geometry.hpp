@@ -37,6 +37,8 @@ struct PlacedCamera {
     Vec3 centre_rel_m;   ///< camera centre relative to the panorama sphere centre
 };
 PlacedCamera place_camera(const CameraModel& cam, const YprDeg& head);
+/// The placed camera points at its model: a temporary one would dangle.
+PlacedCamera place_camera(CameraModel&&, const YprDeg&) = delete;
 
 /// Pixel of the placed camera that sees atlas direction `dir` (nullopt if behind it, or,
 /// with r2_limit, if its normalised image point lies beyond sqrt(r2_limit) from the axis,
