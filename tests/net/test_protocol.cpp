@@ -75,11 +75,18 @@ TEST(Protocol, EveryMessageRoundTrips) {
     const CommandEcho c = round_trip(CommandEcho{10, 20, 35}, h);
     EXPECT_EQ(c.operator_time_ns, 10);
     EXPECT_EQ(c.reached_ns, 35);
+    // A decoded fragment points into its datagram, so the datagram stays in scope here.
     std::vector<std::uint8_t> data(100, 9);
-    FrameFragment f{5, 1, 3, 3000, 1356, data.data(), 100};
-    const FrameFragment g = round_trip(f, h);
+    std::vector<std::uint8_t> datagram;
+    encode(h, FrameFragment{5, 1, 3, 3000, 1356, data.data(), 100}, datagram);
+    Header h2;
+    Message m;
+    ASSERT_EQ(decode(datagram.data(), datagram.size(), h2, m), DecodeStatus::Ok);
+    const FrameFragment g = std::get<FrameFragment>(m);
     EXPECT_EQ(g.frame_id, 5u);
     EXPECT_EQ(g.data_size, 100);
+    EXPECT_GE(g.data, datagram.data());
+    EXPECT_EQ(g.data + g.data_size, datagram.data() + datagram.size());
     EXPECT_EQ(g.data[99], 9);
 }
 
