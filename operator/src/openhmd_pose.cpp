@@ -1,5 +1,7 @@
 #include "panoview/operator/openhmd_pose.hpp"
 
+#include <memory>
+
 #include <openhmd/openhmd.h>
 
 #include "panoview/core/error.hpp"
@@ -30,7 +32,8 @@ std::vector<OpenHmdPose::Device> OpenHmdPose::list() {
 OpenHmdPose::OpenHmdPose(int index) {
     auto* ctx = ohmd_ctx_create();
     if (!ctx) throw Error("openhmd", "cannot create a context");
-    ctx_ = ctx;
+    // Owned here until the device is open: a throw below runs no destructor.
+    std::unique_ptr<ohmd_context, void (*)(ohmd_context*)> owned(ctx, ohmd_ctx_destroy);
     const int n = ohmd_ctx_probe(ctx);
     if (n <= 0) throw Error("openhmd", "no device found");
     if (index < 0) {
@@ -52,6 +55,7 @@ OpenHmdPose::OpenHmdPose(int index) {
     auto* dev = ohmd_list_open_device(ctx, index);
     if (!dev) throw Error("openhmd", "cannot open " + product_ + ": " + ohmd_ctx_get_error(ctx));
     dev_ = dev;
+    ctx_ = owned.release();
 }
 
 OpenHmdPose::~OpenHmdPose() {
