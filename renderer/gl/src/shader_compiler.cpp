@@ -149,9 +149,10 @@ ShaderBackend parse_backend(const std::string& s) {
 }
 
 ShaderCompiler::ShaderCompiler(fs::path shader_dir, ShaderBackend backend)
-    : dir_(std::move(shader_dir)), backend_(backend), impl_(new Impl) {
+    : dir_(std::move(shader_dir)), backend_(backend), impl_(nullptr) {
     std::error_code ec;
     if (!fs::is_directory(dir_, ec)) throw Error("shaders", "shader directory " + dir_.string() + " does not exist");
+    impl_ = new Impl;  // only now: a throw above runs no destructor
 }
 
 ShaderCompiler::~ShaderCompiler() { delete impl_; }
