@@ -149,13 +149,12 @@ ShaderBackend parse_backend(const std::string& s) {
 }
 
 ShaderCompiler::ShaderCompiler(fs::path shader_dir, ShaderBackend backend)
-    : dir_(std::move(shader_dir)), backend_(backend), impl_(nullptr) {
+    : dir_(std::move(shader_dir)), backend_(backend), impl_(std::make_unique<Impl>()) {
     std::error_code ec;
     if (!fs::is_directory(dir_, ec)) throw Error("shaders", "shader directory " + dir_.string() + " does not exist");
-    impl_ = new Impl;  // only now: a throw above runs no destructor
 }
 
-ShaderCompiler::~ShaderCompiler() { delete impl_; }
+ShaderCompiler::~ShaderCompiler() = default;  // here, where Impl is complete
 
 std::vector<std::uint32_t> ShaderCompiler::compile_spirv(const ShaderSource& src) const {
     const fs::path path = dir_ / src.file;

@@ -6,6 +6,7 @@
 // Errors name the file and line the user must edit. Files are read at every build, so a
 // rebuilt program picks up edits (hot reload reuses this).
 #include <filesystem>
+#include <memory>
 #include <set>
 #include <string>
 #include <utility>
@@ -51,7 +52,7 @@ private:
     struct Impl;
     std::filesystem::path dir_;
     ShaderBackend backend_;
-    Impl* impl_;
+    std::unique_ptr<Impl> impl_;  // owned even when the constructor throws
 };
 
 }  // namespace panoview::gl
