@@ -181,16 +181,10 @@ TEST_F(Shaders, SpliceDispatchFollowsTheShadersLocalSize) {
     };
     renderer::PanoramaRenderer ref(cfg, cams, pinhole_of(cams[0].intrinsics));
     splice_all(ref);
-    const std::regex local_size(R"(layout\(local_size_x = \d+, local_size_y = \d+\) in;)");
     for (const auto& [x, y] : {std::pair{8, 2}, std::pair{64, 1}, std::pair{5, 7}}) {
         const fs::path dir = copy_shaders("local_size_" + std::to_string(x) + "x" + std::to_string(y));
-        std::ifstream in(dir / "splice.comp.glsl");
-        const std::string src((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        in.close();
-        ASSERT_TRUE(std::regex_search(src, local_size)) << "splice.comp.glsl declares no local size";
-        std::ofstream(dir / "splice.comp.glsl")
-            << std::regex_replace(src, local_size,
-                                  "layout(local_size_x = " + std::to_string(x) + ", local_size_y = " + std::to_string(y) + ") in;");
+        replace_in(dir / "splice.comp.glsl", "layout(local_size_x = 32, local_size_y = 4) in;",
+                   "layout(local_size_x = " + std::to_string(x) + ", local_size_y = " + std::to_string(y) + ") in;");
         renderer::RendererConfig c = cfg;
         c.shader_dir = dir;
         renderer::PanoramaRenderer r(c, cams, pinhole_of(cams[0].intrinsics));
