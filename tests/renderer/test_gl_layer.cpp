@@ -16,6 +16,22 @@ TEST_F(GlLayer, ContextIsOpenGl45CoreWithCompute) {
     RecordProperty("gl_renderer", i.renderer);
 }
 
+TEST(GlRendererName, CpuRasterisersAreToldFromGpus) {
+    for (const char* cpu : {"llvmpipe (LLVM 15.0.6, 256 bits)", "softpipe", "SWR (LLVM 12.0.0, 256 bits)",
+                            "Software Rasterizer", "SwiftShader Device (Subzero)", "LLVMPIPE"})
+        EXPECT_TRUE(gl::is_software_renderer(cpu)) << cpu;
+    // GPU drivers built on LLVM name it too, but not llvmpipe.
+    for (const char* gpu : {"NVIDIA H100 80GB HBM3/PCIe/SSE2", "AMD Radeon RX 7900 XTX (radeonsi, navi31, LLVM 15.0.6, DRM 3.54)",
+                            "Mesa Intel(R) UHD Graphics 630 (CFL GT2)", "Apple M2 Max", ""})
+        EXPECT_FALSE(gl::is_software_renderer(gpu)) << gpu;
+}
+
+TEST_F(GlLayer, ContextInfoSaysWhetherItRunsOnTheCpu) {
+    const gl::ContextInfo& i = context().info();
+    EXPECT_EQ(i.software, gl::is_software_renderer(i.renderer));
+    EXPECT_EQ(i.summary().find("software rasteriser") != std::string::npos, i.software);
+}
+
 TEST_F(GlLayer, HeadlessPlatformIsNamedAndChosen) {
     const std::string& p = context().platform();
     EXPECT_TRUE(p == "surfaceless" || p.rfind("device ", 0) == 0) << p;

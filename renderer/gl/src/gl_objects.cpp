@@ -1,6 +1,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cstring>
 
@@ -68,7 +69,15 @@ void GLAPIENTRY debug_callback(GLenum, GLenum type, GLuint id, GLenum severity, 
 
 std::string ContextInfo::summary() const {
     return "GL vendor: " + vendor + " | renderer: " + renderer + " | version: " + version +
-           " | GLSL " + glsl_version + (spirv ? " | ARB_gl_spirv" : "");
+           " | GLSL " + glsl_version + (spirv ? " | ARB_gl_spirv" : "") + (software ? " | software rasteriser" : "");
+}
+
+bool is_software_renderer(const std::string& gl_renderer) {
+    std::string r = gl_renderer;
+    std::transform(r.begin(), r.end(), r.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    for (const char* name : {"llvmpipe", "softpipe", "swr", "software rasterizer", "swiftshader"})
+        if (r.find(name) != std::string::npos) return true;
+    return false;
 }
 
 ContextInfo query_context_info() {
@@ -78,6 +87,7 @@ ContextInfo query_context_info() {
     i.version = gl_string(GL_VERSION);
     i.glsl_version = gl_string(GL_SHADING_LANGUAGE_VERSION);
     i.spirv = epoxy_has_gl_extension("GL_ARB_gl_spirv");
+    i.software = is_software_renderer(i.renderer);
     glGetIntegerv(GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS, &i.max_compute_work_group_invocations);
     if (epoxy_gl_version() < 45)
         throw Error("gl", "OpenGL 4.5 is required, the context offers " + i.version);

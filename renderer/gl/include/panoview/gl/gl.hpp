@@ -17,6 +17,9 @@ namespace panoview::gl {
 struct ContextInfo {
     std::string vendor, renderer, version, glsl_version;
     bool spirv = false;  ///< GL_ARB_gl_spirv available
+    /// A CPU rasteriser (is_software_renderer): passes that trade CPU work for GPU work
+    /// choose differently there (renderer's StereoPath::Auto).
+    bool software = false;
     int max_compute_work_group_invocations = 0;
     std::string summary() const;
 };
@@ -52,6 +55,9 @@ private:
 
 /// Reads vendor/renderer/version of the current context.
 ContextInfo query_context_info();
+/// Whether a GL_RENDERER string names a rasteriser that runs on the CPU: Mesa's llvmpipe,
+/// softpipe and swr, "Software Rasterizer" (Mesa's classic swrast), SwiftShader.
+bool is_software_renderer(const std::string& gl_renderer);
 /// Routes GL debug output of the current context to the log (needs a debug context).
 void enable_debug_output();
 /// Throws panoview::Error("gl: <where>", ...) if the GL error flag is set.
