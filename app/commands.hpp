@@ -11,4 +11,8 @@ void add_link_commands(CLI::App& app);
 void add_replay_commands(CLI::App& app);
 void add_eval_command(CLI::App& app);
 
+// Options more than one subcommand shares.
+/// --stereo-path (renderer::StereoPath's names), its help prefixed by `prefix`.
+void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& prefix = "");
+
 }  // namespace panoview::app

@@ -318,6 +318,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
     rcfg.atlas = parse_atlas_size(o.atlas_size);
+    rcfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
     renderer::PanoramaRenderer r(rcfg, desc.cameras, hmd);
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
@@ -644,6 +645,7 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--record", sim->op.record, "record the run into this directory (panoview replay reads it)");
     sc->add_option("--overlay", sim->op.overlays, "footprint, age, none (F and A toggle)")->delimiter(',')->capture_default_str();
     sc->add_option("--atlas-size", sim->op.atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
+    add_stereo_path_option(sc, sim->op.stereo_path);
     sc->add_option("--splice-budget-ms", sim->op.splice_budget_ms,
                    "time box for splices per refresh (default a third of the refresh period)");
     sc->add_option("--fps", sim->robot.fps, "the simulated cameras' frame rate")->capture_default_str();
@@ -737,6 +739,7 @@ void add_link_commands(CLI::App& app) {
         ->delimiter(',')
         ->capture_default_str();
     oc->add_option("--atlas-size", o->atlas_size, "--render: panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
+    add_stereo_path_option(oc, o->stereo_path, "--render: ");
     oc->add_option("--splice-budget-ms", o->splice_budget_ms,
                    "--render: time box for splices per refresh (default a third of the refresh period)");
     add_link_options(oc, o->link, "operator -> robot");

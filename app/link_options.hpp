@@ -76,6 +76,7 @@ struct OperatorOptions {
     std::vector<std::string> overlays{"footprint"};
     fs::path record;  ///< --render: record the run here (docs/recording.md)
     std::string atlas_size = "4096x2048";
+    std::string stereo_path = "auto";  ///< renderer::StereoPath
     std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     std::function<void(const op::DisplayFrame&)> on_frame;   ///< in-process users (panoview eval)
     /// In-process users (panoview eval): every view_every-th displayed picture (RGBA, top

@@ -29,6 +29,7 @@ struct RenderOptions {
     fs::path out = "panoview-out/hmd.png";
     fs::path atlas_dir;
     std::string atlas_size = "4096x2048";
+    std::string stereo_path = "auto";
     double radius = 3.0;
     std::vector<std::string> overlays;
     std::string backend = "spirv";
@@ -56,6 +57,7 @@ void run_render(const RenderOptions& o) {
     cfg.sphere_radius_m = o.radius;
     cfg.shader_dir = shader_dir();
     cfg.shader_backend = gl::parse_backend(o.backend);
+    cfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
     renderer::PanoramaRenderer r(cfg, cameras, hmd);
 
     TimeNs newest = 0;
@@ -110,6 +112,7 @@ void add_render_command(CLI::App& app) {
     c->add_option("--out", o->out, "HMD image (PNG)")->capture_default_str();
     c->add_option("--atlas-dir", o->atlas_dir, "where atlas_left.png/atlas_right.png go (default: beside --out)");
     c->add_option("--atlas-size", o->atlas_size, "atlas WIDTHxHEIGHT")->capture_default_str();
+    add_stereo_path_option(c, o->stereo_path);
     c->add_option("--radius", o->radius, "panorama sphere radius in metres (0 = infinitely far)")->capture_default_str();
     c->add_option("--overlay", o->overlays, "footprint, age (repeatable)")->delimiter(',');
     c->add_option("--shader-backend", o->backend, "spirv or glsl")->capture_default_str();
@@ -118,12 +121,22 @@ void add_render_command(CLI::App& app) {
     c->callback([o] { run_render(*o); });
 }
 
+void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& prefix) {
+    c->add_option("--stereo-path", path,
+                  prefix + "how the stereo pass finds atlas coordinates: auto (the lens grid on a software "
+                           "rasteriser, each pixel's rays on a GPU), grid, per-pixel")
+        ->check(CLI::IsMember({"auto", "grid", "per-pixel"}))
+        ->capture_default_str();
+}
+
 void add_info_command(CLI::App& app) {
     CLI::App* c = app.add_subcommand("info", "Print the headless GL driver and the data paths");
     c->callback([] {
         gl::HeadlessContext ctx;
         spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
         spdlog::info("max compute invocations per group: {}", ctx.info().max_compute_work_group_invocations);
+        spdlog::info("stereo pass (--stereo-path auto): {}",
+                     renderer::stereo_path_name(renderer::resolve_stereo_path(renderer::StereoPath::Auto, ctx.info().software)));
         spdlog::info("shaders: {}", shader_dir().string());
         spdlog::info("assets: {}", asset_dir().string());
     });

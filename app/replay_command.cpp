@@ -39,6 +39,7 @@ struct ReplayCliOptions {
     fs::path video, atlas_video;
     fs::path export_dir;
     std::string atlas_size = "4096x2048";
+    std::string stereo_path = "auto";
     std::vector<std::string> overlays{"footprint"};
     double seconds = 0;
     bool new_schedule = false;
@@ -72,6 +73,7 @@ void run_replay(const ReplayCliOptions& o) {
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
     rcfg.atlas = parse_atlas_size(o.atlas_size);
+    rcfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
     renderer::PanoramaRenderer r(rcfg, rec.cameras, hmd);
 
     std::unique_ptr<op::PoseSource> pose;
@@ -168,6 +170,7 @@ void add_replay_commands(CLI::App& app) {
     c->add_option("--atlas-video", o->atlas_video, "also a video of the left atlas growing (MJPG .avi, 1024x512)");
     c->add_option("--export", o->export_dir, "at the end, export the reconstruction here (see panoview export)");
     c->add_option("--atlas-size", o->atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
+    add_stereo_path_option(c, o->stereo_path);
     c->add_option("--overlay", o->overlays, "footprint, age, none")->delimiter(',')->capture_default_str();
     c->add_option("--seconds", o->seconds, "only the first N seconds of the recording (0 = all)")->capture_default_str();
     c->callback([o] { run_replay(*o); });

@@ -13,6 +13,7 @@
 // PANOVIEW_WARM_UP_PROGRAMS=0 leaves the programs' first draws to the frames;
 // PANOVIEW_DIRECT_LENS_GRID=0 draws direct mode per pixel; PANOVIEW_SKIP_COVERED_BLEND=0
 // blends the unseen grid in fully covered cells too;
+// PANOVIEW_STEREO_PATH=grid|per-pixel|auto overrides what Auto picks for this GL;
 // PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
@@ -66,6 +67,7 @@ struct Setup {
             if (prefix == "PANOVIEW_B_" && !b_side) break;
             auto env = [&](const char* name) { return std::getenv((prefix + name).c_str()); };
             if (const char* b = env("SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
+            if (const char* c = env("STEREO_PATH")) cfg.stereo_path = renderer::parse_stereo_path(c);
             if (const char* c = env("LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
             if (const char* c = env("LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
             if (const char* c = env("LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
@@ -458,6 +460,12 @@ int main(int argc, char** argv) {
     benchmark::AddCustomContext("gl_renderer", context().info().renderer);
     benchmark::AddCustomContext("gl_version", context().info().version);
     benchmark::AddCustomContext("egl_platform", context().platform());
+    // Every renderer here takes the stereo path Auto picks for this GL unless
+    // PANOVIEW_STEREO_PATH says otherwise (the lens grid on llvmpipe, per pixel on a GPU).
+    const char* path = std::getenv("PANOVIEW_STEREO_PATH");
+    benchmark::AddCustomContext(
+        "stereo_path", path ? path : renderer::stereo_path_name(renderer::resolve_stereo_path(renderer::StereoPath::Auto,
+                                                                                               context().info().software)));
     benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

@@ -122,6 +122,10 @@ add_test(NAME cli.eval_panoramic_beats_direct
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
 set_tests_properties(cli.eval_panoramic_beats_direct PROPERTIES LABELS "gl;net" TIMEOUT 300)
+add_test(NAME cli.stereo_path_unknown COMMAND panoview render --frames ${PANOVIEW_ASSET_DIR}/demo --stereo-path mesh)
+set_tests_properties(cli.stereo_path_unknown PROPERTIES PASS_REGULAR_EXPRESSION "--stereo-path: mesh not in \\{auto,grid,per-pixel\\}")
+add_test(NAME cli.stereo_path_auto COMMAND panoview info)
+set_tests_properties(cli.stereo_path_auto PROPERTIES PASS_REGULAR_EXPRESSION "stereo pass \\(--stereo-path auto\\): (grid|per-pixel)")
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
 # No GL or EGL header outside renderer/gl (the thin-layer rule).

@@ -77,6 +77,21 @@ ViewMode parse_view_mode(const std::string& s) {
     throw Error("view mode", "unknown mode '" + s + "' (expected panoramic or direct)");
 }
 
+const char* stereo_path_name(StereoPath p) {
+    return p == StereoPath::LensGrid ? "grid" : p == StereoPath::PerPixel ? "per-pixel" : "auto";
+}
+
+StereoPath parse_stereo_path(const std::string& s) {
+    for (StereoPath p : {StereoPath::Auto, StereoPath::LensGrid, StereoPath::PerPixel})
+        if (s == stereo_path_name(p)) return p;
+    throw Error("stereo path", "unknown path '" + s + "' (expected auto, grid or per-pixel)");
+}
+
+StereoPath resolve_stereo_path(StereoPath p, bool software_rasteriser) {
+    if (p != StereoPath::Auto) return p;
+    return software_rasteriser ? StereoPath::LensGrid : StereoPath::PerPixel;
+}
+
 std::uint32_t parse_overlays(const std::vector<std::string>& names) {
     std::uint32_t bits = kOverlayNone;
     for (const auto& ov : names) {
@@ -109,6 +124,15 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
                                     std::to_string(cfg_.atlas.height) + " is outside 16x8..16384x16384");
     if (!std::isfinite(cfg_.sphere_radius_m) || cfg_.sphere_radius_m < 0)
         throw Error("renderer", "sphere radius must be >= 0 (0 = infinitely far)");
+    {
+        const gl::ContextInfo gl_info = gl::query_context_info();
+        const StereoPath asked = cfg_.stereo_path;
+        cfg_.stereo_path = resolve_stereo_path(asked, gl_info.software);
+        spdlog::info("renderer: stereo pass {}{}", stereo_path_name(cfg_.stereo_path),
+                     asked != StereoPath::Auto ? " (as configured)"
+                     : gl_info.software         ? " (auto: a software rasteriser, " + gl_info.renderer + ")"
+                                                : " (auto: a GPU, " + gl_info.renderer + ")");
+    }
     if (cfg_.sphere_radius_m > 0) {
         for (const auto& c : cameras_)
             if (c.extrinsics.t_head_eye_m.norm() * 2 >= cfg_.sphere_radius_m)
@@ -157,7 +181,7 @@ void PanoramaRenderer::build_programs() {
     program(splice_program_key());
     std::vector<std::string> stereo;
     for (const ProgramVariant& v :
-         stereo_variants(hmd_.has_aberration(), {cfg_.lens_grid_interpolation, cfg_.skip_unseen_cells,
+         stereo_variants(hmd_.has_aberration(), {cfg_.stereo_path == StereoPath::LensGrid, cfg_.skip_unseen_cells,
                                                  cfg_.direct_lens_grid, cfg_.skip_covered_blend}))
         stereo.push_back(stereo_program_key(v));
     for (const std::string& k : stereo) program(k);
@@ -581,7 +605,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
     const gl::Program& exact_prog = program(stereo_program_key(variant));
     // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
-    const bool interpolate = cfg_.lens_grid_interpolation && !direct;
+    const bool interpolate = cfg_.stereo_path == StereoPath::LensGrid && !direct;
     const bool direct_grid = direct && cfg_.direct_lens_grid;
     const gl::Program* interp_prog = nullptr;
     const gl::Program* direction_prog = nullptr;

@@ -39,7 +39,7 @@ std::unique_ptr<renderer::PanoramaRenderer> demo_renderer(const std::string& hmd
 }
 
 // Every pixel its own ray (no lens grid): the reference the interpolation is held to.
-void per_pixel(renderer::RendererConfig& c) { c.lens_grid_interpolation = false; }
+void per_pixel(renderer::RendererConfig& c) { c.stereo_path = renderer::StereoPath::PerPixel; }
 
 // One view (hmd, overlays) through two renderers; the difference of their pictures.
 test::ImageDiff render_both(renderer::PanoramaRenderer& a, renderer::PanoramaRenderer& b, const YprDeg& hmd,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "gl_fixture.hpp"
+#include "expect_error.hpp"
 #include "image_compare.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 
@@ -145,6 +146,43 @@ TEST_F(Stereo, AgeTintGrowsWithAge) {
     }();
     EXPECT_NEAR(fresh, untinted, 0.5);
     EXPECT_GT(aged, fresh + 20);
+}
+
+TEST(StereoPath, NamesRoundTripAndAutoFollowsTheRasteriser) {
+    using renderer::StereoPath;
+    for (StereoPath p : {StereoPath::Auto, StereoPath::LensGrid, StereoPath::PerPixel})
+        EXPECT_EQ(renderer::parse_stereo_path(renderer::stereo_path_name(p)), p);
+    EXPECT_TRUE(test::fails_with([] { renderer::parse_stereo_path("mesh"); }, "'mesh'"));
+    EXPECT_EQ(renderer::resolve_stereo_path(StereoPath::Auto, true), StereoPath::LensGrid);
+    EXPECT_EQ(renderer::resolve_stereo_path(StereoPath::Auto, false), StereoPath::PerPixel);
+    for (bool software : {false, true}) {
+        EXPECT_EQ(renderer::resolve_stereo_path(StereoPath::LensGrid, software), StereoPath::LensGrid);
+        EXPECT_EQ(renderer::resolve_stereo_path(StereoPath::PerPixel, software), StereoPath::PerPixel);
+    }
+}
+
+// Auto takes the lens grid here only because llvmpipe is a CPU rasteriser; per pixel, no
+// grid cell is worked out or drawn (one whole-viewport cell per eye), on any GL.
+TEST_F(Stereo, StereoPathIsResolvedAtStartAndPerPixelDrawsNoGrid) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::RendererConfig c = config(512, 256);
+    EXPECT_EQ(renderer::RendererConfig{}.stereo_path, renderer::StereoPath::Auto);
+    c.stereo_path = renderer::StereoPath::Auto;
+    {
+        renderer::PanoramaRenderer r(c, cams, dk2());
+        EXPECT_EQ(r.config().stereo_path,
+                  context().info().software ? renderer::StereoPath::LensGrid : renderer::StereoPath::PerPixel);
+    }
+    c.stereo_path = renderer::StereoPath::LensGrid;
+    renderer::PanoramaRenderer grid(c, cams, dk2());
+    grid.render({{10, 5, 0}});
+    EXPECT_GT(grid.stats().grid_cells_interpolated, 0u);
+    c.stereo_path = renderer::StereoPath::PerPixel;
+    renderer::PanoramaRenderer per_pixel(c, cams, dk2());
+    per_pixel.render({{10, 5, 0}});
+    EXPECT_EQ(per_pixel.stats().grid_cells_interpolated, 0u);
+    EXPECT_EQ(per_pixel.stats().grid_cells_direction, 0u);
+    EXPECT_EQ(per_pixel.stats().grid_cells_drawn, 2u);
 }
 
 TEST_F(Stereo, NonFiniteHmdPoseIsRefused) {

@@ -27,6 +27,9 @@ public:
         c.sphere_radius_m = radius;
         c.shader_dir = PANOVIEW_TEST_SHADER_DIR;
         c.warm_up_programs = false;  // ~0.15 s per renderer; tested on its own (test_stereo)
+        // The suite tests the lens grid on any GL (Auto would choose per pixel on a GPU);
+        // what Auto chooses is tested on its own (test_stereo).
+        c.stereo_path = renderer::StereoPath::LensGrid;
         return c;
     }
 

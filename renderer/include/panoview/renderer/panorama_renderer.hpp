@@ -34,6 +34,21 @@ ViewMode parse_view_mode(const std::string& s);
 /// "footprint", "age", "none" -> overlay bits (pass_params.hpp); throws naming a bad one.
 std::uint32_t parse_overlays(const std::vector<std::string>& names);
 
+/// How the stereo pass finds each pixel's atlas coordinates. The lens grid
+/// (core/lens_grid.hpp) computes them exactly at cell corners on the CPU every frame and
+/// the GPU interpolates: cheap pixels, a few milliseconds of CPU (DK2 ~1.5 ms, Quest 3
+/// ~6 ms on this project's machines). Per pixel, every pixel computes its three rays:
+/// no CPU work, more GPU arithmetic. On a CPU rasteriser the pixels are the cost
+/// (llvmpipe: 2x faster with the grid); on a GPU the arithmetic is nearly free and the
+/// grid's CPU time would be the whole frame. Auto: the grid on a software rasteriser
+/// (gl::ContextInfo::software), per pixel on a GPU.
+enum class StereoPath { Auto, LensGrid, PerPixel };
+const char* stereo_path_name(StereoPath p);
+/// "auto", "grid", "per-pixel"; throws naming a bad one.
+StereoPath parse_stereo_path(const std::string& s);
+/// What Auto means on this GL (LensGrid or PerPixel); other values stand.
+StereoPath resolve_stereo_path(StereoPath p, bool software_rasteriser);
+
 struct RendererConfig {
     AtlasSize atlas{4096, 2048};
     /// Panorama sphere radius; 0 = infinitely far (eye offsets then give no parallax).
@@ -42,15 +57,15 @@ struct RendererConfig {
     std::filesystem::path shader_dir;
     gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
     int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
-    /// The stereo pass's lens grid (core/lens_grid.hpp): cell size in panel pixels, and
-    /// the largest lookup misplacement (atlas texels at the equator) a cell may
-    /// interpolate with; cells beyond it compute each pixel's ray. Interpolation off:
-    /// every pixel computes its ray (the reference the interpolation is tested against).
-    /// Merge levels: interpolated cells merge into blocks of up to 2^levels cells each way
-    /// where the larger cell still meets the bound (0: none).
+    /// The stereo pass's path (above). PerPixel is also the reference the lens grid's
+    /// interpolation is tested against.
+    StereoPath stereo_path = StereoPath::Auto;
+    /// The lens grid: cell size in panel pixels, and the largest lookup misplacement
+    /// (atlas texels at the equator) a cell may interpolate with; cells beyond it compute
+    /// each pixel's ray. Merge levels: interpolated cells merge into blocks of up to
+    /// 2^levels cells each way where the larger cell still meets the bound (0: none).
     int lens_grid_cell_px = 24;
     double lens_grid_max_error_texels = 0.25;
-    bool lens_grid_interpolation = true;
     int lens_grid_merge_levels = 2;
     /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
     /// unseen grid without their lookups: the same picture, cheaper.
