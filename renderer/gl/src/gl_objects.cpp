@@ -72,6 +72,16 @@ std::string ContextInfo::summary() const {
            " | GLSL " + glsl_version + (spirv ? " | ARB_gl_spirv" : "") + (software ? " | software rasteriser" : "");
 }
 
+Image read_back_buffer(int width, int height) {
+    Image img(width, height, PixelFormat::Rgba8);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.pixels.data());
+    check("read_back_buffer");
+    return img;
+}
+
 bool is_software_renderer(const std::string& gl_renderer) {
     std::string r = gl_renderer;
     std::transform(r.begin(), r.end(), r.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -339,21 +349,45 @@ AsyncReadback::AsyncReadback(int width, int height, int slots) : w_(width), h_(h
         slots_.push_back({Buffer(std::size_t(width) * height * 4, Buffer::Usage::PersistentRead), Fence(), 0});
 }
 
-bool AsyncReadback::start(const Texture2D& tex, std::uint64_t tag) {
-    if (tex.format() != TexFormat::Rgba8 || tex.width() != w_ || tex.height() != h_)
-        throw Error("gl: AsyncReadback", "texture is not the rgba8 size this readback was made for");
-    if (used_.size() == slots_.size()) return false;
-    int free_slot = 0;
-    while (std::find(used_.begin(), used_.end(), free_slot) != used_.end()) ++free_slot;
-    Slot& s = slots_[std::size_t(free_slot)];
-    glBindBuffer(GL_PIXEL_PACK_BUFFER, s.pbo.id());
-    glGetTextureImage(tex.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(s.pbo.size()), nullptr);
-    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-    check("AsyncReadback::start");
+AsyncReadback::Slot* AsyncReadback::free_slot() {
+    if (used_.size() == slots_.size()) return nullptr;
+    int i = 0;
+    while (std::find(used_.begin(), used_.end(), i) != used_.end()) ++i;
+    return &slots_[std::size_t(i)];
+}
+
+// Only once the copy is queued (a failed one throws first and leaves the slot free).
+void AsyncReadback::started(Slot& s, std::uint64_t tag) {
     s.fence.insert();
     glFlush();
     s.tag = tag;
-    used_.push_back(free_slot);
+    used_.push_back(int(&s - slots_.data()));
+}
+
+bool AsyncReadback::start(const Texture2D& tex, std::uint64_t tag) {
+    if (tex.format() != TexFormat::Rgba8 || tex.width() != w_ || tex.height() != h_)
+        throw Error("gl: AsyncReadback", "texture is not the rgba8 size this readback was made for");
+    Slot* s = free_slot();
+    if (!s) return false;
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, s->pbo.id());
+    glGetTextureImage(tex.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(s->pbo.size()), nullptr);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    check("AsyncReadback::start");
+    started(*s, tag);
+    return true;
+}
+
+bool AsyncReadback::start_from_back_buffer(std::uint64_t tag) {
+    Slot* s = free_slot();
+    if (!s) return false;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, s->pbo.id());
+    glReadPixels(0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    check("AsyncReadback::start_from_back_buffer");
+    started(*s, tag);
     return true;
 }
 

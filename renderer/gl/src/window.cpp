@@ -112,13 +112,7 @@ void Window::draw(const Texture2D& image) {
 }
 
 Image Window::read_back_buffer() const {
-    const int w = width(), h = height();
-    Image img(w, h, PixelFormat::Rgba8);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-    glReadBuffer(GL_BACK);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.pixels.data());
-    check("Window::read_back_buffer");
+    Image img = gl::read_back_buffer(width(), height());
     flip_rows(img);  // GL rows run bottom-up
     return img;
 }

@@ -55,6 +55,9 @@ private:
 
 /// Reads vendor/renderer/version of the current context.
 ContextInfo query_context_info();
+/// The current context's default framebuffer, its back buffer's lower-left w x h pixels
+/// as RGBA, rows bottom-up as GL holds them (stalls: tests and tools, not a display loop).
+Image read_back_buffer(int width, int height);
 /// Whether a GL_RENDERER string names a rasteriser that runs on the CPU: Mesa's llvmpipe,
 /// softpipe and swr, "Software Rasterizer" (Mesa's classic swrast), SwiftShader.
 bool is_software_renderer(const std::string& gl_renderer);
@@ -246,6 +249,9 @@ class AsyncReadback {
 public:
     AsyncReadback(int width, int height, int slots = 3);
     bool start(const Texture2D& rgba8, std::uint64_t tag);
+    /// The same from the default framebuffer's back buffer (a window's, before its swap;
+    /// its lower-left width x height pixels).
+    bool start_from_back_buffer(std::uint64_t tag);
     struct Done {
         std::uint64_t tag;
         Image image;
@@ -263,6 +269,8 @@ private:
         Fence fence;
         std::uint64_t tag = 0;
     };
+    Slot* free_slot();
+    void started(Slot& s, std::uint64_t tag);
     Done take(Slot& s);
     int w_, h_;
     std::vector<Slot> slots_;
