@@ -175,30 +175,52 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     build_programs();
 }
 
+std::vector<std::string> PanoramaRenderer::stereo_program_keys() const {
+    std::vector<std::string> keys;
+    for (const ProgramVariant& v :
+         stereo_variants(hmd_.has_aberration(), {cfg_.stereo_path == StereoPath::LensGrid, cfg_.skip_unseen_cells,
+                                                 cfg_.direct_lens_grid, cfg_.skip_covered_blend}))
+        keys.push_back(stereo_program_key(v));
+    return keys;
+}
+
 void PanoramaRenderer::build_programs() {
     // Every variant now: a broken shader is reported at start, and no program is built
     // in the display loop when the operator switches an overlay or the mode.
     program(splice_program_key());
-    std::vector<std::string> stereo;
-    for (const ProgramVariant& v :
-         stereo_variants(hmd_.has_aberration(), {cfg_.stereo_path == StereoPath::LensGrid, cfg_.skip_unseen_cells,
-                                                 cfg_.direct_lens_grid, cfg_.skip_covered_blend}))
-        stereo.push_back(stereo_program_key(v));
-    for (const std::string& k : stereo) program(k);
+    for (const std::string& k : stereo_program_keys()) program(k);
     program("hud");
-    if (!cfg_.warm_up_programs) return;
+    if (cfg_.warm_up_programs) warm_up_draws();
+}
 
+void PanoramaRenderer::bind_target() const {
+    if (target_ == RenderTarget::Output)
+        output_fb_.bind();
+    else
+        gl::Framebuffer::bind_default();
+}
+
+void PanoramaRenderer::set_render_target(RenderTarget t) {
+    if (t == target_) return;
+    target_ = t;
+    // Its colour format may differ (an X window's is BGRA): llvmpipe compiles a program's
+    // draw code per target format, so the new one's first frame would compile it.
+    if (cfg_.warm_up_programs && !programs_.empty()) warm_up_draws();
+}
+
+void PanoramaRenderer::warm_up_draws() {
     // Some of a program's code a driver compiles only at its first draw, for that draw's
     // state (llvmpipe: the first frame 37 -> 10.5 ms): draw each once as render() will,
     // with an empty scissor and a zeroed pass block and cell, so nothing reaches the
-    // output. Slot 0's buffers are fresh here (construction, or set_hmd's new grids).
-    const GridSlot& gs = grid_slots_[0];
+    // target. Slot 0's buffers are refilled by the next render() that takes them.
+    GridSlot& gs = grid_slots_[0];
+    if (!gs.fence.signalled()) gs.fence.wait(std::int64_t(1'000'000'000));
     std::memset(gs.cells.mapped(), 0, sizeof(std::uint32_t));
     std::memset(gs.vertices.mapped(), 0, sizeof(LensGridVertex));
     const std::vector<std::uint8_t> zeros(eye_ubo_stride_, 0);
     eye_ubo_.write(0, zeros.data(), zeros.size());
     const EyeState& s = eyes_[0];
-    output_fb_.bind();
+    bind_target();
     gl::viewport(0, 0, hmd_.eye_width_px, hmd_.eye_height_px);
     gl::scissor(true, 0, 0, 0, 0);
     eye_ubo_.bind_uniform_range(1, 0, sizeof(EyePassBlock));
@@ -208,7 +230,7 @@ void PanoramaRenderer::build_programs() {
     gs.vertices.bind_storage(2);
     gs.cells.bind_storage(3);
     gs.camera.bind_storage(4);
-    for (const std::string& k : stereo) {
+    for (const std::string& k : stereo_program_keys()) {
         program(k).use();
         no_attributes_.draw_triangles(0, 3);
     }
@@ -763,7 +785,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     }
     eye_ubo_.write(0, ubo.data(), ubo.size());
 
-    output_fb_.bind();
+    bind_target();
     // Every pixel is drawn below, but llvmpipe's fragment code reads the colour buffer for
     // each 4x4 block before its masked store; cleared first, in the same tile pass, those
     // reads hit the cache instead of missing: 1.4-3.1 ms less per DK2 frame (paired).
@@ -824,7 +846,8 @@ void PanoramaRenderer::set_hud(const Image& img) {
 }
 
 Image PanoramaRenderer::read_output() const {
-    Image img = output_.read_rgba8();
+    Image img = target_ == RenderTarget::Output ? output_.read_rgba8()
+                                                : gl::read_back_buffer(output_.width(), output_.height());
     flip_rows(img);  // GL's framebuffer rows run bottom-up; images are top row first
     return img;
 }
@@ -834,7 +857,7 @@ bool PanoramaRenderer::start_output_readback(std::uint64_t tag) {
         if (readback_ && readback_->in_flight() > 0) return false;  // the HMD changed: collect the old size first
         readback_ = std::make_unique<gl::AsyncReadback>(output_.width(), output_.height());
     }
-    return readback_->start(output_, tag);
+    return target_ == RenderTarget::Output ? readback_->start(output_, tag) : readback_->start_from_back_buffer(tag);
 }
 
 std::optional<gl::AsyncReadback::Done> PanoramaRenderer::poll_output_readback() {

@@ -43,6 +43,9 @@ std::uint32_t parse_overlays(const std::vector<std::string>& names);
 /// grid's CPU time would be the whole frame. Auto: the grid on a software rasteriser
 /// (gl::ContextInfo::software), per pixel on a GPU.
 enum class StereoPath { Auto, LensGrid, PerPixel };
+
+/// Where render() draws (PanoramaRenderer::set_render_target).
+enum class RenderTarget { Output, DefaultFramebuffer };
 const char* stereo_path_name(StereoPath p);
 /// "auto", "grid", "per-pixel"; throws naming a bad one.
 StereoPath parse_stereo_path(const std::string& s);
@@ -179,6 +182,15 @@ public:
     /// render(); an empty image removes it. Uploads only when called.
     void set_hud(const Image& rgba);
 
+    /// Where render() draws: its own output texture (the default: read back, recorded, or
+    /// copied into a window by gl::Window::draw), or the current context's default
+    /// framebuffer, a window's back buffer of the panel's size: a compositor's present
+    /// without a copy (the copy of a DK2 frame into an X window cost llvmpipe 7.4 ms). The
+    /// read-backs below then read that back buffer, before its swap; output() keeps what it
+    /// last held. Changing it draws the programs once into the new target (warm_up_programs).
+    void set_render_target(RenderTarget t);
+    RenderTarget render_target() const { return target_; }
+
     const gl::Texture2D& output() const { return output_; }
     /// Recording from the display loop without a stall: copy the output as it is now;
     /// collect the copies (top row first, with their tags) a refresh or two later. False
@@ -250,6 +262,9 @@ private:
     /// Every program this renderer may draw with the current HMD, built (and drawn once,
     /// hidden, with cfg.warm_up_programs).
     void build_programs();
+    std::vector<std::string> stereo_program_keys() const;
+    void warm_up_draws();  ///< each program drawn once, hidden, into the render target
+    void bind_target() const;
 
     RendererConfig cfg_;
     std::array<CameraModel, 2> cameras_;
@@ -263,6 +278,7 @@ private:
     std::vector<std::uint8_t> eye_ubo_staging_;  ///< reused: no allocation per frame
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;
+    RenderTarget target_ = RenderTarget::Output;
     gl::VertexArray no_attributes_;
     std::vector<LensGrid> grids_;           ///< per eye
     std::array<LensGridFrame, 2> grid_frames_;
