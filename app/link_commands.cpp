@@ -438,19 +438,24 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             r.set_hud(op::render_status_panel(op::status_lines(in)));
             next_status = now + 250'000'000;
         }
+        // A window of the panel's size (an HMD's, full screen) is drawn straight into; any
+        // other size gets the picture scaled into it (a copy: 7.4 ms per DK2 frame on llvmpipe).
+        const bool into_window = window && window->width() == hmd.panel_width_px() && window->height() == hmd.panel_height_px();
+        r.set_render_target(into_window ? renderer::RenderTarget::DefaultFramebuffer : renderer::RenderTarget::Output);
         const op::DisplayFrame shown = comp.frame(monotonic_now_ns());
         if (o.on_frame) o.on_frame(shown);
-        if (window) {
-            window->draw(r.output());
-            window->swap();
-        }
-        comp.presented();
-        if (recorder || o.on_view) {
+        auto copy_back = [&] {  // for the recorder and viewer, never waited on
+            if (!recorder && !o.on_view) return;
             while (auto done = r.poll_output_readback()) hand_over(done->tag, std::move(done->image));
             const bool record = recorder && n % std::uint64_t(o.record_every) == 0;
             const bool view = o.on_view && n % std::uint64_t(std::max(1, o.view_every)) == 0;
             if ((record || view) && !r.start_output_readback(n)) ++recording_skipped;
-        }
+        };
+        if (window && !into_window) window->draw(r.output());
+        if (into_window) copy_back();  // from the back buffer, so before the swap
+        if (window) window->swap();
+        comp.presented();
+        if (!into_window) copy_back();
         next += period;
         const TimeNs now = monotonic_now_ns();
         if (now > next) {

@@ -3,8 +3,9 @@
 # at quarter resolution, 30 Hz, a 2048x1024 atlas), and the summary's latencies are
 # plausible and consistent with the configured 60 ms each way.
 # With XVFB_RUN the same run goes to a window under Xvfb (what `panoview sim` does when
-# $DISPLAY is set); rendering into a window and blitting costs llvmpipe more, so the rate
-# checked there is only that frames keep being presented.
+# $DISPLAY is set): the window is the panel's size, so the stereo pass draws straight into
+# it and the recorder copies its back buffer; presenting to X costs llvmpipe more, so the
+# rate checked there is only that frames keep being presented.
 set(name "${MODE}")
 set(launch "")
 set(window --headless)
