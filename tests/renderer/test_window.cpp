@@ -2,6 +2,8 @@
 // of the same state, pixel for pixel.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/gl/window.hpp"
@@ -10,23 +12,39 @@
 
 using namespace panoview;
 
-TEST(Window, PresentsTheHeadlessRenderExactly) {
+namespace {
+
+// A 1280x480 window: the panel of a pinhole HMD whose eyes are the iCub camera's.
+gl::Window::Options panel_window() {
     gl::Window::Options o;
     o.width = 1280;
     o.height = 480;
     o.vsync = false;
-    gl::Window w(o);
-    EXPECT_NE(w.info().version.find("4."), std::string::npos);
+    return o;
+}
+
+// A renderer for that HMD with one frame spliced (created after the window: its context).
+std::unique_ptr<renderer::PanoramaRenderer> spliced_renderer() {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
     renderer::RendererConfig cfg;
     cfg.atlas = {2048, 1024};
     cfg.shader_dir = PANOVIEW_TEST_SHADER_DIR;
     const auto& K = cams[0].intrinsics;
-    renderer::PanoramaRenderer r(cfg, cams, HmdProfile::pinhole(640, 480, K.fx, K.cx, K.cy));
+    auto r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, HmdProfile::pinhole(640, 480, K.fx, K.cx, K.cy));
     StampedFrame f;
     f.stamp = {Eye::Left, 0, 1, {10, 0, 0}};
     f.image = std::make_shared<Image>(test::smooth_texture(640, 480, 3));
-    r.splice(f);
+    r->splice(f);
+    return r;
+}
+
+}  // namespace
+
+TEST(Window, PresentsTheHeadlessRenderExactly) {
+    gl::Window w(panel_window());
+    EXPECT_NE(w.info().version.find("4."), std::string::npos);
+    const auto rp = spliced_renderer();
+    renderer::PanoramaRenderer& r = *rp;
     r.render({{12, 2, 0}});
     ASSERT_EQ(w.width(), 1280);
     ASSERT_EQ(w.height(), 480);
@@ -43,21 +61,9 @@ TEST(Window, PresentsTheHeadlessRenderExactly) {
 // size gives the picture it gives its own output, and the read-backs (stalling and
 // asynchronous) then read that window's back buffer.
 TEST(Window, RenderingIntoTheWindowIsTheHeadlessRender) {
-    gl::Window::Options o;
-    o.width = 1280;
-    o.height = 480;
-    o.vsync = false;
-    gl::Window w(o);
-    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
-    renderer::RendererConfig cfg;
-    cfg.atlas = {2048, 1024};
-    cfg.shader_dir = PANOVIEW_TEST_SHADER_DIR;
-    const auto& K = cams[0].intrinsics;
-    renderer::PanoramaRenderer r(cfg, cams, HmdProfile::pinhole(640, 480, K.fx, K.cx, K.cy));
-    StampedFrame f;
-    f.stamp = {Eye::Left, 0, 1, {10, 0, 0}};
-    f.image = std::make_shared<Image>(test::smooth_texture(640, 480, 3));
-    r.splice(f);
+    gl::Window w(panel_window());
+    const auto rp = spliced_renderer();
+    renderer::PanoramaRenderer& r = *rp;
     const renderer::ViewParams v{{12, 2, 0}};
     r.render(v);
     const Image headless = r.read_output();
