@@ -190,7 +190,7 @@ void PanoramaRenderer::build_programs() {
     program(splice_program_key());
     for (const std::string& k : stereo_program_keys()) program(k);
     program("hud");
-    if (cfg_.warm_up_programs) warm_up_draws();
+    if (cfg_.warm_up_programs) warm_up_draws(true);
 }
 
 void PanoramaRenderer::bind_target() const {
@@ -205,20 +205,23 @@ void PanoramaRenderer::set_render_target(RenderTarget t) {
     target_ = t;
     // Its colour format may differ (an X window's is BGRA): llvmpipe compiles a program's
     // draw code per target format, so the new one's first frame would compile it.
-    if (cfg_.warm_up_programs && !programs_.empty()) warm_up_draws();
+    if (cfg_.warm_up_programs && !programs_.empty()) warm_up_draws(false);
 }
 
-void PanoramaRenderer::warm_up_draws() {
+void PanoramaRenderer::warm_up_draws(bool fresh_buffers) {
     // Some of a program's code a driver compiles only at its first draw, for that draw's
     // state (llvmpipe: the first frame 37 -> 10.5 ms): draw each once as render() will,
-    // with an empty scissor and a zeroed pass block and cell, so nothing reaches the
-    // target. Slot 0's buffers are refilled by the next render() that takes them.
-    GridSlot& gs = grid_slots_[0];
-    if (!gs.fence.signalled()) gs.fence.wait(std::int64_t(1'000'000'000));
-    std::memset(gs.cells.mapped(), 0, sizeof(std::uint32_t));
-    std::memset(gs.vertices.mapped(), 0, sizeof(LensGridVertex));
-    const std::vector<std::uint8_t> zeros(eye_ubo_stride_, 0);
-    eye_ubo_.write(0, zeros.data(), zeros.size());
+    // with an empty scissor, so nothing reaches the target. Fresh grid buffers (at
+    // construction and after set_hmd) get a zeroed first cell and vertex to read; later
+    // (a new target) slot 0 holds an earlier frame's, which a frame in flight may still
+    // be drawing from, so it is read as it is, never written or waited for.
+    const GridSlot& gs = grid_slots_[0];
+    if (fresh_buffers) {
+        std::memset(gs.cells.mapped(), 0, sizeof(std::uint32_t));
+        std::memset(gs.vertices.mapped(), 0, sizeof(LensGridVertex));
+        const std::vector<std::uint8_t> zeros(eye_ubo_stride_, 0);
+        eye_ubo_.write(0, zeros.data(), zeros.size());
+    }
     const EyeState& s = eyes_[0];
     bind_target();
     gl::viewport(0, 0, hmd_.eye_width_px, hmd_.eye_height_px);

@@ -263,7 +263,7 @@ private:
     /// hidden, with cfg.warm_up_programs).
     void build_programs();
     std::vector<std::string> stereo_program_keys() const;
-    void warm_up_draws();  ///< each program drawn once, hidden, into the render target
+    void warm_up_draws(bool fresh_buffers);  ///< each program drawn once, hidden, into the render target
     void bind_target() const;
 
     RendererConfig cfg_;
