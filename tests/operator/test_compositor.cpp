@@ -62,8 +62,11 @@ TEST_F(Compositor, FramesFlowCommandsStayInsideTheLimitsAndModesSwitch) {
     op::Compositor comp(r, &link, motion, cfg);
 
     int spliced = 0, frames = 0;
-    const TimeNs end = monotonic_now_ns() + 2500 * kMs;
-    while (monotonic_now_ns() < end) {
+    // 2.5 s, or longer until enough has flowed: a slow machine (a sanitized build beside
+    // other tests drew 2 frames in 2.5 s) is not what this checks, a stalled one is.
+    const TimeNs t0 = monotonic_now_ns(), end = t0 + 2500 * kMs, deadline = t0 + 60'000 * kMs;
+    auto enough = [&] { return frames > 20 && spliced > 10 && comp.commands_sent() > 10u; };
+    while (monotonic_now_ns() < end || (!enough() && monotonic_now_ns() < deadline)) {
         const TimeNs now = monotonic_now_ns();
         std::vector<robot::StereoFrame> out;
         std::vector<robot::EncoderSample> states;
