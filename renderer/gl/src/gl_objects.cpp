@@ -72,12 +72,20 @@ std::string ContextInfo::summary() const {
            " | GLSL " + glsl_version + (spirv ? " | ARB_gl_spirv" : "") + (software ? " | software rasteriser" : "");
 }
 
-Image read_back_buffer(int width, int height) {
-    Image img(width, height, PixelFormat::Rgba8);
+namespace {
+// The default framebuffer's back buffer as RGBA rows into `dst`: client memory, or an
+// offset into the bound pixel-pack buffer.
+void read_back_pixels(int width, int height, void* dst) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     glReadBuffer(GL_BACK);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, img.pixels.data());
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, dst);
+}
+}  // namespace
+
+Image read_back_buffer(int width, int height) {
+    Image img(width, height, PixelFormat::Rgba8);
+    read_back_pixels(width, height, img.pixels.data());
     check("read_back_buffer");
     return img;
 }
@@ -380,11 +388,8 @@ bool AsyncReadback::start(const Texture2D& tex, std::uint64_t tag) {
 bool AsyncReadback::start_from_back_buffer(std::uint64_t tag) {
     Slot* s = free_slot();
     if (!s) return false;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-    glReadBuffer(GL_BACK);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, s->pbo.id());
-    glReadPixels(0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    read_back_pixels(w_, h_, nullptr);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
     check("AsyncReadback::start_from_back_buffer");
     started(*s, tag);
