@@ -125,7 +125,16 @@ void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& p
     c->add_option("--stereo-path", path,
                   prefix + "how the stereo pass finds atlas coordinates: auto (the lens grid on a software "
                            "rasteriser, each pixel's rays on a GPU), grid, per-pixel")
-        ->check(CLI::IsMember({"auto", "grid", "per-pixel"}))
+        ->check(CLI::Validator(
+            [](const std::string& v) {
+                try {
+                    renderer::parse_stereo_path(v);
+                    return std::string();
+                } catch (const Error& e) {
+                    return std::string(e.what());
+                }
+            },
+            "auto|grid|per-pixel"))
         ->capture_default_str();
 }
 

@@ -464,8 +464,8 @@ int main(int argc, char** argv) {
     // PANOVIEW_STEREO_PATH says otherwise (the lens grid on llvmpipe, per pixel on a GPU).
     const char* path = std::getenv("PANOVIEW_STEREO_PATH");
     benchmark::AddCustomContext(
-        "stereo_path", path ? path : renderer::stereo_path_name(renderer::resolve_stereo_path(renderer::StereoPath::Auto,
-                                                                                               context().info().software)));
+        "stereo_path", renderer::stereo_path_name(renderer::resolve_stereo_path(
+                           path ? renderer::parse_stereo_path(path) : renderer::StereoPath::Auto, context().info().software)));
     benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

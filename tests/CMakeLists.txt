@@ -123,7 +123,7 @@ add_test(NAME cli.eval_panoramic_beats_direct
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
 set_tests_properties(cli.eval_panoramic_beats_direct PROPERTIES LABELS "gl;net" TIMEOUT 300)
 add_test(NAME cli.stereo_path_unknown COMMAND panoview render --frames ${PANOVIEW_ASSET_DIR}/demo --stereo-path mesh)
-set_tests_properties(cli.stereo_path_unknown PROPERTIES PASS_REGULAR_EXPRESSION "--stereo-path: mesh not in \\{auto,grid,per-pixel\\}")
+set_tests_properties(cli.stereo_path_unknown PROPERTIES PASS_REGULAR_EXPRESSION "--stereo-path: stereo path: unknown path 'mesh' \\(expected auto, grid or per-pixel\\)")
 add_test(NAME cli.stereo_path_auto COMMAND panoview info)
 set_tests_properties(cli.stereo_path_auto PROPERTIES PASS_REGULAR_EXPRESSION "stereo pass \\(--stereo-path auto\\): (grid|per-pixel)")
 add_test(NAME cli.gl_info COMMAND panoview info)
