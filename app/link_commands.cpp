@@ -385,6 +385,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         if (o.on_view && tag % std::uint64_t(std::max(1, o.view_every)) == 0) o.on_view(tag, img);
         if (recorder && tag % std::uint64_t(o.record_every) == 0) recorder->add(tag, std::move(img));
     };
+    // A window of the panel's size (an HMD's, full screen) is drawn straight into; any
+    // other size gets the picture scaled into it (a copy: 7.4 ms per DK2 frame on llvmpipe).
+    // Chosen before the loop too, so the new target's warm-up is not in the first frame.
+    auto window_fits = [&] {
+        return window && window->width() == hmd.panel_width_px() && window->height() == hmd.panel_height_px();
+    };
+    if (window_fits()) r.set_render_target(renderer::RenderTarget::DefaultFramebuffer);
     const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
     std::uint64_t n = 0, missed = 0;
     spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms", hmd.refresh_hz,
@@ -438,9 +445,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             r.set_hud(op::render_status_panel(op::status_lines(in)));
             next_status = now + 250'000'000;
         }
-        // A window of the panel's size (an HMD's, full screen) is drawn straight into; any
-        // other size gets the picture scaled into it (a copy: 7.4 ms per DK2 frame on llvmpipe).
-        const bool into_window = window && window->width() == hmd.panel_width_px() && window->height() == hmd.panel_height_px();
+        const bool into_window = window_fits();
         r.set_render_target(into_window ? renderer::RenderTarget::DefaultFramebuffer : renderer::RenderTarget::Output);
         const op::DisplayFrame shown = comp.frame(monotonic_now_ns());
         if (o.on_frame) o.on_frame(shown);
