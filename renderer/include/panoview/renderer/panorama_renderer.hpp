@@ -36,21 +36,21 @@ std::uint32_t parse_overlays(const std::vector<std::string>& names);
 
 /// How the stereo pass finds each pixel's atlas coordinates. The lens grid
 /// (core/lens_grid.hpp) computes them exactly at cell corners on the CPU every frame and
-/// the GPU interpolates: cheap pixels, a few milliseconds of CPU (DK2 ~1.5 ms, Quest 3
-/// ~6 ms on this project's machines). Per pixel, every pixel computes its three rays:
-/// no CPU work, more GPU arithmetic. On a CPU rasteriser the pixels are the cost
-/// (llvmpipe: 2x faster with the grid); on a GPU the arithmetic is nearly free and the
+/// the GPU interpolates: cheap pixels, a few milliseconds of CPU (the render thread's
+/// 3.3 ms per DK2 frame, 6.1 ms per Quest 3 frame on this project's machines). Per pixel,
+/// every pixel computes its three rays: no CPU work, more GPU arithmetic. On a CPU
+/// rasteriser the pixels are the cost (llvmpipe: 2.8-3.7x faster with the grid); on a GPU the arithmetic is nearly free and the
 /// grid's CPU time would be the whole frame. Auto: the grid on a software rasteriser
 /// (gl::ContextInfo::software), per pixel on a GPU.
 enum class StereoPath { Auto, LensGrid, PerPixel };
-
-/// Where render() draws (PanoramaRenderer::set_render_target).
-enum class RenderTarget { Output, DefaultFramebuffer };
 const char* stereo_path_name(StereoPath p);
 /// "auto", "grid", "per-pixel"; throws naming a bad one.
 StereoPath parse_stereo_path(const std::string& s);
 /// What Auto means on this GL (LensGrid or PerPixel); other values stand.
 StereoPath resolve_stereo_path(StereoPath p, bool software_rasteriser);
+
+/// Where render() draws (PanoramaRenderer::set_render_target).
+enum class RenderTarget { Output, DefaultFramebuffer };
 
 struct RendererConfig {
     AtlasSize atlas{4096, 2048};
