@@ -42,10 +42,15 @@ void JpegCodec::encode(const Image& img, int quality, std::vector<std::uint8_t>&
     out.resize(size);
 }
 
-Image JpegCodec::decode(const std::uint8_t* data, std::size_t size, int expect_w, int expect_h) {
-    int w = 0, h = 0, subsamp = 0, colorspace = 0;
+void JpegCodec::stream_size(const std::uint8_t* data, std::size_t size, int& w, int& h) {
+    int subsamp = 0, colorspace = 0;
     if (tjDecompressHeader3(decompressor_, data, static_cast<unsigned long>(size), &w, &h, &subsamp, &colorspace) != 0)
         throw Error("jpeg decode", std::string("not a JPEG stream: ") + tjGetErrorStr2(decompressor_));
+}
+
+Image JpegCodec::decode(const std::uint8_t* data, std::size_t size, int expect_w, int expect_h) {
+    int w = 0, h = 0;
+    stream_size(data, size, w, h);
     if (w != expect_w || h != expect_h)
         throw Error("jpeg decode", "stream is " + std::to_string(w) + "x" + std::to_string(h) + " but the packet says " +
                                        std::to_string(expect_w) + "x" + std::to_string(expect_h));

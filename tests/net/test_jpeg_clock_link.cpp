@@ -23,6 +23,18 @@ TEST(Jpeg, RoundTripKeepsTheImage) {
     EXPECT_GT(test::psnr_db(out, in), 35.0);
 }
 
+TEST(Jpeg, StreamSizeIsReadFromTheHeader) {
+    JpegCodec c;
+    std::vector<std::uint8_t> jpg;
+    c.encode(test::smooth_texture(96, 40, 2), 80, jpg);
+    int w = 0, h = 0;
+    c.stream_size(jpg.data(), jpg.size(), w, h);
+    EXPECT_EQ(w, 96);
+    EXPECT_EQ(h, 40);
+    std::vector<std::uint8_t> junk(64, 0x42);
+    EXPECT_THROW(c.stream_size(junk.data(), junk.size(), w, h), Error);
+}
+
 TEST(Jpeg, CorruptOrLyingStreamsAreErrorsNotCrashes) {
     JpegCodec c;
     std::vector<std::uint8_t> jpg;

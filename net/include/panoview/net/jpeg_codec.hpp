@@ -20,6 +20,9 @@ public:
     /// JPEG -> Bgr8. The stream's own size must equal the declared width x height (a
     /// packet that lies about its size is refused before any allocation). Throws panoview::Error.
     Image decode(const std::uint8_t* data, std::size_t size, int expect_width, int expect_height);
+    /// The width and height a JPEG stream declares, from its header alone (for files,
+    /// whose size nothing else states). Throws panoview::Error if it is not a JPEG stream.
+    void stream_size(const std::uint8_t* data, std::size_t size, int& width, int& height);
 
 private:
     void* compressor_;
