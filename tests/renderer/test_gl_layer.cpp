@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "gl_fixture.hpp"
 #include "panoview/core/error.hpp"
 #include "expect_error.hpp"
@@ -75,6 +77,17 @@ TEST_F(GlLayer, PersistentPixelBufferUpload) {
     f.insert();
     EXPECT_TRUE(f.wait(1'000'000'000));
     EXPECT_EQ(t.read_rgba8().pixels, img.pixels);
+}
+
+TEST_F(GlLayer, BufferCopyStaysOnTheGlSide) {
+    std::vector<std::uint8_t> data(1000);
+    for (size_t i = 0; i < data.size(); ++i) data[i] = std::uint8_t(i * 7);
+    const gl::Buffer src(data.size(), gl::Buffer::Usage::Static, data.data());
+    gl::Buffer dst(data.size() + 24, gl::Buffer::Usage::PersistentRead);
+    dst.copy_from(src, data.size());
+    gl::finish();
+    EXPECT_TRUE(std::equal(data.begin(), data.end(), dst.mapped()));
+    EXPECT_TRUE(test::fails_with([&] { dst.copy_from(src, data.size() + 1); }, "Buffer::copy_from"));
 }
 
 TEST_F(GlLayer, ErrorsNameTheCall) {

@@ -314,6 +314,14 @@ void Buffer::write(std::size_t offset, const void* data, std::size_t bytes) {
     glNamedBufferSubData(id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes), data);
 }
 
+void Buffer::copy_from(const Buffer& src, std::size_t bytes) {
+    if (bytes > src.size_ || bytes > size_)
+        throw Error("gl: Buffer::copy_from", "copy of " + std::to_string(bytes) + " bytes from a buffer of " +
+                                                 std::to_string(src.size_) + " into one of " + std::to_string(size_));
+    glCopyNamedBufferSubData(src.id(), id(), 0, 0, static_cast<GLsizeiptr>(bytes));
+    check("Buffer::copy_from");
+}
+
 void Buffer::bind_uniform(int binding) const { glBindBufferBase(GL_UNIFORM_BUFFER, binding, id()); }
 void Buffer::bind_uniform_range(int binding, std::size_t offset, std::size_t bytes) const {
     glBindBufferRange(GL_UNIFORM_BUFFER, binding, id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes));

@@ -159,6 +159,9 @@ public:
     unsigned id() const { return h.id(); }
     std::size_t size() const { return size_; }
     void write(std::size_t offset, const void* data, std::size_t bytes);
+    /// The first `bytes` of `src` into this buffer, on the GL's side (no CPU copy): the
+    /// benchmarks' measure of the GL's own copy bandwidth.
+    void copy_from(const Buffer& src, std::size_t bytes);
     /// Persistent, coherent mapping (Usage::PersistentWrite and PersistentRead only).
     std::uint8_t* mapped() const { return mapped_; }
     void bind_uniform(int binding) const;
