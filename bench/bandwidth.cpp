@@ -23,6 +23,12 @@ double copy_bandwidth() {
     return bw;
 }
 
+namespace {
+double g_gl_copy_bw = 0;
+}
+void set_gl_copy_bandwidth(double bytes_per_s) { g_gl_copy_bw = bytes_per_s; }
+double gl_copy_bandwidth() { return g_gl_copy_bw; }
+
 void StageTimer::report(benchmark::State& st, double min_bytes, double seconds_override) const {
     const double seconds = seconds_override > 0
                                ? seconds_override
@@ -31,6 +37,7 @@ void StageTimer::report(benchmark::State& st, double min_bytes, double seconds_o
     st.counters["min_bytes"] = min_bytes;
     st.counters["min_GB/s"] = rate * 1e-9;
     st.counters["of_copy_bw"] = rate / copy_bandwidth();
+    if (g_gl_copy_bw > 0) st.counters["of_gl_copy_bw"] = rate / g_gl_copy_bw;
 }
 
 }  // namespace panoview::bench

@@ -13,12 +13,18 @@ namespace panoview::bench {
 /// copies of 256 MiB, measured on first use.
 double copy_bandwidth();
 
+/// The GL's own buffer-to-buffer copy bandwidth, read + write counted, where a benchmark
+/// binary has a GL (bench_renderer measures it at start): on a GPU the limit its stages
+/// are read against (of_gl_copy_bw), on llvmpipe a memcpy like copy_bandwidth(). 0: unset.
+void set_gl_copy_bandwidth(double bytes_per_s);
+double gl_copy_bandwidth();
+
 /// Wall time of a benchmark's loop, from construction to report().
 class StageTimer {
 public:
     StageTimer() : t0_(std::chrono::steady_clock::now()) {}
     /// Sets min_bytes (per iteration), min_GB/s and of_copy_bw (the fraction of
-    /// copy_bandwidth()) from the loop's wall time; seconds_override > 0 replaces it
+    /// copy_bandwidth()), and of_gl_copy_bw where gl_copy_bandwidth() is set, from the loop's wall time; seconds_override > 0 replaces it
     /// (benchmarks that time only part of each iteration).
     void report(benchmark::State& st, double min_bytes, double seconds_override = 0) const;
 

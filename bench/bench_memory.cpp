@@ -15,18 +15,17 @@
 #include "panoview/core/error.hpp"
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
-#include "panoview/io/frame_index.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
-#include "panoview/io/image_io.hpp"
 #include "panoview/io/process_memory.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
+#include "bench_data.hpp"
 
 extern char** environ;
 using namespace panoview;
 
 namespace {
 
-const std::string kAssets = PANOVIEW_BENCH_ASSET_DIR;
+const std::string kAssets = bench::asset_dir();
 
 double mib(double bytes) { return bytes / (1024.0 * 1024.0); }
 double rss_mib() {
@@ -38,17 +37,11 @@ double rss_mib() {
 // frames, then `frames` display frames with a new stereo pair every second one.
 int child(int atlas_w, int frames) {
     gl::HeadlessContext ctx;
-    std::vector<StampedFrame> demo;
-    for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
-        StampedFrame f;
-        f.stamp = rec.stamp;
-        f.image = std::make_shared<Image>(io::read_image(rec.image));
-        demo.push_back(f);
-    }
+    const std::vector<StampedFrame> demo = bench::demo_frames();
     const double rss_context = rss_mib();
     renderer::RendererConfig cfg;
     cfg.atlas = {atlas_w, atlas_w / 2};
-    cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
+    cfg.shader_dir = bench::shader_dir();
     renderer::PanoramaRenderer r(cfg, {io::load_camera_yaml(kAssets + "/demo/left.yaml"), io::load_camera_yaml(kAssets + "/demo/right.yaml")},
                                  io::load_hmd_profile(kAssets + "/hmd/dk2.json"));
     for (const auto& f : demo) r.splice(f);

@@ -6,21 +6,21 @@
 #include <string>
 #include <thread>
 
-#include "panoview/io/image_io.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/net/jpeg_codec.hpp"
 #include "bandwidth.hpp"
+#include "bench_data.hpp"
 
 using namespace panoview;
 
 namespace {
 
-const std::string kAssets = PANOVIEW_BENCH_ASSET_DIR;
+const std::string kAssets = bench::asset_dir();
 
 // Real content: a demo eye frame, and a 1920x1080 crop of the demo world panorama.
 Image frame_of_size(int w) {
-    if (w == 640) return io::read_image(kAssets + "/demo/frames/left_000.jpg");
-    const Image world = io::read_image(kAssets + "/demo/world.jpg");
+    if (w == 640) return bench::read_jpeg(kAssets + "/demo/frames/left_000.jpg");
+    const Image world = bench::read_jpeg(kAssets + "/demo/world.jpg");
     Image out(1920, 1080, PixelFormat::Bgr8);
     for (int y = 0; y < 1080; ++y) std::copy_n(world.row(y + 400) + 3 * 1000, out.row_bytes(), out.row(y));
     return out;

@@ -27,12 +27,10 @@
 
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
-#include "panoview/io/frame_index.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
-#include "panoview/io/image_io.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
-#include "panoview/sim/scene_renderer.hpp"
 #include "bandwidth.hpp"
+#include "bench_data.hpp"
 #include "cpu_peer.hpp"
 
 #include <cstring>
@@ -42,7 +40,7 @@ using namespace panoview;
 
 namespace {
 
-const std::string kAssets = PANOVIEW_BENCH_ASSET_DIR;
+const std::string kAssets = bench::asset_dir();
 
 gl::HeadlessContext& context() {
     static gl::HeadlessContext* ctx = new gl::HeadlessContext();  // lives for the process
@@ -58,11 +56,11 @@ struct Setup {
     // `b_side`: the PANOVIEW_B_* settings over the PANOVIEW_* ones (BM_PairedAB's side B).
     explicit Setup(const std::string& hmd = "dk2", AtlasSize atlas = {4096, 2048}, bool b_side = false) {
         // Headsets beyond the DK2 are benchmark stand-ins (bench/profiles/, see their "source").
-        const std::string profile = hmd == "dk2" ? kAssets + "/hmd/dk2.json" : std::string(PANOVIEW_BENCH_PROFILE_DIR) + "/" + hmd + ".json";
+        const std::string profile = hmd == "dk2" ? kAssets + "/hmd/dk2.json" : bench::profile_dir() + "/" + hmd + ".json";
         context();
         renderer::RendererConfig cfg;
         cfg.atlas = atlas;
-        cfg.shader_dir = PANOVIEW_BENCH_SHADER_DIR;
+        cfg.shader_dir = bench::shader_dir();
         for (const std::string prefix : {"PANOVIEW_", "PANOVIEW_B_"}) {
             if (prefix == "PANOVIEW_B_" && !b_side) break;
             auto env = [&](const char* name) { return std::getenv((prefix + name).c_str()); };
@@ -80,12 +78,7 @@ struct Setup {
             if (const char* c = env("SHADER_DIR")) cfg.shader_dir = c;  // a shader edit against the tree's
         }
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
-        for (const auto& rec : io::read_frame_index(kAssets + "/demo/index.csv")) {
-            StampedFrame f;
-            f.stamp = rec.stamp;
-            f.image = std::make_shared<Image>(io::read_image(rec.image));
-            frames.push_back(f);
-        }
+        frames = bench::demo_frames();
     }
 };
 
@@ -329,18 +322,6 @@ BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 
 
-// The simulated robot's camera: one 640x480 eye of the built-in room (2x supersampled
-// pinhole with depth, then the lens lookup) including the read-back the robot needs.
-void BM_SimulatedEyeCamera(benchmark::State& st) {
-    context();
-    const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets + "/robots/icub_left.yaml"),
-                                          io::load_camera_yaml(kAssets + "/robots/icub_right.yaml")};
-    sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, PANOVIEW_BENCH_SHADER_DIR, true);
-    double yaw = 0;
-    for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
-}
-BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
-
 // ---- The CPU peer, side by side (issue #7) -------------------------------------------
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -453,6 +434,25 @@ void BM_LensGridUpdateDk2(benchmark::State& st) {
     st.counters["cells"] = 2.0 * left.cell_count();
 }
 BENCHMARK(BM_LensGridUpdateDk2)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
+// The GL's copy bandwidth: one buffer into another on the GL's side, the best of a few
+// copies of 256 MiB, each to its finish.
+double measure_gl_copy_bandwidth() {
+    context();
+    const std::size_t bytes = 256u << 20;
+    const std::vector<std::uint8_t> fill(bytes, 1);
+    const gl::Buffer src(bytes, gl::Buffer::Usage::Static, fill.data());
+    gl::Buffer dst(bytes, gl::Buffer::Usage::Static);
+    dst.copy_from(src, bytes);  // every page touched first
+    gl::finish();
+    double best = 1e30;
+    for (int i = 0; i < 5; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        dst.copy_from(src, bytes);
+        gl::finish();
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return 2.0 * double(bytes) / best;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -467,6 +467,8 @@ int main(int argc, char** argv) {
         "stereo_path", renderer::stereo_path_name(renderer::resolve_stereo_path(
                            path ? renderer::parse_stereo_path(path) : renderer::StereoPath::Auto, context().info().software)));
     benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
+    bench::set_gl_copy_bandwidth(measure_gl_copy_bandwidth());
+    benchmark::AddCustomContext("gl_copy_bandwidth_GB/s", std::to_string(bench::gl_copy_bandwidth() * 1e-9));
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

@@ -13,4 +13,5 @@ mkdir -p "$out"
   --benchmark_enable_random_interleaving=true \
   --benchmark_out="$out/renderer.json" --benchmark_out_format=json "$@" | tee "$out/renderer.txt"
 "$build/bench/panoview_bench_net" --benchmark_out="$out/net.json" --benchmark_out_format=json | tee "$out/net.txt"
+"$build/bench/panoview_bench_sim" --benchmark_out="$out/sim.json" --benchmark_out_format=json | tee "$out/sim.txt"
 "$build/bench/panoview_bench_memory" --frames 1000 | tee "$out/memory.md"

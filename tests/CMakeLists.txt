@@ -132,6 +132,14 @@ set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .
 add_test(NAME layering.gl_headers_only_in_gl_layer
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gl_includes.cmake)
 
+# The compositor's benchmarks stay small enough to bundle for a GPU machine.
+if(PANOVIEW_BUILD_BENCH)
+  add_test(NAME layering.bench_needs_no_heavy_libraries
+    COMMAND ${CMAKE_COMMAND} -DREADELF=${CMAKE_READELF}
+      "-DBINARIES=$<TARGET_FILE:panoview_bench>;$<TARGET_FILE:panoview_bench_net>;$<TARGET_FILE:panoview_bench_memory>"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_libs.cmake)
+endif()
+
 # The packet decoder under libFuzzer (clang from Debian), bounded in time, on the committed
 # seed corpus (regenerate it with: build/tests/panoview_make_fuzz_corpus tests/fuzz/corpus).
 add_executable(panoview_make_fuzz_corpus fuzz/make_corpus.cpp)

@@ -1,0 +1,46 @@
+// The simulated robot's cameras (robot/sim), apart from the compositor's stages: the
+// simulator links the robot side (assimp, OpenCV's image and video modules), which the
+// compositor's benchmarks must not need (bench_data.hpp).
+// Run: build/bench/panoview_bench_sim  (see docs/performance.md)
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cmath>
+
+#include "panoview/gl/gl.hpp"
+#include "panoview/io/camera_yaml.hpp"
+#include "panoview/sim/scene_renderer.hpp"
+#include "bench_data.hpp"
+
+using namespace panoview;
+
+namespace {
+
+gl::HeadlessContext& context() {
+    static gl::HeadlessContext* ctx = new gl::HeadlessContext();  // lives for the process
+    return *ctx;
+}
+
+// One 640x480 eye of the built-in room (2x supersampled pinhole with depth, then the lens
+// lookup) including the read-back the robot needs.
+void BM_SimulatedEyeCamera(benchmark::State& st) {
+    context();
+    const std::string assets = bench::asset_dir();
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
+                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true);
+    double yaw = 0;
+    for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
+}
+BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("gl_renderer", context().info().renderer);
+    benchmark::AddCustomContext("gl_version", context().info().version);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
