@@ -18,6 +18,7 @@
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -46,6 +47,31 @@ gl::HeadlessContext& context() {
     static gl::HeadlessContext* ctx = new gl::HeadlessContext();  // lives for the process
     return *ctx;
 }
+
+// The GL's own time for each iteration's commands (gl::TimerQuery), beside the wall time:
+// on a GPU the difference is the CPU's part of the stage (lens grid, submission). Not on a
+// software rasteriser: llvmpipe's time-elapsed queries do not time its work (measured
+// here: a 12 ms splice read 1.7 us, a 26 ms stereo pass 1.4e6 ms), so no figure there.
+class GlTime {
+public:
+    void begin() {
+        if (on_) q_.begin();
+    }
+    void end() {
+        if (on_) q_.end();
+    }
+    void add_after_finish() {
+        if (on_) ns_ += double(q_.elapsed_ns());
+    }
+    void report(benchmark::State& st) const {
+        if (on_ && st.iterations() > 0) st.counters["gl_ms"] = ns_ * 1e-6 / double(st.iterations());
+    }
+
+private:
+    bool on_ = !context().info().software;
+    gl::TimerQuery q_;
+    double ns_ = 0;
+};
 
 struct Setup {
     std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets + "/demo/left.yaml"),
@@ -106,13 +132,18 @@ void BM_SpliceOneFrame(benchmark::State& st) {
     Setup s;
     size_t i = 0;
     TimeNs t = 10'000'000'000;
+    GlTime gl_time;
     const bench::StageTimer timer;
     for (auto _ : st) {
         StampedFrame f = s.frames[i++ % s.frames.size()];
         f.stamp.capture_time_ns = t += 1'000'000;  // always newest: every texel is written
+        gl_time.begin();
         s.r->splice(f);
+        gl_time.end();
         gl::finish();
+        gl_time.add_after_finish();
     }
+    gl_time.report(st);
     const double texels = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
     st.counters["texels/frame"] = texels;
     timer.report(st, bench::splice_min_bytes(640.0 * 480, texels));
@@ -129,12 +160,17 @@ void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::
     v.overlays = overlays;
     v.mode = mode;
     double yaw = 0;
+    GlTime gl_time;
     const bench::StageTimer timer;
     for (auto _ : st) {
         v.hmd = {yaw0_deg + (yaw = std::fmod(yaw + 1.0, 40.0)), pitch_deg, 0};
+        gl_time.begin();
         s.r->render(v);
+        gl_time.end();
         gl::finish();
+        gl_time.add_after_finish();
     }
+    gl_time.report(st);
     st.counters["pixels"] = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
     timer.report(st, bench::stereo_min_bytes(st.counters["pixels"]));
     const auto& rs = s.r->stats();
@@ -298,9 +334,11 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
     size_t i = 0;
     TimeNs t = 10'000'000'000;
     const std::uint64_t texels0 = s.r->stats().texels_dispatched, frames0 = s.r->stats().frames_spliced;
+    GlTime gl_time;
     const bench::StageTimer timer;
     for (auto _ : st) {
         t += 33'000'000;
+        gl_time.begin();
         for (int e = 0; e < 2; ++e) {
             StampedFrame f = s.frames[(2 * i + e) % s.frames.size()];
             f.stamp.capture_time_ns = t;
@@ -310,8 +348,11 @@ void BM_CompositorFrameDk2(benchmark::State& st) {
         v.hmd = {double(i % 40), 5, 0};
         v.display_time_ns = t;
         s.r->render(v);
+        gl_time.end();
         gl::finish();
+        gl_time.add_after_finish();
     }
+    gl_time.report(st);
     const double texels = double(s.r->stats().texels_dispatched - texels0) /
                           double(std::max<std::uint64_t>(1, s.r->stats().frames_spliced - frames0));
     timer.report(st, 2 * bench::splice_min_bytes(640.0 * 480, texels) +
@@ -455,7 +496,7 @@ double measure_gl_copy_bandwidth() {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     benchmark::Initialize(&argc, argv);
     benchmark::AddCustomContext("gl_renderer", context().info().renderer);
     benchmark::AddCustomContext("gl_version", context().info().version);
@@ -472,5 +513,8 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
+} catch (const std::exception& e) {
+    // A GL that cannot start (no EGL device, a refused program) is a message, not an abort.
+    std::fprintf(stderr, "%s: %s\n", "panoview_bench", e.what());
+    return 1;
 }
-

@@ -4,6 +4,7 @@
 // Run: build/bench/panoview_bench_sim  (see docs/performance.md)
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <array>
 #include <cmath>
 
@@ -36,11 +37,15 @@ BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     benchmark::Initialize(&argc, argv);
     benchmark::AddCustomContext("gl_renderer", context().info().renderer);
     benchmark::AddCustomContext("gl_version", context().info().version);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
+} catch (const std::exception& e) {
+    // A GL that cannot start (no EGL device, a refused program) is a message, not an abort.
+    std::fprintf(stderr, "%s: %s\n", "panoview_bench_sim", e.what());
+    return 1;
 }
