@@ -28,6 +28,8 @@ packages=(
   gnuplot-nox
   # tests and benchmarks; clang for the libFuzzer target of the packet decoder
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
+  # the benchmarks bundled with their libraries for a GPU machine (scripts/gpu-bundle.sh)
+  patchelf
 )
 
 missing=()
