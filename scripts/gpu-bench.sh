@@ -5,8 +5,9 @@
 # driver, EGL vendor files), renderer.{txt,json}, grid.{txt,json} (the stereo pass through
 # the lens grid as on llvmpipe, for comparison), net.{txt,json}, memory.md.
 # Sized for a device lease of 15 minutes that also pays for the machine's start: each run
-# is cut off by `timeout` and the whole takes ~5 minutes at most.
-#   device: run(command="bash scripts/gpu-bench.sh", carry=["build/gpu-bench.tar.gz"], timeout_s=420)
+# is cut off by `timeout`, so the whole takes at most 6.5 minutes (probe 60 s, renderer
+# 180, grid 45, net 45, memory 60; 60 more if the GLSL retry runs).
+#   device: run(command="bash scripts/gpu-bench.sh", carry=["build/gpu-bench.tar.gz"], timeout_s=450)
 #   here (a dry run on llvmpipe): bash scripts/gpu-bundle.sh && QUICK=1 bash scripts/gpu-bench.sh
 set -uo pipefail  # not -e: one benchmark binary failing must not lose the others' figures
 cd "$(dirname "$0")/.."
@@ -65,23 +66,23 @@ json() { echo "--benchmark_out=$out/$1.json --benchmark_out_format=json"; }
 
 # The GL context and one renderer first (seconds): a machine whose GL cannot start ends
 # here, and one whose driver refuses the SPIR-V programs tries the GLSL sources instead.
-bench 90 probe panoview_bench --benchmark_filter='BM_Upload/640|BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
+bench 60 probe panoview_bench --benchmark_filter='BM_Upload/640|BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
 grep -q 'BM_Upload' "$out/probe.txt" || { echo "gpu-bench: no GL context; see $out/probe.txt"; exit 1; }
 if ! grep -q 'BM_StereoPassHeadset' "$out/probe.txt"; then
   mv "$out/probe.txt" "$out/probe-spirv.txt"
   more=(PANOVIEW_SHADER_BACKEND=glsl)
-  bench 90 probe panoview_bench --benchmark_filter='BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
+  bench 60 probe panoview_bench --benchmark_filter='BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
   grep -q 'BM_StereoPassHeadset' "$out/probe.txt" || { echo "gpu-bench: the renderer cannot start; see $out/probe*.txt"; exit 1; }
   envs+=(PANOVIEW_SHADER_BACKEND=glsl)
   echo "gpu-bench: SPIR-V programs failed here (probe-spirv.txt), GLSL sources used" | tee -a "$out/machine.txt"
 fi
 # Everything but the paired A/B comparisons (a tool for llvmpipe's drift).
-bench 200 renderer panoview_bench --benchmark_filter='-BM_Paired' --benchmark_min_time="$min_time" $(json renderer)
+bench 180 renderer panoview_bench --benchmark_filter='-BM_Paired' --benchmark_min_time="$min_time" $(json renderer)
 # The same stereo passes through the lens grid, the path Auto takes on llvmpipe.
 more=(PANOVIEW_STEREO_PATH=grid)
-bench 60 grid panoview_bench --benchmark_filter='BM_StereoPassHeadset|BM_StereoPassDk2/' \
+bench 45 grid panoview_bench --benchmark_filter='BM_StereoPassHeadset|BM_StereoPassDk2/' \
   --benchmark_min_time="$min_time" $(json grid)
-bench 60 net panoview_bench_net --benchmark_min_time="$min_time" $(json net)
-bench 90 memory panoview_bench_memory --frames "${MEMORY_FRAMES:-300}"
+bench 45 net panoview_bench_net --benchmark_min_time="$min_time" $(json net)
+bench 60 memory panoview_bench_memory --frames "${MEMORY_FRAMES:-300}"
 mv "$out/memory.txt" "$out/memory.md" 2>/dev/null
 echo "gpu-bench: results in $out"
