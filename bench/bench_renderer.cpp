@@ -48,28 +48,33 @@ gl::HeadlessContext& context() {
     return *ctx;
 }
 
-// The GL's own time for each iteration's commands (gl::TimerQuery), beside the wall time:
-// on a GPU the difference is the CPU's part of the stage (lens grid, submission). Not on a
-// software rasteriser: llvmpipe's time-elapsed queries do not time its work (measured
-// here: a 12 ms splice read 1.7 us, a 26 ms stereo pass 1.4e6 ms), so no figure there.
+// The GL's own time for each iteration's commands, from GPU timestamps before and after
+// them (gl::GpuTimeline), beside the wall time: on a GPU the difference is the CPU's part
+// of the stage (lens grid, submission). Not on a software rasteriser: llvmpipe stamps a
+// draw when it is queued, not when its raster threads run it (measured here: a 26.9 ms
+// stereo pass read 1.9 ms; its time-elapsed queries read 1.4e6 ms), so no figure there.
 class GlTime {
 public:
+    explicit GlTime(bool on = !context().info().software) : on_(on) {}
     void begin() {
-        if (on_) q_.begin();
+        if (on_) first_ = timeline_.mark();
     }
     void end() {
-        if (on_) q_.end();
+        if (on_) last_ = timeline_.mark();
     }
     void add_after_finish() {
-        if (on_) ns_ += double(q_.elapsed_ns());
+        if (!on_) return;
+        const auto a = timeline_.time_ns(first_), b = timeline_.time_ns(last_);
+        if (a && b) ns_ += double(*b - *a);
     }
     void report(benchmark::State& st) const {
         if (on_ && st.iterations() > 0) st.counters["gl_ms"] = ns_ * 1e-6 / double(st.iterations());
     }
 
 private:
-    bool on_ = !context().info().software;
-    gl::TimerQuery q_;
+    bool on_;
+    gl::GpuTimeline timeline_{8};
+    std::uint64_t first_ = 0, last_ = 0;
     double ns_ = 0;
 };
 

@@ -90,26 +90,6 @@ TEST_F(GlLayer, BufferCopyStaysOnTheGlSide) {
     EXPECT_TRUE(test::fails_with([&] { dst.copy_from(src, data.size() + 1); }, "Buffer::copy_from"));
 }
 
-TEST_F(GlLayer, TimerQueryTimesTheGlsWork) {
-    // Clears of a 64 MiB target take measurable time on any GL (llvmpipe runs them on its
-    // raster threads, as it does draws); an empty query beside them.
-    gl::Texture2D target(4096, 4096, gl::TexFormat::Rgba8);
-    gl::Framebuffer fb(target);
-    fb.bind();
-    gl::viewport(0, 0, 4096, 4096);
-    gl::TimerQuery busy, idle;
-    busy.begin();
-    for (int i = 0; i < 4; ++i) gl::clear_color(float(i) / 4, 0, 0, 1);
-    busy.end();
-    idle.begin();
-    idle.end();
-    gl::finish();
-    gl::Framebuffer::bind_default();
-    EXPECT_GT(busy.elapsed_ns(), 100'000);  // 256 MiB written: well over 0.1 ms anywhere
-    EXPECT_GE(idle.elapsed_ns(), 0);
-    EXPECT_GT(busy.elapsed_ns(), idle.elapsed_ns());
-}
-
 TEST_F(GlLayer, ErrorsNameTheCall) {
     EXPECT_THROW(gl::Texture2D(0, 10, gl::TexFormat::Rgba8), Error);
     try {

@@ -357,23 +357,6 @@ bool Fence::wait(std::int64_t timeout_ns) const {
     return r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED;
 }
 
-// ---- TimerQuery ----------------------------------------------------------------------
-
-TimerQuery::TimerQuery() {
-    GLuint id = 0;
-    glCreateQueries(GL_TIME_ELAPSED, 1, &id);
-    h = Handle(id, [](unsigned i) { glDeleteQueries(1, &i); });
-    check("TimerQuery");
-}
-void TimerQuery::begin() { glBeginQuery(GL_TIME_ELAPSED, h.id()); }
-void TimerQuery::end() { glEndQuery(GL_TIME_ELAPSED); }
-std::int64_t TimerQuery::elapsed_ns() const {
-    GLuint64 ns = 0;
-    glGetQueryObjectui64v(h.id(), GL_QUERY_RESULT, &ns);
-    check("TimerQuery::elapsed_ns");
-    return static_cast<std::int64_t>(ns);
-}
-
 // ---- AsyncReadback -------------------------------------------------------------------
 
 AsyncReadback::AsyncReadback(int width, int height, int slots) : w_(width), h_(height) {

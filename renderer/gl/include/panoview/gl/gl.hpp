@@ -175,20 +175,6 @@ private:
     MemoryTicket ticket_;
 };
 
-/// The GL's own time for the commands between begin() and end() (GL_TIME_ELAPSED): on a
-/// GPU what its work took, apart from the CPU's part of a frame. One may be running at a
-/// time (GL's rule). For benchmarks: elapsed_ns() waits for the result.
-class TimerQuery {
-public:
-    TimerQuery();
-    void begin();
-    void end();
-    std::int64_t elapsed_ns() const;
-
-private:
-    Handle h;
-};
-
 /// A GPU fence; waits are bounded so a lost GPU never hangs the caller forever.
 class Fence {
 public:
