@@ -68,11 +68,13 @@ json() { echo "--benchmark_out=$out/$1.json --benchmark_out_format=json"; }
 # here, and one whose driver refuses the SPIR-V programs tries the GLSL sources instead.
 bench 60 probe panoview_bench --benchmark_filter='BM_Upload/640|BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
 grep -q 'BM_Upload' "$out/probe.txt" || { echo "gpu-bench: no GL context; see $out/probe.txt"; exit 1; }
-if ! grep -q 'BM_StereoPassHeadset' "$out/probe.txt"; then
+# (a benchmark that failed prints ERROR OCCURRED in place of its time)
+ran() { grep -Eq "^$1[^ ]* +[0-9]" "$out/probe.txt"; }
+if ! ran BM_StereoPassHeadset/dk2; then
   mv "$out/probe.txt" "$out/probe-spirv.txt"
   more=(PANOVIEW_SHADER_BACKEND=glsl)
   bench 60 probe panoview_bench --benchmark_filter='BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01
-  grep -q 'BM_StereoPassHeadset' "$out/probe.txt" || { echo "gpu-bench: the renderer cannot start; see $out/probe*.txt"; exit 1; }
+  ran BM_StereoPassHeadset/dk2 || { echo "gpu-bench: the renderer cannot start; see $out/probe*.txt"; exit 1; }
   envs+=(PANOVIEW_SHADER_BACKEND=glsl)
   echo "gpu-bench: SPIR-V programs failed here (probe-spirv.txt), GLSL sources used" | tee -a "$out/machine.txt"
 fi
