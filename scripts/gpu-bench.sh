@@ -12,7 +12,7 @@
 set -uo pipefail  # not -e: one benchmark binary failing must not lose the others' figures
 cd "$(dirname "$0")/.."
 bundle=${1:-build/gpu-bench.tar.gz}
-root=/tmp/panoview-gpu  # the path gpu-bundle.sh patched into the binaries
+root=${PANOVIEW_GPU_ROOT:-/tmp/panoview-gpu}  # the path gpu-bundle.sh patched into the binaries
 out=${OUT:-build/gpu-results}
 min_time=${MIN_TIME:-0.1}
 [ "${QUICK:-0}" = 1 ] && min_time=0.01

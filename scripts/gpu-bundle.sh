@@ -7,16 +7,18 @@
 # scripts/gpu-bench.sh unpacks and runs it there (docs/performance.md, "On a GPU").
 #
 # The binaries are patched (patchelf) to use the bundled loader at /tmp/panoview-gpu/lib
-# and to find their libraries beside it, so they run whatever C library the machine has,
-# and panoview_bench_memory can re-run itself through /proc/self/exe.
+# (PANOVIEW_GPU_ROOT: elsewhere) and to find their libraries beside it, so they run
+# whatever C library the machine has, and panoview_bench_memory can re-run itself
+# through /proc/self/exe. NO_BUILD=1 packs what the build holds without building;
+# BUNDLE_OUT names the archive (tests/check_gpu_bundle.sh uses both).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD_DIR:-build}
-root=/tmp/panoview-gpu            # where scripts/gpu-bench.sh unpacks it
+root=${PANOVIEW_GPU_ROOT:-/tmp/panoview-gpu}  # where scripts/gpu-bench.sh unpacks it
 benches=(panoview_bench panoview_bench_net panoview_bench_memory)
 
 command -v patchelf >/dev/null || { echo "gpu-bundle: patchelf missing (scripts/install-deps.sh installs it)" >&2; exit 1; }
-bash scripts/build.sh >/dev/null
+[ "${NO_BUILD:-0}" = 1 ] || bash scripts/build.sh >/dev/null
 stage=$(mktemp -d)
 trap 'rm -rf "$stage"' EXIT
 mkdir -p "$stage/bin" "$stage/lib"
@@ -51,6 +53,6 @@ done
   echo "built: $(date -u +%FT%TZ) from $(git rev-parse --short HEAD)$(git diff --quiet HEAD || echo '+changes')"
   echo "on: $(. /etc/os-release && echo "$PRETTY_NAME"), $(ldd --version | head -1)"
 } > "$stage/BUILD"
-out="$build/gpu-bench.tar.gz"
+out=${BUNDLE_OUT:-$build/gpu-bench.tar.gz}
 tar -C "$stage" -czf "$out" .
 echo "gpu-bundle: $out ($(du -h "$out" | cut -f1), $(ls "$stage/lib" | wc -l) libraries)"

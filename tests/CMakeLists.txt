@@ -138,6 +138,11 @@ if(PANOVIEW_BUILD_BENCH)
     COMMAND ${CMAKE_COMMAND} -DREADELF=${CMAKE_READELF}
       "-DBINARIES=$<TARGET_FILE:panoview_bench>;$<TARGET_FILE:panoview_bench_net>;$<TARGET_FILE:panoview_bench_memory>"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_libs.cmake)
+  # ... and the bundle made of them runs with nothing from this machine but the GL driver.
+  add_test(NAME bench.gpu_bundle_stands_on_its_own
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_gpu_bundle.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+      ${PANOVIEW_TEST_OUTPUT_DIR}/gpu_bundle)
+  set_tests_properties(bench.gpu_bundle_stands_on_its_own PROPERTIES LABELS gl)
 endif()
 
 # The packet decoder under libFuzzer (clang from Debian), bounded in time, on the committed
