@@ -48,14 +48,14 @@ void JpegCodec::stream_size(const std::uint8_t* data, std::size_t size, int& w, 
         throw Error("jpeg decode", std::string("not a JPEG stream: ") + tjGetErrorStr2(decompressor_));
 }
 
-Image JpegCodec::decode(const std::uint8_t* data, std::size_t size, int expect_w, int expect_h) {
+Image JpegCodec::decode(const std::uint8_t* data, std::size_t size, int expect_w, int expect_h, PixelFormat format) {
     int w = 0, h = 0;
     stream_size(data, size, w, h);
     if (w != expect_w || h != expect_h)
         throw Error("jpeg decode", "stream is " + std::to_string(w) + "x" + std::to_string(h) + " but the packet says " +
                                        std::to_string(expect_w) + "x" + std::to_string(expect_h));
-    Image img(w, h, PixelFormat::Bgr8);
-    if (tjDecompress2(decompressor_, data, static_cast<unsigned long>(size), img.pixels.data(), w, 0, h, TJPF_BGR,
+    Image img(w, h, format);
+    if (tjDecompress2(decompressor_, data, static_cast<unsigned long>(size), img.pixels.data(), w, 0, h, tj_format(format),
                       TJFLAG_FASTDCT) != 0) {
         // Warnings (e.g. a truncated tail) still produce an image; errors do not.
         if (tjGetErrorCode(decompressor_) == TJERR_FATAL)

@@ -21,6 +21,12 @@ TEST(Jpeg, RoundTripKeepsTheImage) {
     EXPECT_LT(jpg.size(), in.pixels.size() / 4);
     const Image out = c.decode(jpg.data(), jpg.size(), 640, 480);
     EXPECT_GT(test::psnr_db(out, in), 35.0);
+    // The same pixels in every output layout (compare_rgb reads each by its format).
+    for (PixelFormat f : {PixelFormat::Bgra8, PixelFormat::Rgba8}) {
+        const Image o = c.decode(jpg.data(), jpg.size(), 640, 480, f);
+        EXPECT_EQ(o.format, f);
+        EXPECT_EQ(test::compare_rgb(o, out).max_abs, 0);
+    }
 }
 
 TEST(Jpeg, StreamSizeIsReadFromTheHeader) {

@@ -17,9 +17,11 @@ public:
 
     /// Bgr8/Bgra8/Rgba8 image -> JPEG (4:2:0) at quality 1..100. Throws panoview::Error.
     void encode(const Image& img, int quality, std::vector<std::uint8_t>& out);
-    /// JPEG -> Bgr8. The stream's own size must equal the declared width x height (a
-    /// packet that lies about its size is refused before any allocation). Throws panoview::Error.
-    Image decode(const std::uint8_t* data, std::size_t size, int expect_width, int expect_height);
+    /// JPEG -> an image of `format` (Bgr8, Bgra8 or Rgba8). The stream's own size must equal
+    /// the declared width x height (a packet that lies about its size is refused before any
+    /// allocation). Throws panoview::Error.
+    Image decode(const std::uint8_t* data, std::size_t size, int expect_width, int expect_height,
+                 PixelFormat format = PixelFormat::Bgr8);
     /// The width and height a JPEG stream declares, from its header alone (for files,
     /// whose size nothing else states). Throws panoview::Error if it is not a JPEG stream.
     void stream_size(const std::uint8_t* data, std::size_t size, int& width, int& height);
