@@ -22,7 +22,7 @@ std::string asset_dir() { return env_or("PANOVIEW_ASSET_DIR", PANOVIEW_BENCH_ASS
 std::string shader_dir() { return env_or("PANOVIEW_SHADER_DIR", PANOVIEW_BENCH_SHADER_DIR); }
 std::string profile_dir() { return env_or("PANOVIEW_BENCH_PROFILE_DIR", PANOVIEW_BENCH_PROFILE_DIR); }
 
-Image read_jpeg(const std::string& path) {
+Image read_jpeg(const std::string& path, PixelFormat format) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("bench " + path, "cannot open the file");
     const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -30,7 +30,7 @@ Image read_jpeg(const std::string& path) {
     int w = 0, h = 0;
     try {
         codec.stream_size(bytes.data(), bytes.size(), w, h);
-        return codec.decode(bytes.data(), bytes.size(), w, h);
+        return codec.decode(bytes.data(), bytes.size(), w, h, format);
     } catch (const Error& e) {
         throw Error("bench " + path, e.what());
     }
@@ -41,7 +41,7 @@ std::vector<StampedFrame> demo_frames() {
     for (const auto& rec : io::read_frame_index(asset_dir() + "/demo/index.csv")) {
         StampedFrame f;
         f.stamp = rec.stamp;
-        f.image = std::make_shared<Image>(read_jpeg(rec.image.string()));
+        f.image = std::make_shared<Image>(read_jpeg(rec.image.string(), PixelFormat::Rgba8));
         frames.push_back(f);
     }
     return frames;

@@ -43,10 +43,14 @@ void BM_JpegDecode(benchmark::State& st) {
     std::vector<std::uint8_t> jpg;
     c.encode(img, 85, jpg);
     const bench::StageTimer timer;
-    for (auto _ : st) benchmark::DoNotOptimize(c.decode(jpg.data(), jpg.size(), img.width, img.height));
-    timer.report(st, double(jpg.size() + img.pixels.size()));  // at least: read the JPEG, write the frame
+    // Arg 1: into BGR (3 B per pixel) or RGBA (4 B, what the operator decodes to: the
+    // texture's own layout, so its upload is a plain copy).
+    const PixelFormat fmt = st.range(1) ? PixelFormat::Rgba8 : PixelFormat::Bgr8;
+    for (auto _ : st) benchmark::DoNotOptimize(c.decode(jpg.data(), jpg.size(), img.width, img.height, fmt));
+    // At least: read the JPEG, write the frame.
+    timer.report(st, double(jpg.size()) + double(img.width) * img.height * bytes_per_pixel(fmt));
 }
-BENCHMARK(BM_JpegDecode)->Arg(640)->Arg(1920)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_JpegDecode)->ArgsProduct({{640, 1920}, {0, 1}})->ArgNames({"", "rgba"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One stereo pair from capture stamp to both eyes decoded on the operator, over loopback.
 void BM_LoopbackCaptureToDecoded(benchmark::State& st) {

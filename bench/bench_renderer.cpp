@@ -131,11 +131,12 @@ struct Setup {
 };
 
 // One eye frame from a persistent-mapped buffer into its texture, at the paper's camera
-// size and at 1920x1080.
+// size and at 1920x1080; arg 2: a BGR frame (raw frames, the simulator) or an RGBA one
+// (what the operator decodes JPEG to: the texture's own layout, so the upload is a copy).
 void BM_Upload(benchmark::State& st) {
     context();
     const int w = int(st.range(0)), h = int(st.range(1));
-    Image img(w, h, PixelFormat::Bgr8);
+    Image img(w, h, st.range(2) ? PixelFormat::Rgba8 : PixelFormat::Bgr8);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 31);
     gl::Buffer pbo(std::size_t(w) * h * 4, gl::Buffer::Usage::PersistentWrite);
     gl::Texture2D tex(w, h, gl::TexFormat::Rgba8);
@@ -145,10 +146,15 @@ void BM_Upload(benchmark::State& st) {
         tex.upload_from(pbo, 0, img.format, w, h);
         gl::finish();
     }
-    // At least: read the BGR frame (3 B per pixel), write the RGBA texture (4 B).
-    timer.report(st, double(w) * h * (3 + 4));
+    // At least: read the frame (3 or 4 B per pixel), write the RGBA texture (4 B).
+    timer.report(st, double(w) * h * (bytes_per_pixel(img.format) + 4));
 }
-PANOVIEW_BENCHMARK(BM_Upload)->Args({640, 480})->Args({1920, 1080})->Unit(benchmark::kMillisecond)->UseRealTime();
+PANOVIEW_BENCHMARK(BM_Upload)
+    ->ArgsProduct({{640}, {480}, {0, 1}})
+    ->ArgsProduct({{1920}, {1080}, {0, 1}})
+    ->ArgNames({"", "", "rgba"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SpliceOneFrame(benchmark::State& st) {
     Setup s;

@@ -331,7 +331,11 @@ struct OperatorEndpoint::Impl {
                 f.stamp = e.stamp;
                 try {
                     if (e.encoding == ImageEncoding::Jpeg) {
-                        f.image = std::make_shared<Image>(codec.decode(e.data.data(), e.data.size(), e.width, e.height));
+                        // RGBA, the eye texture's own layout: its upload is then a copy
+                        // (BGR needs a swizzle per pixel: 0.15 against 0.41-0.57 ms per
+                        // 640x480 frame on llvmpipe, docs/performance.md).
+                        f.image = std::make_shared<Image>(
+                            codec.decode(e.data.data(), e.data.size(), e.width, e.height, PixelFormat::Rgba8));
                         auto enc = std::make_shared<EncodedImage>();
                         enc->bytes = std::move(e.data);  // kept for recordings: no re-encode
                         f.encoded = std::move(enc);

@@ -16,7 +16,8 @@ namespace {
 TimeNs arrival(const io::FrameRecord& f) { return f.times.receive_ns >= 0 ? f.times.receive_ns : f.stamp.capture_time_ns; }
 
 // JPEG frames go through the operator's own decoder (libjpeg-turbo with the live path's
-// flags), so a replay shows the very pixels the live run showed; others through OpenCV.
+// flags and format), so a replay shows the very pixels the live run showed; others
+// through OpenCV.
 StampedFrame load_frame(const io::FrameRecord& r, const CameraModel& cam, net::JpegCodec& codec) {
     const auto ext = r.image.extension().string();
     if (ext != ".jpg" && ext != ".jpeg") return io::Recording::load_frame(r);
@@ -27,7 +28,8 @@ StampedFrame load_frame(const io::FrameRecord& r, const CameraModel& cam, net::J
     f.stamp = r.stamp;
     f.times = r.times;
     try {
-        f.image = std::make_shared<Image>(codec.decode(bytes.data(), bytes.size(), cam.intrinsics.width, cam.intrinsics.height));
+        f.image = std::make_shared<Image>(
+            codec.decode(bytes.data(), bytes.size(), cam.intrinsics.width, cam.intrinsics.height, PixelFormat::Rgba8));
     } catch (const Error& e) {
         throw Error("image " + r.image.string(), e.what());
     }

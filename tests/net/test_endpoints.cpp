@@ -100,6 +100,8 @@ TEST(Endpoints, FramesAndStampsArriveIntactInCaptureOrder) {
         // Same clock on both ends: the mapped capture time equals the original within 1 ms.
         EXPECT_NEAR(double(got[i].stamp.capture_time_ns), double(it->stamp.capture_time_ns), 1e6);
         EXPECT_GT(test::psnr_db(*got[i].image, *it->image), 35.0);
+        // Decoded into the eye texture's layout, so its upload is a copy.
+        EXPECT_EQ(got[i].image->format, PixelFormat::Rgba8);
         if (i) {
             EXPECT_GE(got[i].stamp.capture_time_ns, got[i - 1].stamp.capture_time_ns);
         }
