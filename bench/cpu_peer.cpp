@@ -10,7 +10,10 @@ CpuSplicer::CpuSplicer(AtlasSize atlas, double radius, double feather)
 void CpuSplicer::splice(const CameraModel& cam, const StampedFrame& f) {
     const PlacedCamera pc = place_camera(cam, f.stamp.head);
     const CameraIntrinsics& K = cam.intrinsics;
-    const cv::Mat src(f.image->height, f.image->width, CV_8UC3, const_cast<std::uint8_t*>(f.image->pixels.data()));
+    // Frames come as the operator decodes them (RGBA) or raw (BGR); the atlas is RGBA.
+    const int channels = bytes_per_pixel(f.image->format);
+    const bool rgb_order = f.image->format == PixelFormat::Rgba8;
+    const cv::Mat src(f.image->height, f.image->width, CV_8UC(channels), const_cast<std::uint8_t*>(f.image->pixels.data()));
     for (const TexelRect& r : atlas_footprint(size_, pc, radius_)) {
         mapx_.create(r.h, r.w, CV_32F);
         mapy_.create(r.h, r.w, CV_32F);
@@ -45,10 +48,10 @@ void CpuSplicer::splice(const CameraModel& cam, const StampedFrame& f) {
                     const float w = weight_.at<float>(y, x);
                     if (w <= 0) continue;
                     cv::Vec4b& o = roi.at<cv::Vec4b>(y, x);
-                    const cv::Vec3b& c = sampled.at<cv::Vec3b>(y, x);  // BGR
+                    const uchar* c = sampled.ptr<uchar>(y) + std::ptrdiff_t(x) * channels;
                     const float oa = o[3] / 255.f, a = w + oa * (1 - w);
                     for (int k = 0; k < 3; ++k)
-                        o[k] = cv::saturate_cast<uchar>((c[2 - k] * w + o[k] * oa * (1 - w)) / std::max(a, 1e-6f));
+                        o[k] = cv::saturate_cast<uchar>((c[rgb_order ? k : 2 - k] * w + o[k] * oa * (1 - w)) / std::max(a, 1e-6f));
                     o[3] = cv::saturate_cast<uchar>(a * 255);
                 }
         });

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The GPU bundle (scripts/gpu-bundle.sh) stands on its own: packed from this build and
-# unpacked elsewhere, its benchmark starts a renderer with the inputs pointed at the tree,
-# and every library the loader brings in comes from the bundle, except the GL driver's
-# own (here Mesa's EGL and llvmpipe with what they link; on a GPU machine NVIDIA's).
+# unpacked elsewhere, its benchmark starts a renderer with the inputs pointed at the tree
+# (and the OpenCV peer still splices the shader's atlas), and every library the loader
+# brings in comes from the bundle, except the GL driver's own (here Mesa's EGL and
+# llvmpipe with what they link; on a GPU machine NVIDIA's).
 # Usage: check_gpu_bundle.sh SOURCE_DIR BUILD_DIR WORK_DIR
 set -euo pipefail
 src=$1 build=$2 work=$3
@@ -17,9 +18,12 @@ tar -C "$root" -xzf "$work/bundle.tar.gz"
 log="$work/run.txt"
 (cd "$work" && env LD_DEBUG=libs LD_DEBUG_OUTPUT="$work/ld" \
    PANOVIEW_ASSET_DIR="$src/assets" PANOVIEW_SHADER_DIR="$src/shaders" PANOVIEW_BENCH_PROFILE_DIR="$src/bench/profiles" \
-   "$root/bin/panoview_bench" --benchmark_filter='BM_Upload/640|BM_StereoPassHeadset/dk2' --benchmark_min_time=0.01) \
+   "$root/bin/panoview_bench" --benchmark_filter='BM_Upload/640|BM_StereoPassHeadset/dk2|BM_SpliceShaderVsOpenCv' \
+     --benchmark_min_time=0.01) \
   > "$log" 2>&1 || { cat "$log"; echo "the bundled benchmark failed"; exit 1; }
 grep -Eq '^BM_StereoPassHeadset/dk2[^ ]* +[0-9]' "$log" || { cat "$log"; echo "the bundled renderer did not run"; exit 1; }
+# The OpenCV peer checks it splices the same atlas as the shader before timing (PSNR).
+if grep -q 'ERROR OCCURRED' "$log"; then cat "$log"; echo "a bundled benchmark reported an error"; exit 1; fi
 
 # Every object the loader initialised, by path (one trace file per process).
 loaded=$(cat "$work"/ld.* | sed -n 's/.*calling init: \(.*\)$/\1/p' | sort -u)
