@@ -30,7 +30,10 @@ vendor_lib=$(ls /usr/lib/x86_64-linux-gnu/libEGL_nvidia.so.0 /usr/lib64/libEGL_n
   grep -m1 PRETTY_NAME /etc/os-release 2>/dev/null
   echo "cpus: $(nproc); $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null)"
   grep -m1 MemTotal /proc/meminfo
-  command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm,clocks.max.mem --format=csv
+  if command -v nvidia-smi >/dev/null; then
+    nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv
+    nvidia-smi --query-gpu=clocks.max.sm,clocks.max.memory,pcie.link.gen.max --format=csv || true
+  fi
   echo "device nodes: $(ls /dev/nvidia* /dev/dri/* 2>/dev/null | tr '\n' ' ')"
   echo "EGL vendor library: ${vendor_lib:-none found}"
   echo "EGL vendor files: $(ls /etc/glvnd/egl_vendor.d /usr/share/glvnd/egl_vendor.d 2>/dev/null | tr '\n' ' ')"
