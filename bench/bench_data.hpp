@@ -17,9 +17,6 @@ std::string asset_dir();
 std::string shader_dir();
 std::string profile_dir();
 
-/// A JPEG file as an image of `format`. Throws panoview::Error naming the file.
-Image read_jpeg(const std::string& path, PixelFormat format = PixelFormat::Bgr8);
-
 /// The demo's stamped eye frames (assets/demo/index.csv), in the index's order, as RGBA:
 /// the format the operator decodes frames off the link to.
 std::vector<StampedFrame> demo_frames();

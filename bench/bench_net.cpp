@@ -19,8 +19,9 @@ const std::string kAssets = bench::asset_dir();
 
 // Real content: a demo eye frame, and a 1920x1080 crop of the demo world panorama.
 Image frame_of_size(int w) {
-    if (w == 640) return bench::read_jpeg(kAssets + "/demo/frames/left_000.jpg");
-    const Image world = bench::read_jpeg(kAssets + "/demo/world.jpg");
+    net::JpegCodec codec;
+    if (w == 640) return codec.read_file(kAssets + "/demo/frames/left_000.jpg", PixelFormat::Bgr8);
+    const Image world = codec.read_file(kAssets + "/demo/world.jpg", PixelFormat::Bgr8);
     Image out(1920, 1080, PixelFormat::Bgr8);
     for (int y = 0; y < 1080; ++y) std::copy_n(world.row(y + 400) + 3 * 1000, out.row_bytes(), out.row(y));
     return out;

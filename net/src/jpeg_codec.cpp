@@ -2,6 +2,8 @@
 
 #include <turbojpeg.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "panoview/core/error.hpp"
@@ -62,6 +64,25 @@ Image JpegCodec::decode(const std::uint8_t* data, std::size_t size, int expect_w
             throw Error("jpeg decode", std::string("corrupt JPEG: ") + tjGetErrorStr2(decompressor_));
     }
     return img;
+}
+
+Image JpegCodec::read_file(const std::filesystem::path& file, PixelFormat format, int expect_w, int expect_h) {
+    const std::string where = "image " + file.string();
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw Error(where, "cannot open the file");
+    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    if (in.bad()) throw Error(where, "cannot read");
+    try {
+        if (expect_w <= 0 || expect_h <= 0) {
+            stream_size(bytes.data(), bytes.size(), expect_w, expect_h);
+            if (expect_w <= 0 || expect_h <= 0 || expect_w > kMaxFileSide || expect_h > kMaxFileSide)
+                throw Error("jpeg decode", "stream declares " + std::to_string(expect_w) + "x" + std::to_string(expect_h) +
+                                               " (at most " + std::to_string(kMaxFileSide) + " a side)");
+        }
+        return decode(bytes.data(), bytes.size(), expect_w, expect_h, format);
+    } catch (const Error& e) {
+        throw Error(where, e.what());
+    }
 }
 
 }  // namespace panoview::net

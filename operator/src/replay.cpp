@@ -3,8 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <fstream>
-#include <iterator>
 #include <thread>
 
 #include "panoview/core/error.hpp"
@@ -21,18 +19,11 @@ TimeNs arrival(const io::FrameRecord& f) { return f.times.receive_ns >= 0 ? f.ti
 StampedFrame load_frame(const io::FrameRecord& r, const CameraModel& cam, net::JpegCodec& codec) {
     const auto ext = r.image.extension().string();
     if (ext != ".jpg" && ext != ".jpeg") return io::Recording::load_frame(r);
-    std::ifstream in(r.image, std::ios::binary);
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) throw Error("image " + r.image.string(), "cannot read");
     StampedFrame f;
     f.stamp = r.stamp;
     f.times = r.times;
-    try {
-        f.image = std::make_shared<Image>(
-            codec.decode(bytes.data(), bytes.size(), cam.intrinsics.width, cam.intrinsics.height, PixelFormat::Rgba8));
-    } catch (const Error& e) {
-        throw Error("image " + r.image.string(), e.what());
-    }
+    f.image = std::make_shared<Image>(
+        codec.read_file(r.image, PixelFormat::Rgba8, cam.intrinsics.width, cam.intrinsics.height));
     return f;
 }
 }  // namespace

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 #include <thread>
 
+#include "expect_error.hpp"
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/net/clock_sync.hpp"
@@ -39,6 +41,31 @@ TEST(Jpeg, StreamSizeIsReadFromTheHeader) {
     EXPECT_EQ(h, 40);
     std::vector<std::uint8_t> junk(64, 0x42);
     EXPECT_THROW(c.stream_size(junk.data(), junk.size(), w, h), Error);
+}
+
+TEST(Jpeg, FilesAreReadAtTheirOwnOrTheExpectedSizeAndErrorsNameThem) {
+    JpegCodec c;
+    const Image in = test::smooth_texture(96, 40, 2);
+    std::vector<std::uint8_t> jpg;
+    c.encode(in, 90, jpg);
+    const auto dir = test::test_output_dir("jpeg_files");
+    const auto good = dir / "good.jpg", junk = dir / "junk.jpg";
+    std::ofstream(good, std::ios::binary).write(reinterpret_cast<const char*>(jpg.data()), std::streamsize(jpg.size()));
+    std::ofstream(junk) << "not a jpeg at all";
+    const Image own = c.read_file(good, PixelFormat::Rgba8);
+    EXPECT_EQ(own.width, 96);
+    EXPECT_EQ(own.height, 40);
+    EXPECT_EQ(own.format, PixelFormat::Rgba8);
+    EXPECT_GT(test::psnr_db(own, in), 35.0);
+    EXPECT_EQ(c.read_file(good, PixelFormat::Bgr8, 96, 40).pixels, c.decode(jpg.data(), jpg.size(), 96, 40).pixels);
+    EXPECT_TRUE(test::fails_with([&] { c.read_file(good, PixelFormat::Rgba8, 640, 480); }, "good.jpg"));
+    EXPECT_TRUE(test::fails_with([&] { c.read_file(junk, PixelFormat::Rgba8); }, "junk.jpg"));
+    EXPECT_TRUE(test::fails_with([&] { c.read_file(dir / "missing.jpg", PixelFormat::Rgba8); }, "missing.jpg: cannot open"));
+    // A stream wider than the file bound is refused before its image is allocated.
+    c.encode(Image(JpegCodec::kMaxFileSide + 1, 8, PixelFormat::Bgr8), 50, jpg);
+    const auto wide = dir / "wide.jpg";
+    std::ofstream(wide, std::ios::binary).write(reinterpret_cast<const char*>(jpg.data()), std::streamsize(jpg.size()));
+    EXPECT_TRUE(test::fails_with([&] { c.read_file(wide, PixelFormat::Rgba8); }, "at most 16384"));
 }
 
 TEST(Jpeg, CorruptOrLyingStreamsAreErrorsNotCrashes) {

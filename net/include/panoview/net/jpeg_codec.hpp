@@ -2,6 +2,7 @@
 // JPEG through libjpeg-turbo's TurboJPEG API. One codec per thread (TurboJPEG handles
 // are not shared across threads).
 #include <cstdint>
+#include <filesystem>
 #include <vector>
 
 #include "panoview/core/image.hpp"
@@ -25,6 +26,11 @@ public:
     /// The width and height a JPEG stream declares, from its header alone (for files,
     /// whose size nothing else states). Throws panoview::Error if it is not a JPEG stream.
     void stream_size(const std::uint8_t* data, std::size_t size, int& width, int& height);
+    /// A JPEG file as an image of `format`: of the size given, or (0 x 0) of the size the
+    /// stream declares, up to kMaxFileSide a side (a damaged header must not allocate
+    /// gigabytes). Errors name the file. Throws panoview::Error.
+    Image read_file(const std::filesystem::path& file, PixelFormat format, int expect_width = 0, int expect_height = 0);
+    static constexpr int kMaxFileSide = 16384;
 
 private:
     void* compressor_;
