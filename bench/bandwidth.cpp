@@ -1,6 +1,9 @@
 #include "bandwidth.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -28,6 +31,20 @@ double g_gl_copy_bw = 0;
 }
 void set_gl_copy_bandwidth(double bytes_per_s) { g_gl_copy_bw = bytes_per_s; }
 double gl_copy_bandwidth() { return g_gl_copy_bw; }
+
+int run_benchmarks(int argc, char** argv, const char* binary, const std::function<void()>& add_context) {
+    try {
+        benchmark::Initialize(&argc, argv);
+        benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(copy_bandwidth() * 1e-9));
+        if (add_context) add_context();
+        benchmark::RunSpecifiedBenchmarks();
+        benchmark::Shutdown();
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", binary, e.what());
+        return 1;
+    }
+}
 
 void StageTimer::report(benchmark::State& st, double min_bytes, double seconds_override) const {
     const double seconds = seconds_override > 0

@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <functional>
 
 namespace panoview::bench {
 
@@ -18,6 +19,11 @@ double copy_bandwidth();
 /// are read against (of_gl_copy_bw), on llvmpipe a memcpy like copy_bandwidth(). 0: unset.
 void set_gl_copy_bandwidth(double bytes_per_s);
 double gl_copy_bandwidth();
+
+/// A benchmark binary's main: Google Benchmark's flags, the copy bandwidth and whatever
+/// `add_context` adds as context lines, then the run. A failure outside any benchmark (a GL
+/// that cannot start) is a message naming `binary` and exit status 1, not an abort.
+int run_benchmarks(int argc, char** argv, const char* binary, const std::function<void()>& add_context = {});
 
 /// Wall time of a benchmark's loop, from construction to report().
 class StageTimer {

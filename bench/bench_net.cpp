@@ -96,10 +96,4 @@ BENCHMARK(BM_LoopbackCaptureToDecoded)->Unit(benchmark::kMillisecond)->UseRealTi
 
 }  // namespace
 
-int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-    return 0;
-}
+int main(int argc, char** argv) { return bench::run_benchmarks(argc, argv, "panoview_bench_net"); }

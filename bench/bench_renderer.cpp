@@ -18,7 +18,6 @@
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -526,25 +525,18 @@ double measure_gl_copy_bandwidth() {
 }
 }  // namespace
 
-int main(int argc, char** argv) try {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("gl_renderer", context().info().renderer);
-    benchmark::AddCustomContext("gl_version", context().info().version);
-    benchmark::AddCustomContext("egl_platform", context().platform());
-    // Every renderer here takes the stereo path Auto picks for this GL unless
-    // PANOVIEW_STEREO_PATH says otherwise (the lens grid on llvmpipe, per pixel on a GPU).
-    const char* path = std::getenv("PANOVIEW_STEREO_PATH");
-    benchmark::AddCustomContext(
-        "stereo_path", renderer::stereo_path_name(renderer::resolve_stereo_path(
-                           path ? renderer::parse_stereo_path(path) : renderer::StereoPath::Auto, context().info().software)));
-    benchmark::AddCustomContext("copy_bandwidth_GB/s", std::to_string(bench::copy_bandwidth() * 1e-9));
-    bench::set_gl_copy_bandwidth(measure_gl_copy_bandwidth());
-    benchmark::AddCustomContext("gl_copy_bandwidth_GB/s", std::to_string(bench::gl_copy_bandwidth() * 1e-9));
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-    return 0;
-} catch (const std::exception& e) {
-    // A GL that cannot start (no EGL device, a refused program) is a message, not an abort.
-    std::fprintf(stderr, "%s: %s\n", "panoview_bench", e.what());
-    return 1;
+int main(int argc, char** argv) {
+    return bench::run_benchmarks(argc, argv, "panoview_bench", [] {
+        benchmark::AddCustomContext("gl_renderer", context().info().renderer);
+        benchmark::AddCustomContext("gl_version", context().info().version);
+        benchmark::AddCustomContext("egl_platform", context().platform());
+        // Every renderer here takes the stereo path Auto picks for this GL unless
+        // PANOVIEW_STEREO_PATH says otherwise (the lens grid on llvmpipe, per pixel on a GPU).
+        const char* path = std::getenv("PANOVIEW_STEREO_PATH");
+        benchmark::AddCustomContext(
+            "stereo_path", renderer::stereo_path_name(renderer::resolve_stereo_path(
+                               path ? renderer::parse_stereo_path(path) : renderer::StereoPath::Auto, context().info().software)));
+        bench::set_gl_copy_bandwidth(measure_gl_copy_bandwidth());
+        benchmark::AddCustomContext("gl_copy_bandwidth_GB/s", std::to_string(bench::gl_copy_bandwidth() * 1e-9));
+    });
 }

@@ -4,13 +4,13 @@
 // Run: build/bench/panoview_bench_sim  (see docs/performance.md)
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
 #include <array>
 #include <cmath>
 
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/sim/scene_renderer.hpp"
+#include "bandwidth.hpp"
 #include "bench_data.hpp"
 
 using namespace panoview;
@@ -37,15 +37,9 @@ BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-int main(int argc, char** argv) try {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("gl_renderer", context().info().renderer);
-    benchmark::AddCustomContext("gl_version", context().info().version);
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-    return 0;
-} catch (const std::exception& e) {
-    // A GL that cannot start (no EGL device, a refused program) is a message, not an abort.
-    std::fprintf(stderr, "%s: %s\n", "panoview_bench_sim", e.what());
-    return 1;
+int main(int argc, char** argv) {
+    return bench::run_benchmarks(argc, argv, "panoview_bench_sim", [] {
+        benchmark::AddCustomContext("gl_renderer", context().info().renderer);
+        benchmark::AddCustomContext("gl_version", context().info().version);
+    });
 }
