@@ -71,7 +71,6 @@ void guarded(benchmark::State& st) {
 // stereo pass read 1.9 ms; its time-elapsed queries read 1.4e6 ms), so no figure there.
 class GlTime {
 public:
-    explicit GlTime(bool on = !context().info().software) : on_(on) {}
     void begin() {
         if (on_) first_ = timeline_.mark();
     }
@@ -88,7 +87,7 @@ public:
     }
 
 private:
-    bool on_;
+    bool on_ = !context().info().software;
     gl::GpuTimeline timeline_{8};
     std::uint64_t first_ = 0, last_ = 0;
     double ns_ = 0;
