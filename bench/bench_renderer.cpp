@@ -8,6 +8,7 @@
 // PANOVIEW_LENS_GRID_CELL_PX, PANOVIEW_LENS_GRID_ERROR and PANOVIEW_LENS_GRID_MERGE
 // override the lens grid's cell size, error bound and merge levels (the sweeps in
 // performance.md), PANOVIEW_SKIP_UNSEEN=0 draws unseen cells with their lookups,
+// PANOVIEW_LENS_GRID_QUADRATIC=0 merges cells into linear blocks;
 // PANOVIEW_LENS_GRID_THREADS=1 builds both eyes' grids on the render thread;
 // PANOVIEW_OUTLINE_NEAR_BORDER=0 draws every cell with the outline's variant,
 // PANOVIEW_WARM_UP_PROGRAMS=0 leaves the programs' first draws to the frames;
@@ -115,6 +116,7 @@ struct Setup {
             if (const char* c = env("LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
             if (const char* c = env("LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
             if (const char* c = env("LENS_GRID_MERGE")) cfg.lens_grid_merge_levels = std::atoi(c);
+            if (const char* c = env("LENS_GRID_QUADRATIC")) cfg.lens_grid_quadratic = std::atoi(c) != 0;
             if (const char* c = env("SKIP_UNSEEN")) cfg.skip_unseen_cells = std::atoi(c) != 0;
             if (const char* c = env("LENS_GRID_THREADS")) cfg.lens_grid_threads = std::atoi(c);
             if (const char* c = env("OUTLINE_NEAR_BORDER")) cfg.outline_only_near_border = std::atoi(c) != 0;
@@ -487,11 +489,14 @@ void BM_StereoPassShaderVsOpenCv(benchmark::State& st) {
 }
 PANOVIEW_BENCHMARK(BM_StereoPassShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(8);
 
-// The CPU side of the stereo pass: both eyes' lens grids for a new pose.
+// The CPU side of the stereo pass: both eyes' lens grids for a new pose; arg 2: merged
+// blocks quadratic (1, the default) or linear (0).
 void BM_LensGridUpdateDk2(benchmark::State& st) {
     const HmdProfile h = io::load_hmd_profile(kAssets + "/hmd/dk2.json");
     const int cell = int(st.range(0));
-    const LensGrid left(h, Eye::Left, cell), right(h, Eye::Right, cell);
+    const bool quadratic = st.range(1) != 0;
+    const LensGrid left(h, Eye::Left, cell, kLensGridMaxMergeLevel, quadratic),
+        right(h, Eye::Right, cell, kLensGridMaxMergeLevel, quadratic);
     LensGridFrame f[2];
     double yaw = 0;
     for (auto _ : st) {
@@ -501,8 +506,13 @@ void BM_LensGridUpdateDk2(benchmark::State& st) {
         benchmark::DoNotOptimize(f[0].vertices.data());
     }
     st.counters["cells"] = 2.0 * left.cell_count();
+    st.counters["drawn"] = double(f[0].interpolated.size() + f[0].direction.size() + f[0].exact.size() +
+                                  f[1].interpolated.size() + f[1].direction.size() + f[1].exact.size());
 }
-PANOVIEW_BENCHMARK(BM_LensGridUpdateDk2)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
+PANOVIEW_BENCHMARK(BM_LensGridUpdateDk2)
+    ->ArgsProduct({{16, 24, 32, 48}, {1, 0}})
+    ->ArgNames({"cell", "quadratic"})
+    ->Unit(benchmark::kMillisecond);
 // The GL's copy bandwidth: one buffer into another on the GL's side, the best of a few
 // copies of 256 MiB, each to its finish.
 double measure_gl_copy_bandwidth() {

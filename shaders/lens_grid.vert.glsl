@@ -7,6 +7,9 @@
 // the fragment stage computes every pixel's ray. In direct mode the vertices carry the
 // newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same
 // way, and the view's own coordinates come beside the outline's camera pixels.
+// QUADRATIC_BLOCKS (panoramic INTERPOLATED_LOOKUP): a merged block interpolates
+// quadratically through its corners and the grid vertices halfway along its triangle's
+// edges (core/lens_grid.hpp's lens_grid_interpolate, the CPU reference).
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 
@@ -57,6 +60,42 @@ void main() {
     v_uv_r = vec2(u0 + (v.px_uv_r.z - u0) - round(v.px_uv_r.z - u0), v.px_uv_r.w);
     v_uv_g = vec2(u0 + (v.uv_g_b.x - u0) - round(v.uv_g_b.x - u0), v.uv_g_b.y);
     v_uv_b = vec2(u0 + (v.uv_g_b.z - u0) - round(v.uv_g_b.z - u0), v.uv_g_b.w);
+#ifdef QUADRATIC_BLOCKS
+    // On the triangle (A, B, C) with weights (a, b, c), the quadratic is the linear
+    // interpolation plus ab D_AB + bc D_BC + ac D_AC, D_XY four times green's bend at the
+    // edge's midpoint (its value less the mean of its ends). With a = 1 - b - c that is
+    // linear in (b, c), folded into B's and C's values here, plus b P + c Q with
+    // P = -D_AB b + (D_BC - D_AB - D_AC) c and Q = -D_AC c: three interpolated inputs
+    // and two multiply-adds per pixel, fewer than the six bends as flat inputs.
+    const int corner = gl_VertexID % 3;
+    v_bary = corner == 1 ? vec2(1.0, 0.0) : corner == 2 ? vec2(0.0, 1.0) : vec2(0.0);
+    v_bend_p = vec2(0.0);
+    v_bend_q = vec2(0.0);
+    if (span > 1) {
+        const int h = span / 2;
+        // The triangle's corners and its edges AB, BC, AC as (first, second) corner.
+        const bool upper = (gl_VertexID % 6) < 3;
+        const ivec2 tri[3] = ivec2[3](ivec2(0), upper ? ivec2(span, 0) : ivec2(span), upper ? ivec2(span) : ivec2(0, span));
+        const ivec2 edges[3] = ivec2[3](ivec2(0, 1), ivec2(1, 2), ivec2(0, 2));
+        vec2 D[3];
+        for (int e = 0; e < 3; ++e) {
+            const ivec2 p = tri[edges[e].x], q = tri[edges[e].y], m = (p + q) / 2;
+            vec2 gp = grid_vertices[k00 + uint(p.x + p.y * pass.grid.x)].uv_g_b.xy;
+            vec2 gq = grid_vertices[k00 + uint(q.x + q.y * pass.grid.x)].uv_g_b.xy;
+            vec2 gm = grid_vertices[k00 + uint(m.x + m.y * pass.grid.x)].uv_g_b.xy;
+            gp.x -= round(gp.x - u0);
+            gq.x -= round(gq.x - u0);
+            gm.x -= round(gm.x - u0);
+            D[e] = 4.0 * (gm - 0.5 * (gp + gq));
+        }
+        const vec2 fold = corner == 1 ? D[0] : corner == 2 ? D[2] : vec2(0.0);
+        v_uv_r += fold;
+        v_uv_g += fold;
+        v_uv_b += fold;
+        v_bend_p = corner == 1 ? -D[0] : corner == 2 ? D[1] - D[0] - D[2] : vec2(0.0);
+        v_bend_q = corner == 2 ? -D[2] : vec2(0.0);
+    }
+#endif
 #ifdef OVERLAY_FOOTPRINT
     v_cam_px = grid_camera[k].xy;
 #ifdef DIRECT_MODE

@@ -20,6 +20,8 @@
 //                      each pixel tests its camera coordinates against it
 //   COVERED            with INTERPOLATED_LOOKUP: every lookup of the cell reads fully
 //                      covered atlas (core/atlas_coverage.hpp), so no unseen-grid blend
+//   QUADRATIC_BLOCKS   with INTERPOLATED_LOOKUP (panoramic): merged blocks bend their
+//                      interpolated coordinates quadratically (lens_grid.vert.glsl)
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -86,7 +88,14 @@ void main() {
     vec3 dir = normalize(v_dir_g);
     vec2 uv_g = atlas_uv(dir), uv_r = atlas_uv(v_dir_r), uv_b = atlas_uv(v_dir_b);
 #else
+#ifdef QUADRATIC_BLOCKS
+    // precise: the same arithmetic whatever else the variant computes (an unseen cell's
+    // variant without lookups must draw the same grid lines to the bit).
+    precise vec2 bend = v_bary.x * v_bend_p + v_bary.y * v_bend_q;
+    precise vec2 uv_g = v_uv_g + bend, uv_r = v_uv_r + bend, uv_b = v_uv_b + bend;
+#else
     vec2 uv_g = v_uv_g, uv_r = v_uv_r, uv_b = v_uv_b;
+#endif
 #endif
 #ifdef UNSEEN_ONLY
     const vec4 g = vec4(0.0), r = g, b = g;  // what the lookups would read there

@@ -79,7 +79,63 @@ inline void uv_of(const View& v, const float* ray, float* uv) {
     uv_from_dir(d, uv);
 }
 
-inline float wrap_half(float d) { return d - std::round(d); }
+template <class T>
+inline T wrap_half(T d) { return d - std::round(d); }
+
+// What an interpolated list entry looks up at (s, t) across it (lens_grid_interpolate):
+// c the channel's corners (c00, c10, c01, c11), dev green's bend at the midpoints of the
+// block's top, right, bottom and left edges and its diagonal (the midpoint's value less
+// the mean of the edge's ends). Linear on the triangles (c00, c10, c11) and
+// (c00, c11, c01) for dev = 0; otherwise each triangle's quadratic through its corners
+// and edge midpoints, 4 w_i w_j dev_ij over the linear (what lens_grid.vert.glsl hands
+// stereo.frag.glsl, rearranged there into interpolated inputs).
+template <class T>
+inline void block_value(const T (&c)[4][2], const T (&dev)[5][2], T s, T t, T* out) {
+    for (int a = 0; a < 2; ++a) {
+        if (s >= t) {
+            const T wa = 1 - s, wb = s - t, wc = t;
+            out[a] = wa * c[0][a] + wb * c[1][a] + wc * c[3][a] +
+                     4 * (wa * wb * dev[0][a] + wb * wc * dev[1][a] + wa * wc * dev[4][a]);
+        } else {
+            const T wa = 1 - t, wb = s, wc = t - s;
+            out[a] = wa * c[0][a] + wb * c[3][a] + wc * c[2][a] +
+                     4 * (wa * wb * dev[4][a] + wb * wc * dev[2][a] + wa * wc * dev[3][a]);
+        }
+    }
+}
+
+// A block's corners (c00, c10, c01, c11) and its five midpoints (top, right, bottom,
+// left, centre) as vertex offsets (a, b) in grid cells, for a span of at least 2.
+struct BlockNodes {
+    int corner[4][2], mid[5][2], ends[5][2];  // ends: the two corners (indices) of each midpoint's edge
+};
+inline BlockNodes block_nodes(int span) {
+    const int h = span / 2;
+    return {{{0, 0}, {span, 0}, {0, span}, {span, span}},
+            {{h, 0}, {span, h}, {h, span}, {0, h}, {h, h}},
+            {{0, 1}, {1, 3}, {2, 3}, {0, 2}, {0, 3}}};
+}
+
+// One channel's values at a block's corners and green's bend at its midpoints, u
+// unwrapped from `u_ref` as the shader does. uv_at(a, b, channel) reads a grid vertex.
+template <class T, class UvAt>
+inline void block_controls(UvAt uv_at, int span, bool quadratic, int channel, T u_ref, T (&c)[4][2], T (&dev)[5][2]) {
+    auto read = [&](int a, int b, int ch, T* out) {
+        const auto* p = uv_at(a, b, ch);
+        out[0] = u_ref + wrap_half(T(p[0]) - u_ref);
+        out[1] = T(p[1]);
+    };
+    const BlockNodes nodes = block_nodes(span);
+    for (int q = 0; q < 4; ++q) read(nodes.corner[q][0], nodes.corner[q][1], channel, c[q]);
+    for (auto& d : dev) d[0] = d[1] = 0;
+    if (!quadratic || span < 2) return;
+    T g[4][2], m[2];
+    for (int q = 0; q < 4; ++q) read(nodes.corner[q][0], nodes.corner[q][1], 1, g[q]);
+    for (int e = 0; e < 5; ++e) {
+        read(nodes.mid[e][0], nodes.mid[e][1], 1, m);
+        for (int a = 0; a < 2; ++a) dev[e][a] = m[a] - T(0.5) * (g[nodes.ends[e][0]][a] + g[nodes.ends[e][1]][a]);
+    }
+}
 
 // Angle between an exact coordinate and the midpoint of two vertices' (u unwrapped
 // relative to the first vertex as the shader does), in texels at the equator: a step in
@@ -111,8 +167,8 @@ void bake_ray(const HmdProfile& hmd, Eye eye, const Vec2& px, int channel, float
 
 }  // namespace
 
-LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level)
-    : cell_(cell_px), max_level_(max_merge_level) {
+LensGrid::LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level, bool quadratic_blocks)
+    : cell_(cell_px), max_level_(max_merge_level), quadratic_(quadratic_blocks) {
     if (cell_px < 4) throw Error("lens grid", "cell size must be at least 4 pixels");
     if (max_merge_level < 0 || max_merge_level > kLensGridMaxMergeLevel)
         throw Error("lens grid", "merge level must be 0.." + std::to_string(kLensGridMaxMergeLevel));
@@ -295,28 +351,31 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
 }
 
 // The interpolation error of a block of span x span cells drawn as one cell, at every
-// check point inside it: the covered cells' vertices, centres and edge midpoints.
+// check point inside it: green at the covered cells' vertices, centres and edge
+// midpoints; for a quadratic block also red and blue at its vertices (their bend is
+// green's, checked where their exact coordinates are at hand).
 float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const {
     auto k_of = [&](int a, int b) { return (j + b) * stride() + i + a; };
-    const float* c00 = f.vertices[k_of(0, 0)].uv_g;
-    float c[4][2];  // c00, c10, c01, c11, u unwrapped from c00 as the shader does
-    const int ks[4] = {k_of(0, 0), k_of(span, 0), k_of(0, span), k_of(span, span)};
-    for (int q = 0; q < 4; ++q) {
-        const float* p = f.vertices[ks[q]].uv_g;
-        const float du = wrap_half(p[0] - c00[0]);
-        if (std::abs(du) > 0.25f) return INFINITY;
-        c[q][0] = c00[0] + du;
-        c[q][1] = p[1];
-    }
-    const float x0 = vertex_pos_[2 * ks[0]], y0 = vertex_pos_[2 * ks[0] + 1];
-    const float sx = 1.0f / (vertex_pos_[2 * ks[3]] - x0), sy = 1.0f / (vertex_pos_[2 * ks[3] + 1] - y0);
+    auto uv_at = [&](int a, int b, int ch) {
+        const LensGridVertex& v = f.vertices[k_of(a, b)];
+        return ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+    };
+    const float u_ref = f.vertices[k_of(0, 0)].uv_g[0];
+    // Vertices more than a quarter of the atlas apart in u: no interpolation at all.
+    const BlockNodes nodes = block_nodes(span);
+    for (const auto& n : nodes.corner)
+        if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
+    if (quadratic_)
+        for (const auto& n : nodes.mid)
+            if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
+    float c[4][2], dev[5][2];
+    block_controls<float>(uv_at, span, quadratic_, 1, u_ref, c, dev);
+    const float x0 = vertex_pos_[2 * k_of(0, 0)], y0 = vertex_pos_[2 * k_of(0, 0) + 1];
+    const float sx = 1.0f / (vertex_pos_[2 * k_of(span, span)] - x0), sy = 1.0f / (vertex_pos_[2 * k_of(span, span) + 1] - y0);
     float worst = 0;
-    auto check = [&](float x, float y, const float* exact) {
-        const float s = (x - x0) * sx, t = (y - y0) * sy;
+    auto check = [&](const float (&cc)[4][2], float x, float y, const float* exact) {
         float m[2];
-        for (int a = 0; a < 2; ++a)  // triangles (c00, c10, c11) and (c00, c11, c01)
-            m[a] = s >= t ? c[0][a] + s * (c[1][a] - c[0][a]) + t * (c[3][a] - c[1][a])
-                          : c[0][a] + t * (c[2][a] - c[0][a]) + s * (c[3][a] - c[2][a]);
+        block_value(cc, dev, (x - x0) * sx, (y - y0) * sy, m);
         const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
         const float du = wrap_half(exact[0] - m[0]) * W * cos_lat, dv = (exact[1] - m[1]) * H;
         worst = std::max(worst, du * du + dv * dv);
@@ -324,20 +383,30 @@ float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, flo
     for (int b = 0; b <= span; ++b)
         for (int a = 0; a <= span; ++a) {
             const int k = k_of(a, b);
-            check(vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
+            check(c, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
             if (a < span) {  // the horizontal edge to the right of this vertex
                 const int m = (j + b) * cols_ + i + a;
-                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
+                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
             }
             if (b < span) {  // the vertical edge below it
-                check(vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
+                check(c, vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
                       &vmid_uv_[2 * k]);
             }
             if (a < span && b < span) {
                 const int cc = (j + b) * cols_ + i + a;
-                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
+                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
                       0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]), &centre_uv_[2 * cc]);
             }
+        }
+    if (quadratic_ && chromatic_)
+        for (int ch : {0, 2}) {
+            float cc[4][2], unused[5][2];
+            block_controls<float>(uv_at, span, false, ch, u_ref, cc, unused);
+            for (int b = 0; b <= span; ++b)
+                for (int a = 0; a <= span; ++a) {
+                    const int k = k_of(a, b);
+                    check(cc, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], uv_at(a, b, ch));
+                }
         }
     return std::sqrt(worst);
 }
@@ -348,6 +417,24 @@ Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, in
     const Vec3 ray = R_world_view * Vec3(1.0, -t.x(), t.y());
     const AtlasSize unit{1, 1};
     return atlas_pixel_from_direction(unit, sphere_direction(origin, ray, radius_m));
+}
+
+Vec2 lens_grid_interpolate(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell, double s, double t,
+                           int channel) {
+    const std::uint32_t k00 = lens_grid_cell_vertex(cell);
+    const int span = lens_grid_cell_span(cell), stride = grid.stride();
+    if (channel < 0 || channel > 2) throw Error("lens grid", "channel must be 0, 1 or 2");
+    if (std::size_t(k00) + std::size_t(span) * std::size_t(stride + 1) >= frame.vertices.size() ||
+        int(k00 % std::uint32_t(stride)) + span > grid.cols())
+        throw Error("lens grid", "cell entry " + std::to_string(cell) + " lies outside the grid");
+    auto uv_at = [&](int a, int b, int ch) {
+        const LensGridVertex& v = frame.vertices[k00 + std::uint32_t(a + b * stride)];
+        return ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+    };
+    double c[4][2], dev[5][2], out[2];
+    block_controls<double>(uv_at, span, grid.quadratic_blocks(), channel, double(frame.vertices[k00].uv_g[0]), c, dev);
+    block_value(c, dev, s, t, out);
+    return {out[0], out[1]};
 }
 
 }  // namespace panoview

@@ -35,22 +35,50 @@ constexpr std::int64_t kSlotWaitNs = 200'000'000;
 constexpr double kDirectGridMaxErrorPx = 0.25;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
+double wrap_half(double d) { return d - std::round(d); }
 
-// The box of a lens-grid cell's corner coordinates (all channels, u unwrapped from the
-// first corner): its lookups stay within a fraction of a texel of it.
+// The box of a lens-grid cell's lookups (all channels, u unwrapped from the first
+// corner): its corners' coordinates and, for a quadratic block, each triangle's Bezier
+// control points, whose hull holds the whole patch (lens_grid_interpolate: red and blue
+// bend by green's midpoints). Its lookups stay within a fraction of a texel of it.
 struct UvBox {
     double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
 };
 UvBox cell_uv_box(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell) {
     const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
-    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * std::uint32_t(g.stride()), k00 + n * std::uint32_t(g.stride() + 1)};
+    const std::uint32_t stride = std::uint32_t(g.stride());
     const float u_ref = f.vertices[k00].uv_g[0];
     UvBox b;
+    auto add = [&](double u, double v) {
+        b.u0 = std::min(b.u0, u), b.u1 = std::max(b.u1, u), b.v0 = std::min(b.v0, v), b.v1 = std::max(b.v1, v);
+    };
+    auto unwrapped = [&](const float* uv) { return Vec2(u_ref + wrap_half(double(uv[0]) - u_ref), uv[1]); };
+    auto channel = [&](std::uint32_t k, int ch) {
+        const LensGridVertex& v = f.vertices[k];
+        return unwrapped(ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b);
+    };
+    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * stride, k00 + n * (stride + 1)};
     for (std::uint32_t k : corners)
-        for (const float* uv : {f.vertices[k].uv_r, f.vertices[k].uv_g, f.vertices[k].uv_b}) {
-            const double du = uv[0] - u_ref, u = u_ref + du - std::round(du);
-            b.u0 = std::min(b.u0, u), b.u1 = std::max(b.u1, u), b.v0 = std::min(b.v0, double(uv[1])), b.v1 = std::max(b.v1, double(uv[1]));
+        for (int ch = 0; ch < 3; ++ch) {
+            const Vec2 p = channel(k, ch);
+            add(p.x(), p.y());
         }
+    if (n > 1 && g.quadratic_blocks()) {
+        const std::uint32_t h = n / 2;
+        // Each edge's midpoint vertex and its two ends: top, right, bottom, left, diagonal.
+        const std::uint32_t edges[5][3] = {{k00 + h, corners[0], corners[1]},
+                                           {k00 + n + h * stride, corners[1], corners[3]},
+                                           {k00 + n * stride + h, corners[2], corners[3]},
+                                           {k00 + h * stride, corners[0], corners[2]},
+                                           {k00 + h * (stride + 1), corners[0], corners[3]}};
+        for (const auto& e : edges) {
+            const Vec2 bend = channel(e[0], 1) - 0.5 * (channel(e[1], 1) + channel(e[2], 1));
+            for (int ch = 0; ch < 3; ++ch) {
+                const Vec2 p = 0.5 * (channel(e[1], ch) + channel(e[2], ch)) + 2.0 * bend;
+                add(p.x(), p.y());
+            }
+        }
+    }
     return b;
 }
 
@@ -179,7 +207,7 @@ std::vector<std::string> PanoramaRenderer::stereo_program_keys() const {
     std::vector<std::string> keys;
     for (const ProgramVariant& v :
          stereo_variants(hmd_.has_aberration(), {cfg_.stereo_path == StereoPath::LensGrid, cfg_.skip_unseen_cells,
-                                                 cfg_.direct_lens_grid, cfg_.skip_covered_blend}))
+                                                 cfg_.direct_lens_grid, cfg_.skip_covered_blend, cfg_.lens_grid_quadratic}))
         keys.push_back(stereo_program_key(v));
     return keys;
 }
@@ -282,7 +310,8 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
 void PanoramaRenderer::build_lens_grids() {
     if (cfg_.lens_grid_threads == 2 && !worker_) worker_ = std::make_unique<Worker>();
     grids_.clear();
-    for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels);
+    for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels,
+                                                      cfg_.lens_grid_quadratic);
     if (cfg_.direct_lens_grid) {
         // Direct mode's view is head-locked: its grid is fixed for the HMD and cameras,
         // classified here at every pixel (0.1 s for both eyes side by side on this
@@ -628,6 +657,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
+    variant.quadratic = cfg_.lens_grid_quadratic;  // (panoramic interpolated cells only)
     const gl::Program& exact_prog = program(stereo_program_key(variant));
     // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
     const bool interpolate = cfg_.stereo_path == StereoPath::LensGrid && !direct;

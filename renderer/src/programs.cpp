@@ -1,5 +1,7 @@
 #include "panoview/renderer/programs.hpp"
 
+#include <algorithm>
+
 #include "panoview/core/error.hpp"
 
 namespace panoview::renderer {
@@ -17,6 +19,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.unseen && v.lookup != ProgramVariant::Lookup::PerPixel) k += "+UNSEEN_ONLY";
     if (v.direct && v.border && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+DIRECT_BORDER";
     if (!v.direct && v.covered && !v.unseen && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+COVERED";
+    if (!v.direct && v.quadratic && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+QUADRATIC_BLOCKS";
     return k;
 }
 
@@ -27,7 +30,8 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
-                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER", "COVERED"})
+                              "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER", "COVERED",
+                              "QUADRATIC_BLOCKS"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
@@ -41,10 +45,16 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
         const bool footprint = overlays & 1, age = overlays & 2;
         for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
             if (lookup != L::PerPixel && !set.interpolation) continue;
-            out.push_back({false, chromatic, footprint, age, lookup});
-            if (lookup != L::PerPixel && set.unseen_cells) out.push_back({false, chromatic, footprint, age, lookup, true});
+            ProgramVariant v{false, chromatic, footprint, age, lookup};
+            v.quadratic = lookup == L::Coordinates && set.quadratic_blocks;
+            out.push_back(v);
+            if (lookup != L::PerPixel && set.unseen_cells) {
+                ProgramVariant unseen = v;
+                unseen.unseen = true;
+                out.push_back(unseen);
+            }
             if (lookup == L::Coordinates && set.covered_cells) {
-                ProgramVariant covered{false, chromatic, footprint, age, lookup};
+                ProgramVariant covered = v;
                 covered.covered = true;
                 out.push_back(covered);
             }
@@ -66,8 +76,15 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
-    for (bool chromatic : {false, true})
-        for (const ProgramVariant& v : stereo_variants(chromatic)) keys.push_back(stereo_program_key(v));
+    for (bool quadratic : {true, false}) {
+        VariantSet set;
+        set.quadratic_blocks = quadratic;
+        for (bool chromatic : {false, true})
+            for (const ProgramVariant& v : stereo_variants(chromatic, set)) {
+                const std::string k = stereo_program_key(v);
+                if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+            }
+    }
     return keys;
 }
 

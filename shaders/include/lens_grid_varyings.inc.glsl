@@ -7,6 +7,13 @@
 layout(location = 0) noperspective LENS_GRID_VARYING vec2 v_uv_r;
 layout(location = 1) noperspective LENS_GRID_VARYING vec2 v_uv_g;
 layout(location = 2) noperspective LENS_GRID_VARYING vec2 v_uv_b;
+#ifdef QUADRATIC_BLOCKS
+// A merged block's bend (lens_grid.vert.glsl): the triangle's weights of its second and
+// third corner, and the two terms the fragment stage weights by them.
+layout(location = 6) noperspective LENS_GRID_VARYING vec2 v_bary;
+layout(location = 7) noperspective LENS_GRID_VARYING vec2 v_bend_p;
+layout(location = 8) noperspective LENS_GRID_VARYING vec2 v_bend_q;
+#endif
 #ifdef OVERLAY_FOOTPRINT
 // Where the newest frame's camera sees the green ray, for its outline: smooth across a
 // cell, so interpolated like the atlas coordinates. v_cam_seen < 1 where some corner is

@@ -21,8 +21,6 @@ constexpr double kBound = 0.25;  // the renderer's default
 
 double wrap_half(double d) { return d - std::round(d); }
 
-// Linear interpolation on the cell's two triangles (c00, c10, c11) and (c00, c11, c01),
-// u unwrapped from c00 as the vertex shader does; s, t in [0,1] across the cell.
 // A grid vertex's atlas coordinates for one colour channel.
 Vec2 corner_uv(const LensGridFrame& f, std::uint32_t k, int ch) {
     const LensGridVertex& v = f.vertices[k];
@@ -30,19 +28,28 @@ Vec2 corner_uv(const LensGridFrame& f, std::uint32_t k, int ch) {
     return {p[0], p[1]};
 }
 
-// `cell` is a list entry: a merged cell spans several grid cells each way.
-Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, double s, double t, int ch) {
+// Linear interpolation on the cell's two triangles (c00, c10, c11) and (c00, c11, c01),
+// u unwrapped from c00 as the vertex shader does; s, t in [0,1] across the cell. `cell` is
+// a list entry: a merged cell spans several grid cells each way. Written out here as a
+// check on lens_grid_interpolate, which the renderer's shaders follow.
+Vec2 interpolate_linear(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, double s, double t, int ch) {
     auto uv = [&](std::uint32_t k) { return corner_uv(f, k, ch); };
     const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
-    const Vec2 a = uv(k00);
+    const double u_ref = f.vertices[k00].uv_g[0];
     auto unwrapped = [&](std::uint32_t k) {
         Vec2 b = uv(k);
-        b.x() = a.x() + wrap_half(b.x() - a.x());
+        b.x() = u_ref + wrap_half(b.x() - u_ref);
         return b;
     };
-    const Vec2 b = unwrapped(k00 + n), c = unwrapped(k00 + n * g.stride()), d = unwrapped(k00 + n * (g.stride() + 1));
-    if (s >= t) return a + s * (b - a) + t * (d - b);  // triangle c00, c10, c11
-    return a + t * (c - a) + s * (d - c);              // triangle c00, c11, c01
+    const Vec2 a0 = unwrapped(k00), b = unwrapped(k00 + n), c = unwrapped(k00 + n * g.stride()),
+               d = unwrapped(k00 + n * (g.stride() + 1));
+    if (s >= t) return a0 + s * (b - a0) + t * (d - b);  // triangle c00, c10, c11
+    return a0 + t * (c - a0) + s * (d - c);              // triangle c00, c11, c01
+}
+
+// What the stereo pass looks up (linear in a grid cell, quadratic in a merged block).
+Vec2 interpolate(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell, double s, double t, int ch) {
+    return lens_grid_interpolate(g, f, cell, s, t, ch);
 }
 
 // Direction cells: the corners' directions (from their exact coordinates) interpolated on
@@ -273,4 +280,83 @@ TEST(LensGrid, RegionsKeepMergedCellsOffABorder) {
     // classify() needs the grid's vertices first.
     LensGridFrame empty;
     EXPECT_THROW(g.classify(kAtlas, kBound, true, empty), panoview::Error);
+}
+
+TEST(LensGrid, BlocksBendThroughTheirMidpointsAndCellsStayLinear) {
+    const HmdProfile h = dk2();
+    const LensGrid quad(h, Eye::Left, 24), lin(h, Eye::Left, 24, kLensGridMaxMergeLevel, false);
+    EXPECT_TRUE(quad.quadratic_blocks());
+    EXPECT_FALSE(lin.quadratic_blocks());
+    const Mat3 R = rotation_from_ypr({35, 15, -10});
+    LensGridFrame fq, fl;
+    quad.update(R, kOrigin, kRadius, kAtlas, kBound, true, fq);
+    lin.update(R, kOrigin, kRadius, kAtlas, kBound, true, fl);
+    // Without quadratic blocks, and in single cells of either grid: the linear interpolation.
+    for (const auto& [g, f] : {std::pair{&lin, &fl}, std::pair{&quad, &fq}})
+        for (std::uint32_t c : f->interpolated) {
+            if (g == &quad && lens_grid_cell_span(c) > 1) continue;
+            for (double s : {0.0, 0.3, 0.7, 1.0})
+                for (double t : {0.0, 0.45, 1.0})
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const Vec2 a = lens_grid_interpolate(*g, *f, c, s, t, ch), b = interpolate_linear(*f, *g, c, s, t, ch);
+                        ASSERT_NEAR(a.x(), b.x(), 1e-9);
+                        ASSERT_NEAR(a.y(), b.y(), 1e-9);
+                    }
+        }
+    // A quadratic block passes through every one of its nine nodes' green coordinates (its
+    // corners, edge midpoints and centre), and through its corners in every channel.
+    size_t blocks = 0;
+    for (std::uint32_t c : fq.interpolated) {
+        const int n = lens_grid_cell_span(c);
+        if (n == 1) continue;
+        ++blocks;
+        const std::uint32_t k00 = lens_grid_cell_vertex(c);
+        for (int b = 0; b <= 2; ++b)
+            for (int a = 0; a <= 2; ++a) {
+                const std::uint32_t k = k00 + std::uint32_t(a * n / 2 + b * n / 2 * quad.stride());
+                for (int ch = 0; ch < 3; ++ch) {
+                    if (ch != 1 && (a == 1 || b == 1)) continue;
+                    const Vec2 got = lens_grid_interpolate(quad, fq, c, a / 2.0, b / 2.0, ch);
+                    EXPECT_LT(error_texels(corner_uv(fq, k, ch), got), 1e-3) << "block " << c << " node " << a << b;
+                }
+            }
+    }
+    EXPECT_GT(blocks, 0u);
+    // Entries outside the grid are refused.
+    EXPECT_THROW(lens_grid_interpolate(quad, fq, std::uint32_t(quad.cols()), 0, 0, 1), panoview::Error);
+    EXPECT_THROW(lens_grid_interpolate(quad, fq, 0, 0, 0, 3), panoview::Error);
+}
+
+TEST(LensGrid, QuadraticBlocksCoverMoreOfTheViewWithinTheSameBound) {
+    const HmdProfile h = dk2();
+    const LensGrid quad(h, Eye::Left, 24), lin(h, Eye::Left, 24, kLensGridMaxMergeLevel, false);
+    std::mt19937 rng(5);
+    for (const YprDeg v : {YprDeg{0, -5, 0}, YprDeg{20, 30, 0}, YprDeg{-40, -30, 10}, YprDeg{179, 0, 0}}) {
+        const Mat3 R = rotation_from_ypr(v);
+        LensGridFrame fq, fl;
+        quad.update(R, kOrigin, kRadius, kAtlas, kBound, true, fq);
+        lin.update(R, kOrigin, kRadius, kAtlas, kBound, true, fl);
+        auto in_blocks = [](const std::vector<std::uint32_t>& list, int span) {
+            size_t n = 0;
+            for (std::uint32_t c : list)
+                if (lens_grid_cell_span(c) == span) n += size_t(span * span);
+            return n;
+        };
+        // The same cells interpolate; more of them in 4x4 blocks, so fewer are drawn.
+        EXPECT_EQ(covered(fq.interpolated), covered(fl.interpolated));
+        EXPECT_GT(in_blocks(fq.interpolated, 4), in_blocks(fl.interpolated, 4) + size_t(quad.cell_count() / 4));
+        EXPECT_LT(fq.interpolated.size(), fl.interpolated.size() / 2);
+        // Anywhere inside a block, every channel within the bound (a little over where a
+        // check point misses the worst of a cubic error; the linear bound's margin is 2x).
+        std::vector<std::uint32_t> big;
+        std::copy_if(fq.interpolated.begin(), fq.interpolated.end(), std::back_inserter(big),
+                     [](std::uint32_t c) { return lens_grid_cell_span(c) > 1; });
+        const double worst = worst_sampled_error(h, quad, fq, Eye::Left, R, big, 6000, rng, interpolate);
+        EXPECT_LT(worst, 1.5 * kBound) << v.yaw << " " << v.pitch;
+        EXPECT_LE(fq.max_interpolated_error_texels, kBound);
+        std::printf("view (%4.0f %4.0f %4.0f): %zu interpolated entries (linear blocks: %zu), %zu of %d cells in 96 px "
+                    "blocks (linear: %zu), worst error in blocks %.3f texels\n",
+                    v.yaw, v.pitch, v.roll, fq.interpolated.size(), fl.interpolated.size(), in_blocks(fq.interpolated, 4),
+                    quad.cell_count(), in_blocks(fl.interpolated, 4), worst);
+    }
 }

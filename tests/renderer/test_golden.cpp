@@ -102,6 +102,9 @@ TEST_F(Golden, DemoDk2PanoramicPerPixel) {
 TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
     auto fast = demo_renderer("dk2", {4096, 2048});
     auto exact = demo_renderer("dk2", {4096, 2048}, per_pixel);
+    // Merged blocks interpolating linearly (as before quadratic blocks): the quadratic
+    // ones must be at least as close to the per-pixel picture with fewer cells drawn.
+    auto linear = demo_renderer("dk2", {4096, 2048}, [](renderer::RendererConfig& c) { c.lens_grid_quadratic = false; });
     for (const auto& [hmd, overlays] : {std::pair{YprDeg{10, 5, 0}, renderer::kOverlayNone},
                                         std::pair{YprDeg{-25, 12, 8}, renderer::kOverlayAgeTint},
                                         std::pair{YprDeg{5, -8, 0}, renderer::kOverlayFootprint},
@@ -115,12 +118,15 @@ TEST_F(Golden, InterpolatedLookupMatchesPerPixelRays) {
         }
         EXPECT_GE(d.psnr_db, 40.0) << hmd.yaw << " " << hmd.pitch;
         EXPECT_LT(d.mean, 0.3) << hmd.yaw << " " << hmd.pitch;
+        const test::ImageDiff dl = render_both(*linear, *exact, hmd, overlays);
+        EXPECT_GE(d.psnr_db, dl.psnr_db - 0.5) << hmd.yaw << " " << hmd.pitch;
+        EXPECT_LE(fast->stats().grid_cells_drawn, linear->stats().grid_cells_drawn) << hmd.yaw << " " << hmd.pitch;
         const auto& st = fast->stats();
-        std::printf("view (%g %g %g): max %d, mean %.3f, PSNR %.1f dB; of %u cells %u interpolate coordinates, %u "
-                    "directions\n",
-                    hmd.yaw, hmd.pitch, hmd.roll, d.max_abs, d.mean, d.psnr_db,
+        std::printf("view (%g %g %g): max %d, mean %.3f, PSNR %.1f dB (linear blocks %.1f dB); of %u cells %u interpolate "
+                    "coordinates, %u directions; %u drawn (linear blocks %u)\n",
+                    hmd.yaw, hmd.pitch, hmd.roll, d.max_abs, d.mean, d.psnr_db, dl.psnr_db,
                     st.grid_cells_interpolated + st.grid_cells_direction + st.grid_cells_exact, st.grid_cells_interpolated,
-                    st.grid_cells_direction);
+                    st.grid_cells_direction, st.grid_cells_drawn, linear->stats().grid_cells_drawn);
     }
 }
 

@@ -11,7 +11,11 @@
 //
 // Grid vertex (i, j) sits at panel pixel (min(i*cell, w), min(j*cell, h)) of the eye's
 // viewport (x right, y down, continuous coordinates: pixel centres at +0.5); each cell is
-// drawn as the triangles (c00, c10, c11) and (c00, c11, c01).
+// drawn as the triangles (c00, c10, c11) and (c00, c11, c01). A grid cell interpolates
+// linearly on them; a merged block (2x2 or 4x4 cells) quadratically, through its corners
+// and the grid vertices halfway along its edges and diagonal (lens_grid_interpolate):
+// the error then grows with the cube of the block's size, not its square, so a 96 px
+// block meets the bound over a level view where linear interpolation needs 24 px cells.
 #include <cstdint>
 #include <vector>
 
@@ -56,9 +60,11 @@ inline int lens_grid_cell_span(std::uint32_t cell) { return 1 << ((cell >> kLens
 
 class LensGrid {
 public:
-    /// cell_px >= 4; max_merge_level 0..2 (0: every cell its own size). Bakes every
-    /// sample ray in the eye's frame (pose-independent).
-    LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level = kLensGridMaxMergeLevel);
+    /// cell_px >= 4; max_merge_level 0..2 (0: every cell its own size); quadratic_blocks:
+    /// merged blocks interpolate quadratically (false: linearly, as single cells). Bakes
+    /// every sample ray in the eye's frame (pose-independent).
+    LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level = kLensGridMaxMergeLevel,
+             bool quadratic_blocks = true);
 
     int cols() const { return cols_; }
     int rows() const { return rows_; }
@@ -66,6 +72,7 @@ public:
     int cell_px() const { return cell_; }
     int cell_count() const { return cols_ * rows_; }
     int max_merge_level() const { return max_level_; }
+    bool quadratic_blocks() const { return quadratic_; }
 
     /// Vertex data and cell classification for a view: eye rays (REP-103) are rotated by
     /// R_world_view and meet the panorama sphere (radius_m, 0 = infinitely far) from
@@ -75,7 +82,8 @@ public:
     /// direction cell when interpolating its green ray's direction does; `interpolate` = false marks every cell
     /// exact (passes that need each pixel's own ray). A merged cell is checked at every
     /// check point of the grid cells it covers (their vertices, centres and edge
-    /// midpoints). Reuses `out`'s storage. The same as update_vertices, then classify.
+    /// midpoints; a quadratic block also at its grid vertices in every channel).
+    /// Reuses `out`'s storage. The same as update_vertices, then classify.
     void update(const Mat3& R_world_view, const Vec3& origin, double radius_m, const AtlasSize& atlas,
                 double max_error_texels, bool interpolate, LensGridFrame& out) const;
     /// The first half of update(): `out.vertices` for the view.
@@ -102,6 +110,7 @@ private:
     float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const;
 
     int cols_ = 0, rows_ = 0, cell_ = 0, max_level_ = 0;
+    bool quadratic_ = true;
     bool chromatic_ = false;
     std::vector<float> vertex_pos_;   ///< panel px, 2 per vertex
     std::vector<float> vertex_rays_;  ///< 3 channels x 3 floats per vertex
@@ -118,5 +127,16 @@ private:
     mutable double view_radius_ = 0;
     mutable std::vector<float> vertex_dirs_;  ///< green directions this frame, reused
 };
+
+/// What the stereo pass looks up for one colour channel (0 r, 1 g, 2 b) at (s, t) in
+/// [0, 1]^2 across an interpolated list entry (s right, t down), u unwrapped from the
+/// entry's first corner: the CPU reference of lens_grid.vert.glsl and stereo.frag.glsl.
+/// A grid cell, or any block of a grid without quadratic_blocks, is linear on its two
+/// triangles; a quadratic block is the quadratic through its triangle's corners and
+/// edge midpoints for green, and for red and blue their own linear interpolation bent by
+/// green's quadratic part (the channels' maps differ by a per-channel lens scale of about
+/// 1.5 %, so their bends barely differ: one bend keeps the shader's inputs few).
+Vec2 lens_grid_interpolate(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell, double s, double t,
+                           int channel);
 
 }  // namespace panoview

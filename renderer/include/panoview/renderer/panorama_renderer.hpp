@@ -70,6 +70,10 @@ struct RendererConfig {
     int lens_grid_cell_px = 24;
     double lens_grid_max_error_texels = 0.25;
     int lens_grid_merge_levels = 2;
+    /// Merged blocks interpolate quadratically through their edge midpoints (so the bound
+    /// holds over larger blocks: fewer triangles, which is what the grid costs a CPU
+    /// rasteriser); off, linearly like single cells.
+    bool lens_grid_quadratic = true;
     /// Cells that look only at never-filled atlas (beyond the robot's reach) draw the
     /// unseen grid without their lookups: the same picture, cheaper.
     bool skip_unseen_cells = true;

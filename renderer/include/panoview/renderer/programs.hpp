@@ -30,6 +30,9 @@ struct ProgramVariant {
     /// COVERED: interpolated cells whose lookups all read fully covered atlas skip the
     /// unseen grid's blend, which could not show there.
     bool covered = false;
+    /// QUADRATIC_BLOCKS: panoramic interpolated cells' merged blocks interpolate
+    /// quadratically (core/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
+    bool quadratic = false;
 };
 
 /// Which of the renderer's optional cell kinds a variant list includes.
@@ -38,6 +41,7 @@ struct VariantSet {
     bool unseen_cells = true;   ///< cells that skip their lookups (UNSEEN_ONLY)
     bool direct_grid = true;    ///< direct mode's grid (INTERPOLATED_LOOKUP, DIRECT_BORDER)
     bool covered_cells = true;  ///< cells that skip the unseen grid's blend (COVERED)
+    bool quadratic_blocks = true;  ///< merged blocks bend quadratically (QUADRATIC_BLOCKS)
 };
 
 std::string splice_program_key();
