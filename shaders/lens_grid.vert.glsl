@@ -7,9 +7,10 @@
 // the fragment stage computes every pixel's ray. In direct mode the vertices carry the
 // newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same
 // way, and the view's own coordinates come beside the outline's camera pixels.
-// QUADRATIC_BLOCKS (panoramic INTERPOLATED_LOOKUP): a merged block interpolates
-// quadratically through its corners and the grid vertices halfway along its triangle's
-// edges (core/lens_grid.hpp's lens_grid_interpolate, the CPU reference).
+// QUADRATIC_BLOCKS (panoramic INTERPOLATED_LOOKUP): a block flagged quadratic (bit 30)
+// interpolates through its corners and the grid vertices halfway along its triangle's
+// edges (core/lens_grid.hpp's lens_grid_interpolate, the CPU reference); the renderer
+// draws only those with this variant, the linear ones without its per-pixel bend.
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 
@@ -47,7 +48,7 @@ void main() {
         return;
     }
 #endif
-    const uint k00 = uint(pass.grid.y) + (cell & 0x0fffffffu);
+    const uint k00 = uint(pass.grid.y) + (cell & 0x0fffffffu);  // (bit 30: a quadratic block)
     const int span = 1 << int((cell >> 28) & 3u);
     const uint k = k00 + uint((c.x + c.y * pass.grid.x) * span);
     const GridVertex v = grid_vertices[k];
@@ -71,8 +72,7 @@ void main() {
     v_bary = corner == 1 ? vec2(1.0, 0.0) : corner == 2 ? vec2(0.0, 1.0) : vec2(0.0);
     v_bend_p = vec2(0.0);
     v_bend_q = vec2(0.0);
-    if (span > 1) {
-        const int h = span / 2;
+    if ((cell & 0x40000000u) != 0u) {  // a quadratic block (core/lens_grid.hpp)
         // The triangle's corners and its edges AB, BC, AC as (first, second) corner.
         const bool upper = (gl_VertexID % 6) < 3;
         const ivec2 tri[3] = ivec2[3](ivec2(0), upper ? ivec2(span, 0) : ivec2(span), upper ? ivec2(span) : ivec2(0, span));

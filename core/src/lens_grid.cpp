@@ -82,6 +82,13 @@ inline void uv_of(const View& v, const float* ray, float* uv) {
 template <class T>
 inline T wrap_half(T d) { return d - std::round(d); }
 
+// cos on [-pi/2, pi/2] (a latitude) within 2e-5 for the error estimate's weight, several
+// times cheaper than libm's (a block checks up to 81 points).
+inline float grid_cos_lat(float x) {
+    const float z = x * x;
+    return 1.0f + z * (-0.5f + z * (4.16666418e-2f + z * (-1.38873163e-3f + z * 2.44331568e-5f)));
+}
+
 // What an interpolated list entry looks up at (s, t) across it (lens_grid_interpolate):
 // c the channel's corners (c00, c10, c01, c11), dev green's bend at the midpoints of the
 // block's top, right, bottom and left edges and its diagonal (the midpoint's value less
@@ -311,6 +318,7 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
     // Merge interpolated cells into 2x2 and then 4x4 blocks where the larger cell still
     // meets the bound: level L heads a block of 2^L cells each way, -1 lies inside one.
     level_.assign(std::size_t(cell_count()), 0);
+    bent_.assign(std::size_t(cell_count()), 0);
     for (int L = 1; L <= max_level_; ++L) {
         const int span = 1 << L, half = span / 2;
         for (int j = 0; j + span <= rows_; j += span)
@@ -327,12 +335,15 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
                         for (int a = 0; a <= span && whole; ++a) whole = region[(j + b) * stride() + i + a] == r0;
                     if (!whole || r0 == kLensGridNoMerge) continue;
                 }
-                const float err = merged_error(out, i, j, span, W, H);
-                if (err > bound) continue;
+                // Linear where that meets the bound (cheaper per pixel), else quadratic.
+                const BlockErrors err = merged_error(out, i, j, span, W, H, quadratic_, bound);
+                const bool bent = err.linear > bound;
+                if ((bent ? err.quadratic : err.linear) > bound) continue;
                 for (int b = 0; b < span; ++b)
                     for (int a = 0; a < span; ++a) level_[(j + b) * cols_ + i + a] = -1;
                 level_[j * cols_ + i] = std::int8_t(L);
-                cell_err_[j * cols_ + i] = err;
+                bent_[j * cols_ + i] = bent;
+                cell_err_[j * cols_ + i] = bent ? err.quadratic : err.linear;
             }
     }
     for (int j = 0; j < rows_; ++j)
@@ -341,7 +352,8 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
             const std::uint32_t k00 = std::uint32_t(j * stride() + i);
             if (kind_[c] == 0) {
                 if (level_[c] < 0) continue;
-                out.interpolated.push_back(k00 | (std::uint32_t(level_[c]) << kLensGridLevelShift));
+                out.interpolated.push_back(k00 | (std::uint32_t(level_[c]) << kLensGridLevelShift) |
+                                           (bent_[c] ? kLensGridQuadraticBit : 0u));
                 out.max_interpolated_error_texels =
                     std::max(out.max_interpolated_error_texels, double(cell_err_[c]));
             } else {
@@ -350,11 +362,14 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
         }
 }
 
-// The interpolation error of a block of span x span cells drawn as one cell, at every
+// The interpolation errors of a block of span x span cells drawn as one cell, at every
 // check point inside it: green at the covered cells' vertices, centres and edge
-// midpoints; for a quadratic block also red and blue at its vertices (their bend is
-// green's, checked where their exact coordinates are at hand).
-float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const {
+// midpoints, linear and (with `quadratic`) quadratic in one pass; then, where the
+// quadratic green error is within `bound`, red and blue at the block's vertices (their
+// bend is green's, checked where their exact coordinates are at hand).
+LensGrid::BlockErrors LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H,
+                                             bool quadratic, float bound) const {
+    BlockErrors out;
     auto k_of = [&](int a, int b) { return (j + b) * stride() + i + a; };
     auto uv_at = [&](int a, int b, int ch) {
         const LensGridVertex& v = f.vertices[k_of(a, b)];
@@ -364,51 +379,66 @@ float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, flo
     // Vertices more than a quarter of the atlas apart in u: no interpolation at all.
     const BlockNodes nodes = block_nodes(span);
     for (const auto& n : nodes.corner)
-        if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
-    if (quadratic_)
+        if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return out;
+    if (quadratic)
         for (const auto& n : nodes.mid)
-            if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
+            if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) quadratic = false;
     float c[4][2], dev[5][2];
-    block_controls<float>(uv_at, span, quadratic_, 1, u_ref, c, dev);
+    const float no_bend[5][2] = {};
+    block_controls<float>(uv_at, span, quadratic, 1, u_ref, c, dev);
     const float x0 = vertex_pos_[2 * k_of(0, 0)], y0 = vertex_pos_[2 * k_of(0, 0) + 1];
     const float sx = 1.0f / (vertex_pos_[2 * k_of(span, span)] - x0), sy = 1.0f / (vertex_pos_[2 * k_of(span, span) + 1] - y0);
-    float worst = 0;
-    auto check = [&](const float (&cc)[4][2], float x, float y, const float* exact) {
-        float m[2];
-        block_value(cc, dev, (x - x0) * sx, (y - y0) * sy, m);
-        const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
+    float worst_lin = 0, worst_quad = 0;
+    auto sq_err = [&](const float* exact, const float* m, float cos_lat) {
         const float du = wrap_half(exact[0] - m[0]) * W * cos_lat, dv = (exact[1] - m[1]) * H;
-        worst = std::max(worst, du * du + dv * dv);
+        return du * du + dv * dv;
+    };
+    auto check = [&](float x, float y, const float* exact) {
+        const float s = (x - x0) * sx, t = (y - y0) * sy;
+        const float cos_lat = grid_cos_lat((0.5f - exact[1]) * float(kPi));
+        float m[2];
+        block_value(c, no_bend, s, t, m);
+        worst_lin = std::max(worst_lin, sq_err(exact, m, cos_lat));
+        if (quadratic) {
+            block_value(c, dev, s, t, m);
+            worst_quad = std::max(worst_quad, sq_err(exact, m, cos_lat));
+        }
     };
     for (int b = 0; b <= span; ++b)
         for (int a = 0; a <= span; ++a) {
             const int k = k_of(a, b);
-            check(c, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
+            check(vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
             if (a < span) {  // the horizontal edge to the right of this vertex
                 const int m = (j + b) * cols_ + i + a;
-                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
+                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
             }
             if (b < span) {  // the vertical edge below it
-                check(c, vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
+                check(vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
                       &vmid_uv_[2 * k]);
             }
             if (a < span && b < span) {
                 const int cc = (j + b) * cols_ + i + a;
-                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
+                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
                       0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]), &centre_uv_[2 * cc]);
             }
         }
-    if (quadratic_ && chromatic_)
+    out.linear = std::sqrt(worst_lin);
+    if (!quadratic || std::sqrt(worst_quad) > bound) return out;
+    if (chromatic_)
         for (int ch : {0, 2}) {
             float cc[4][2], unused[5][2];
             block_controls<float>(uv_at, span, false, ch, u_ref, cc, unused);
             for (int b = 0; b <= span; ++b)
                 for (int a = 0; a <= span; ++a) {
                     const int k = k_of(a, b);
-                    check(cc, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], uv_at(a, b, ch));
+                    const float* exact = uv_at(a, b, ch);
+                    float m[2];
+                    block_value(cc, dev, (vertex_pos_[2 * k] - x0) * sx, (vertex_pos_[2 * k + 1] - y0) * sy, m);
+                    worst_quad = std::max(worst_quad, sq_err(exact, m, grid_cos_lat((0.5f - exact[1]) * float(kPi))));
                 }
         }
-    return std::sqrt(worst);
+    out.quadratic = std::sqrt(worst_quad);
+    return out;
 }
 
 Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
@@ -432,7 +462,8 @@ Vec2 lens_grid_interpolate(const LensGrid& grid, const LensGridFrame& frame, std
         return ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
     };
     double c[4][2], dev[5][2], out[2];
-    block_controls<double>(uv_at, span, grid.quadratic_blocks(), channel, double(frame.vertices[k00].uv_g[0]), c, dev);
+    block_controls<double>(uv_at, span, lens_grid_cell_quadratic(cell), channel, double(frame.vertices[k00].uv_g[0]), c,
+                           dev);
     block_value(c, dev, s, t, out);
     return {out[0], out[1]};
 }

@@ -63,7 +63,7 @@ UvBox cell_uv_box(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell)
             const Vec2 p = channel(k, ch);
             add(p.x(), p.y());
         }
-    if (n > 1 && g.quadratic_blocks()) {
+    if (lens_grid_cell_quadratic(cell)) {
         const std::uint32_t h = n / 2;
         // Each edge's midpoint vertex and its two ends: top, right, bottom, left, diagonal.
         const std::uint32_t edges[5][3] = {{k00 + h, corners[0], corners[1]},
@@ -607,6 +607,15 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
         job.covered = {std::size_t(std::partition(begin, mid, has(kCovered)) - begin),
                        std::size_t(std::partition(mid, end, has(kCovered)) - mid)};
     }
+    // Within each group the quadratic blocks first: only they pay for the bend per pixel.
+    const std::size_t ends[5] = {job.covered.first, job.outline_cells, job.outline_cells + job.covered.second,
+                                 interp_seen, f.interpolated.size()};
+    job.quadratic = {};
+    for (int g = 0; g < 5; ++g) {
+        const auto first = f.interpolated.begin() + std::ptrdiff_t(g == 0 ? 0 : ends[g - 1]);
+        job.quadratic[std::size_t(g)] = std::size_t(
+            std::partition(first, f.interpolated.begin() + std::ptrdiff_t(ends[g]), lens_grid_cell_quadratic) - first);
+    }
 }
 
 // Direct mode's grid for one eye this frame: the fixed vertices and camera buffer into the
@@ -623,6 +632,7 @@ void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     job.seen = {0, 0};
     job.outline_cells = 0;
     job.covered = {0, 0};  // (its inside cells have no unseen grid to skip)
+    job.quadratic = {};
     if (eyes_[e].newest_slot < 0) {
         f.exact.assign(1, 0x80000000u);  // lens_grid.vert.glsl's kWholeViewport
         return;
@@ -657,7 +667,6 @@ void PanoramaRenderer::render(const ViewParams& v) {
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     ProgramVariant variant{direct, hmd_.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
-    variant.quadratic = cfg_.lens_grid_quadratic;  // (panoramic interpolated cells only)
     const gl::Program& exact_prog = program(stereo_program_key(variant));
     // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
     const bool interpolate = cfg_.stereo_path == StereoPath::LensGrid && !direct;
@@ -670,26 +679,48 @@ void PanoramaRenderer::render(const ViewParams& v) {
     // The same two for cells whose lookups all read fully covered atlas.
     const gl::Program* interp_covered_prog = nullptr;
     const gl::Program* interp_plain_covered_prog = nullptr;
+    // The same five for the lens grid's quadratic blocks (prepare_eye_grid puts them first
+    // in each group), in the order of the groups: covered with the outline, with the
+    // outline, covered, plain, unseen.
+    std::array<const gl::Program*, 5> quadratic_progs{};
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
-        interp_prog = &program(stereo_program_key(variant));
-        ProgramVariant plain = variant;
-        plain.footprint = false;
-        interp_plain_prog = &program(stereo_program_key(plain));
-        if (cfg_.skip_covered_blend) {
-            ProgramVariant covered = variant;
-            covered.covered = true;
-            interp_covered_prog = &program(stereo_program_key(covered));
-            covered.footprint = false;
-            interp_plain_covered_prog = &program(stereo_program_key(covered));
+        for (bool quadratic : {false, true}) {
+            if (quadratic && !cfg_.lens_grid_quadratic) break;
+            ProgramVariant cells = variant;
+            cells.quadratic = quadratic;
+            const gl::Program* with_outline = &program(stereo_program_key(cells));
+            ProgramVariant plain = cells;
+            plain.footprint = false;
+            const gl::Program* without = &program(stereo_program_key(plain));
+            const gl::Program *covered_with = nullptr, *covered_without = nullptr, *unseen = nullptr;
+            if (cfg_.skip_covered_blend) {
+                ProgramVariant covered = cells;
+                covered.covered = true;
+                covered_with = &program(stereo_program_key(covered));
+                covered.footprint = false;
+                covered_without = &program(stereo_program_key(covered));
+            }
+            if (cfg_.skip_unseen_cells) {
+                ProgramVariant u = cells;
+                u.unseen = true;
+                unseen = &program(stereo_program_key(u));
+            }
+            if (quadratic) {
+                quadratic_progs = {covered_with, with_outline, covered_without, without, unseen};
+            } else {
+                interp_prog = with_outline;
+                interp_plain_prog = without;
+                interp_covered_prog = covered_with;
+                interp_plain_covered_prog = covered_without;
+                interp_unseen_prog = unseen;
+            }
         }
         variant.lookup = ProgramVariant::Lookup::Directions;
         direction_prog = &program(stereo_program_key(variant));
         if (cfg_.skip_unseen_cells) {
             variant.unseen = true;
             direction_unseen_prog = &program(stereo_program_key(variant));
-            variant.lookup = ProgramVariant::Lookup::Coordinates;
-            interp_unseen_prog = &program(stereo_program_key(variant));
         }
     } else if (direct_grid) {
         // Inside cells (with and without the outline), outside cells (the unseen grid alone)
@@ -722,7 +753,8 @@ void PanoramaRenderer::render(const ViewParams& v) {
         const gl::Program* prog = nullptr;
         int first = 0, count = 0;
     };
-    std::array<std::array<Batch, 8>, 2> batches{};
+    constexpr int kBatchesPerEye = 13;
+    std::array<std::array<Batch, kBatchesPerEye>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     stats_.grid_cells_interpolated = stats_.grid_cells_direction = stats_.grid_cells_exact = 0;
@@ -781,16 +813,21 @@ void PanoramaRenderer::render(const ViewParams& v) {
             std::size_t first, count;
             const gl::Program* prog;
         };
-        const Part parts[8] = {
-            {&f.interpolated, 0, covered_outline, interp_covered_prog},
-            {&f.interpolated, covered_outline, interp_outline - covered_outline, interp_prog},
-            {&f.interpolated, interp_outline, covered_plain, interp_plain_covered_prog},
-            {&f.interpolated, interp_outline + covered_plain, interp_seen - interp_outline - covered_plain, interp_plain_prog},
-            {&f.interpolated, interp_seen, f.interpolated.size() - interp_seen, interp_unseen_prog},
-            {&f.direction, 0, dir_seen, direction_prog},
-            {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog},
-            {&f.exact, 0, f.exact.size(), &exact_prog}};
-        for (int i = 0; i < 8; ++i) {
+        // The interpolated cells' five groups, each its quadratic blocks first.
+        const std::size_t group_end[5] = {covered_outline, interp_outline, interp_outline + covered_plain, interp_seen,
+                                          f.interpolated.size()};
+        const gl::Program* const linear_progs[5] = {interp_covered_prog, interp_prog, interp_plain_covered_prog,
+                                                    interp_plain_prog, interp_unseen_prog};
+        std::array<Part, kBatchesPerEye> parts;
+        for (int g = 0; g < 5; ++g) {
+            const std::size_t begin = g == 0 ? 0 : group_end[g - 1], q = eye_jobs_[e].quadratic[g];
+            parts[2 * g] = {&f.interpolated, begin, q, quadratic_progs[g]};
+            parts[2 * g + 1] = {&f.interpolated, begin + q, group_end[g] - begin - q, linear_progs[g]};
+        }
+        parts[10] = {&f.direction, 0, dir_seen, direction_prog};
+        parts[11] = {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog};
+        parts[12] = {&f.exact, 0, f.exact.size(), &exact_prog};
+        for (int i = 0; i < kBatchesPerEye; ++i) {
             batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
             if (parts[i].count > 0)  // (an empty list's data() may be null, which memcpy must not get)
                 std::memcpy(cells + n_cells, parts[i].list->data() + parts[i].first, parts[i].count * sizeof(std::uint32_t));

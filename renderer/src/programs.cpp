@@ -1,7 +1,5 @@
 #include "panoview/renderer/programs.hpp"
 
-#include <algorithm>
-
 #include "panoview/core/error.hpp"
 
 namespace panoview::renderer {
@@ -45,18 +43,22 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
         const bool footprint = overlays & 1, age = overlays & 2;
         for (L lookup : {L::PerPixel, L::Coordinates, L::Directions}) {
             if (lookup != L::PerPixel && !set.interpolation) continue;
-            ProgramVariant v{false, chromatic, footprint, age, lookup};
-            v.quadratic = lookup == L::Coordinates && set.quadratic_blocks;
-            out.push_back(v);
-            if (lookup != L::PerPixel && set.unseen_cells) {
-                ProgramVariant unseen = v;
-                unseen.unseen = true;
-                out.push_back(unseen);
-            }
-            if (lookup == L::Coordinates && set.covered_cells) {
-                ProgramVariant covered = v;
-                covered.covered = true;
-                out.push_back(covered);
+            // Interpolated cells: linear, and with quadratic blocks those too.
+            for (bool quadratic : {false, true}) {
+                if (quadratic && (lookup != L::Coordinates || !set.quadratic_blocks)) continue;
+                ProgramVariant v{false, chromatic, footprint, age, lookup};
+                v.quadratic = quadratic;
+                out.push_back(v);
+                if (lookup != L::PerPixel && set.unseen_cells) {
+                    ProgramVariant unseen = v;
+                    unseen.unseen = true;
+                    out.push_back(unseen);
+                }
+                if (lookup == L::Coordinates && set.covered_cells) {
+                    ProgramVariant covered = v;
+                    covered.covered = true;
+                    out.push_back(covered);
+                }
             }
         }
         // Direct mode has no age tint or direction cells; its grid's cells inside the newest
@@ -76,15 +78,8 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
 
 std::vector<std::string> all_program_keys() {
     std::vector<std::string> keys{splice_program_key(), "hud"};
-    for (bool quadratic : {true, false}) {
-        VariantSet set;
-        set.quadratic_blocks = quadratic;
-        for (bool chromatic : {false, true})
-            for (const ProgramVariant& v : stereo_variants(chromatic, set)) {
-                const std::string k = stereo_program_key(v);
-                if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
-            }
-    }
+    for (bool chromatic : {false, true})
+        for (const ProgramVariant& v : stereo_variants(chromatic)) keys.push_back(stereo_program_key(v));
     return keys;
 }
 

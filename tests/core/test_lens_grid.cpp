@@ -291,10 +291,11 @@ TEST(LensGrid, BlocksBendThroughTheirMidpointsAndCellsStayLinear) {
     LensGridFrame fq, fl;
     quad.update(R, kOrigin, kRadius, kAtlas, kBound, true, fq);
     lin.update(R, kOrigin, kRadius, kAtlas, kBound, true, fl);
-    // Without quadratic blocks, and in single cells of either grid: the linear interpolation.
+    // Without quadratic blocks, and in single cells and linear blocks of either grid: the
+    // linear interpolation. Only blocks are ever quadratic, and only where linear misses.
     for (const auto& [g, f] : {std::pair{&lin, &fl}, std::pair{&quad, &fq}})
         for (std::uint32_t c : f->interpolated) {
-            if (g == &quad && lens_grid_cell_span(c) > 1) continue;
+            if (lens_grid_cell_quadratic(c)) continue;
             for (double s : {0.0, 0.3, 0.7, 1.0})
                 for (double t : {0.0, 0.45, 1.0})
                     for (int ch = 0; ch < 3; ++ch) {
@@ -305,10 +306,12 @@ TEST(LensGrid, BlocksBendThroughTheirMidpointsAndCellsStayLinear) {
         }
     // A quadratic block passes through every one of its nine nodes' green coordinates (its
     // corners, edge midpoints and centre), and through its corners in every channel.
+    for (std::uint32_t c : fl.interpolated) EXPECT_FALSE(lens_grid_cell_quadratic(c));
     size_t blocks = 0;
     for (std::uint32_t c : fq.interpolated) {
         const int n = lens_grid_cell_span(c);
-        if (n == 1) continue;
+        if (!lens_grid_cell_quadratic(c)) continue;
+        EXPECT_GT(n, 1);
         ++blocks;
         const std::uint32_t k00 = lens_grid_cell_vertex(c);
         for (int b = 0; b <= 2; ++b)

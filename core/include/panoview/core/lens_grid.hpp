@@ -12,10 +12,12 @@
 // Grid vertex (i, j) sits at panel pixel (min(i*cell, w), min(j*cell, h)) of the eye's
 // viewport (x right, y down, continuous coordinates: pixel centres at +0.5); each cell is
 // drawn as the triangles (c00, c10, c11) and (c00, c11, c01). A grid cell interpolates
-// linearly on them; a merged block (2x2 or 4x4 cells) quadratically, through its corners
-// and the grid vertices halfway along its edges and diagonal (lens_grid_interpolate):
-// the error then grows with the cube of the block's size, not its square, so a 96 px
-// block meets the bound over a level view where linear interpolation needs 24 px cells.
+// linearly on them, and so does a merged block (2x2 or 4x4 cells) where that meets the
+// bound; otherwise a block may interpolate quadratically, through its corners and the grid
+// vertices halfway along its edges and diagonal (lens_grid_interpolate): the error then
+// grows with the cube of the block's size, not its square, so a 96 px block meets the
+// bound over a level view of the DK2 where linear interpolation needs 24 px cells.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -51,18 +53,22 @@ struct LensGridFrame {
 };
 
 /// An entry of a cell list: bits 0-27 the top-left vertex index, bits 28-29 the merge
-/// level (the cell spans 2^level grid cells each way; lens_grid.vert.glsl reads the same).
+/// level (the cell spans 2^level grid cells each way; lens_grid.vert.glsl reads the same),
+/// bit 30 set for a block that interpolates quadratically.
 constexpr std::uint32_t kLensGridLevelShift = 28;
+constexpr std::uint32_t kLensGridQuadraticBit = 1u << 30;
 constexpr int kLensGridMaxMergeLevel = 2;
 constexpr std::uint8_t kLensGridNoMerge = 255;
 inline std::uint32_t lens_grid_cell_vertex(std::uint32_t cell) { return cell & ((1u << kLensGridLevelShift) - 1); }
 inline int lens_grid_cell_span(std::uint32_t cell) { return 1 << ((cell >> kLensGridLevelShift) & 3u); }
+inline bool lens_grid_cell_quadratic(std::uint32_t cell) { return (cell & kLensGridQuadraticBit) != 0; }
 
 class LensGrid {
 public:
     /// cell_px >= 4; max_merge_level 0..2 (0: every cell its own size); quadratic_blocks:
-    /// merged blocks interpolate quadratically (false: linearly, as single cells). Bakes
-    /// every sample ray in the eye's frame (pose-independent).
+    /// a block whose linear interpolation misses the bound may interpolate quadratically
+    /// (false: only linear blocks). Bakes every sample ray in the eye's frame
+    /// (pose-independent).
     LensGrid(const HmdProfile& hmd, Eye eye, int cell_px, int max_merge_level = kLensGridMaxMergeLevel,
              bool quadratic_blocks = true);
 
@@ -107,7 +113,11 @@ public:
                          const Mat3& R_world_view, const Vec3& origin, double radius_m);
 
 private:
-    float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H) const;
+    struct BlockErrors {
+        float linear = INFINITY, quadratic = INFINITY;  ///< INFINITY where not worked out
+    };
+    BlockErrors merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic,
+                             float bound) const;
 
     int cols_ = 0, rows_ = 0, cell_ = 0, max_level_ = 0;
     bool quadratic_ = true;
@@ -122,6 +132,7 @@ private:
     mutable std::vector<std::uint8_t> kind_;   ///< per cell: 0 interpolated, 1 direction, 2 exact
     mutable std::vector<float> cell_err_;      ///< per cell (or block head): its estimated error
     mutable std::vector<std::int8_t> level_;   ///< per cell: merge level of the block it heads, -1 covered
+    mutable std::vector<std::uint8_t> bent_;   ///< per cell: the block it heads is quadratic
     mutable Mat3 view_R_ = Mat3::Identity();   ///< the view update_vertices() last computed
     mutable Vec3 view_origin_ = Vec3::Zero();
     mutable double view_radius_ = 0;
@@ -131,8 +142,8 @@ private:
 /// What the stereo pass looks up for one colour channel (0 r, 1 g, 2 b) at (s, t) in
 /// [0, 1]^2 across an interpolated list entry (s right, t down), u unwrapped from the
 /// entry's first corner: the CPU reference of lens_grid.vert.glsl and stereo.frag.glsl.
-/// A grid cell, or any block of a grid without quadratic_blocks, is linear on its two
-/// triangles; a quadratic block is the quadratic through its triangle's corners and
+/// A grid cell or a linear block is linear on its two triangles; a quadratic block
+/// (lens_grid_cell_quadratic) is the quadratic through its triangle's corners and
 /// edge midpoints for green, and for red and blue their own linear interpolation bent by
 /// green's quadratic part (the channels' maps differ by a per-channel lens scale of about
 /// 1.5 %, so their bends barely differ: one bend keeps the shader's inputs few).

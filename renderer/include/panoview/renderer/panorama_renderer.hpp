@@ -259,6 +259,10 @@ private:
         /// Of the outline cells and of the other seen interpolated cells, those (from the
         /// front of each group) whose lookups all read fully covered atlas.
         std::pair<std::size_t, std::size_t> covered{0, 0};
+        /// Of the interpolated cells' five groups so formed (covered with the outline, with
+        /// the outline, covered, plain, unseen), how many at the front of each are
+        /// quadratic blocks (drawn with the variant that bends them).
+        std::array<std::size_t, 5> quadratic{};
     };
     void prepare_eye_grid(int e, EyeGridJob& job);
     /// The same for direct mode: the eye's fixed grid, its cell lists for the outline.

@@ -30,8 +30,8 @@ struct ProgramVariant {
     /// COVERED: interpolated cells whose lookups all read fully covered atlas skip the
     /// unseen grid's blend, which could not show there.
     bool covered = false;
-    /// QUADRATIC_BLOCKS: panoramic interpolated cells' merged blocks interpolate
-    /// quadratically (core/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
+    /// QUADRATIC_BLOCKS: panoramic interpolated cells, drawn for the lens grid's quadratic
+    /// blocks (core/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
     bool quadratic = false;
 };
 
@@ -41,7 +41,7 @@ struct VariantSet {
     bool unseen_cells = true;   ///< cells that skip their lookups (UNSEEN_ONLY)
     bool direct_grid = true;    ///< direct mode's grid (INTERPOLATED_LOOKUP, DIRECT_BORDER)
     bool covered_cells = true;  ///< cells that skip the unseen grid's blend (COVERED)
-    bool quadratic_blocks = true;  ///< merged blocks bend quadratically (QUADRATIC_BLOCKS)
+    bool quadratic_blocks = true;  ///< blocks that bend quadratically (QUADRATIC_BLOCKS) beside linear ones
 };
 
 std::string splice_program_key();
