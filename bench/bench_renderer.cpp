@@ -299,10 +299,13 @@ struct Paired {
 // Two settings side by side in one process, for this project's VMs (whose speed drifts
 // by up to 15 % within an hour, more than most changes are worth): renderers A (the
 // PANOVIEW_* settings) and B (PANOVIEW_B_* over those) draw alternate frames of the same
-// turning view (Paired). Args: pitch, overlays, direct mode (1) or panoramic (0).
+// turning view (Paired). Args: pitch, overlays, direct mode (1) or panoramic (0), and
+// the headset (0 DK2, 1 Valve Index, 2 Meta Quest 3; the last two only panoramic, plain).
 // PANOVIEW_B_OUTLINE_NEAR_BORDER=0 build/bench/panoview_bench --benchmark_filter=BM_PairedAB
 void BM_PairedAB(benchmark::State& st) {
-    Setup a("dk2"), b("dk2", {4096, 2048}, true);
+    static const char* const kHeadsets[3] = {"dk2", "valve_index", "meta_quest3"};
+    const char* hmd = kHeadsets[std::clamp<std::int64_t>(st.range(3), 0, 2)];
+    Setup a(hmd), b(hmd, {4096, 2048}, true);
     for (const auto& f : a.frames) {
         a.r->splice(f);
         b.r->splice(f);
@@ -319,10 +322,12 @@ void BM_PairedAB(benchmark::State& st) {
     p.report(st);
 }
 PANOVIEW_BENCHMARK(BM_PairedAB)
-    ->Args({5, renderer::kOverlayNone, 0})
-    ->Args({5, renderer::kOverlayFootprint, 0})
-    ->Args({5, renderer::kOverlayNone, 1})
-    ->Args({5, renderer::kOverlayFootprint, 1})
+    ->Args({5, renderer::kOverlayNone, 0, 0})
+    ->Args({5, renderer::kOverlayFootprint, 0, 0})
+    ->Args({5, renderer::kOverlayNone, 1, 0})
+    ->Args({5, renderer::kOverlayFootprint, 1, 0})
+    ->Args({5, renderer::kOverlayNone, 0, 1})
+    ->Args({5, renderer::kOverlayNone, 0, 2})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

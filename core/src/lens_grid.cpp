@@ -89,6 +89,15 @@ inline float grid_cos_lat(float x) {
     return 1.0f + z * (-0.5f + z * (4.16666418e-2f + z * (-1.38873163e-3f + z * 2.44331568e-5f)));
 }
 
+// Where a merge needs the quadratic bend, it pays for it in every pixel it did not bend
+// before, and saves six triangles (four entries become one). On llvmpipe, the only GL the
+// grid is drawn on, a small triangle costs its set-up and binning about 0.2-0.5 us and a
+// pixel's bend about 0.5 ns (docs/performance.md): one triangle is worth about 700
+// pixels. So a 48 px block over single cells always bends where it must, a 96 px block
+// only over at least three bent 48 px ones (on panels that magnify the atlas, as the
+// Quest 3's, linear 48 px blocks are common and bending 96 px ones over them was slower).
+constexpr int kBendPixelsPerTriangle = 700;
+
 // What an interpolated list entry looks up at (s, t) across it (lens_grid_interpolate):
 // c the channel's corners (c00, c10, c01, c11), dev green's bend at the midpoints of the
 // block's top, right, bottom and left edges and its diagonal (the midpoint's value less
@@ -151,7 +160,7 @@ inline void block_controls(UvAt uv_at, int span, bool quadratic, int channel, T 
 inline float midpoint_error(const float* a, const float* b, const float* exact, float W, float H) {
     const float mu = a[0] + 0.5f * wrap_half(b[0] - a[0]);
     const float mv = 0.5f * (a[1] + b[1]);
-    const float cos_lat = std::cos((0.5f - exact[1]) * float(kPi));
+    const float cos_lat = grid_cos_lat((0.5f - exact[1]) * float(kPi));
     const float du = wrap_half(exact[0] - mu) * W * cos_lat, dv = (exact[1] - mv) * H;
     return std::sqrt(du * du + dv * dv);
 }
@@ -335,15 +344,21 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
                         for (int a = 0; a <= span && whole; ++a) whole = region[(j + b) * stride() + i + a] == r0;
                     if (!whole || r0 == kLensGridNoMerge) continue;
                 }
-                // Linear where that meets the bound (cheaper per pixel), else quadratic.
-                const BlockErrors err = merged_error(out, i, j, span, W, H, quadratic_, bound);
-                const bool bent = err.linear > bound;
-                if ((bent ? err.quadratic : err.linear) > bound) continue;
+                // Linear where that meets the bound (cheaper per pixel), else quadratic where
+                // the six triangles saved cost more than bending the pixels not yet bent.
+                int bent_before = 0;
+                for (int q = 0; q < 4; ++q) bent_before += bent_[(j + (q / 2) * half) * cols_ + i + (q % 2) * half];
+                const bool may_bend =
+                    quadratic_ && 6 * kBendPixelsPerTriangle >= (4 - bent_before) * (half * cell_) * (half * cell_);
+                float err = merged_error(out, i, j, span, W, H, false);
+                const bool bent = err > bound;
+                if (bent && may_bend) err = merged_error(out, i, j, span, W, H, true);
+                if (err > bound) continue;
                 for (int b = 0; b < span; ++b)
                     for (int a = 0; a < span; ++a) level_[(j + b) * cols_ + i + a] = -1;
                 level_[j * cols_ + i] = std::int8_t(L);
                 bent_[j * cols_ + i] = bent;
-                cell_err_[j * cols_ + i] = bent ? err.quadratic : err.linear;
+                cell_err_[j * cols_ + i] = err;
             }
     }
     for (int j = 0; j < rows_; ++j)
@@ -362,14 +377,11 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
         }
 }
 
-// The interpolation errors of a block of span x span cells drawn as one cell, at every
-// check point inside it: green at the covered cells' vertices, centres and edge
-// midpoints, linear and (with `quadratic`) quadratic in one pass; then, where the
-// quadratic green error is within `bound`, red and blue at the block's vertices (their
-// bend is green's, checked where their exact coordinates are at hand).
-LensGrid::BlockErrors LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H,
-                                             bool quadratic, float bound) const {
-    BlockErrors out;
+// The interpolation error of a block of span x span cells drawn as one cell, linearly
+// or quadratically, at every check point inside it: green at the covered cells'
+// vertices, centres and edge midpoints; for a quadratic block also red and blue at its
+// vertices (their bend is green's, checked where their exact coordinates are at hand).
+float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic) const {
     auto k_of = [&](int a, int b) { return (j + b) * stride() + i + a; };
     auto uv_at = [&](int a, int b, int ch) {
         const LensGridVertex& v = f.vertices[k_of(a, b)];
@@ -379,66 +391,51 @@ LensGrid::BlockErrors LensGrid::merged_error(const LensGridFrame& f, int i, int 
     // Vertices more than a quarter of the atlas apart in u: no interpolation at all.
     const BlockNodes nodes = block_nodes(span);
     for (const auto& n : nodes.corner)
-        if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return out;
+        if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
     if (quadratic)
         for (const auto& n : nodes.mid)
-            if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) quadratic = false;
+            if (std::abs(wrap_half(uv_at(n[0], n[1], 1)[0] - u_ref)) > 0.25f) return INFINITY;
     float c[4][2], dev[5][2];
-    const float no_bend[5][2] = {};
     block_controls<float>(uv_at, span, quadratic, 1, u_ref, c, dev);
     const float x0 = vertex_pos_[2 * k_of(0, 0)], y0 = vertex_pos_[2 * k_of(0, 0) + 1];
     const float sx = 1.0f / (vertex_pos_[2 * k_of(span, span)] - x0), sy = 1.0f / (vertex_pos_[2 * k_of(span, span) + 1] - y0);
-    float worst_lin = 0, worst_quad = 0;
-    auto sq_err = [&](const float* exact, const float* m, float cos_lat) {
-        const float du = wrap_half(exact[0] - m[0]) * W * cos_lat, dv = (exact[1] - m[1]) * H;
-        return du * du + dv * dv;
-    };
-    auto check = [&](float x, float y, const float* exact) {
-        const float s = (x - x0) * sx, t = (y - y0) * sy;
-        const float cos_lat = grid_cos_lat((0.5f - exact[1]) * float(kPi));
+    float worst = 0;
+    auto check = [&](const float (&cc)[4][2], float x, float y, const float* exact) {
         float m[2];
-        block_value(c, no_bend, s, t, m);
-        worst_lin = std::max(worst_lin, sq_err(exact, m, cos_lat));
-        if (quadratic) {
-            block_value(c, dev, s, t, m);
-            worst_quad = std::max(worst_quad, sq_err(exact, m, cos_lat));
-        }
+        block_value(cc, dev, (x - x0) * sx, (y - y0) * sy, m);
+        const float cos_lat = grid_cos_lat((0.5f - exact[1]) * float(kPi));
+        const float du = wrap_half(exact[0] - m[0]) * W * cos_lat, dv = (exact[1] - m[1]) * H;
+        worst = std::max(worst, du * du + dv * dv);
     };
     for (int b = 0; b <= span; ++b)
         for (int a = 0; a <= span; ++a) {
             const int k = k_of(a, b);
-            check(vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
+            check(c, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], f.vertices[k].uv_g);
             if (a < span) {  // the horizontal edge to the right of this vertex
                 const int m = (j + b) * cols_ + i + a;
-                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
+                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]), vertex_pos_[2 * k + 1], &hmid_uv_[2 * m]);
             }
             if (b < span) {  // the vertical edge below it
-                check(vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
+                check(c, vertex_pos_[2 * k], 0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]),
                       &vmid_uv_[2 * k]);
             }
             if (a < span && b < span) {
                 const int cc = (j + b) * cols_ + i + a;
-                check(0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
+                check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
                       0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]), &centre_uv_[2 * cc]);
             }
         }
-    out.linear = std::sqrt(worst_lin);
-    if (!quadratic || std::sqrt(worst_quad) > bound) return out;
-    if (chromatic_)
+    if (quadratic && chromatic_)
         for (int ch : {0, 2}) {
             float cc[4][2], unused[5][2];
             block_controls<float>(uv_at, span, false, ch, u_ref, cc, unused);
             for (int b = 0; b <= span; ++b)
                 for (int a = 0; a <= span; ++a) {
                     const int k = k_of(a, b);
-                    const float* exact = uv_at(a, b, ch);
-                    float m[2];
-                    block_value(cc, dev, (vertex_pos_[2 * k] - x0) * sx, (vertex_pos_[2 * k + 1] - y0) * sy, m);
-                    worst_quad = std::max(worst_quad, sq_err(exact, m, grid_cos_lat((0.5f - exact[1]) * float(kPi))));
+                    check(cc, vertex_pos_[2 * k], vertex_pos_[2 * k + 1], uv_at(a, b, ch));
                 }
         }
-    out.quadratic = std::sqrt(worst_quad);
-    return out;
+    return std::sqrt(worst);
 }
 
 Vec2 LensGrid::exact_uv(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,

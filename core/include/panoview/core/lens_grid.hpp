@@ -17,7 +17,6 @@
 // vertices halfway along its edges and diagonal (lens_grid_interpolate): the error then
 // grows with the cube of the block's size, not its square, so a 96 px block meets the
 // bound over a level view of the DK2 where linear interpolation needs 24 px cells.
-#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -113,11 +112,7 @@ public:
                          const Mat3& R_world_view, const Vec3& origin, double radius_m);
 
 private:
-    struct BlockErrors {
-        float linear = INFINITY, quadratic = INFINITY;  ///< INFINITY where not worked out
-    };
-    BlockErrors merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic,
-                             float bound) const;
+    float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic) const;
 
     int cols_ = 0, rows_ = 0, cell_ = 0, max_level_ = 0;
     bool quadratic_ = true;
