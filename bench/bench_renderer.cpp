@@ -494,6 +494,27 @@ void BM_StereoPassShaderVsOpenCv(benchmark::State& st) {
 }
 PANOVIEW_BENCHMARK(BM_StereoPassShaderVsOpenCv)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(8);
 
+// A DK2 renderer's start: every program it may draw built and drawn once, hidden
+// (RendererConfig::warm_up_programs), so that none compiles in the display loop; arg:
+// with the lens grid's quadratic-block programs (1, the default) or without (0). The
+// shaders' SPIR-V comes from the process's cache (one renderer is built before timing):
+// what is timed is the GL's compile and link, the warm-up draws and the buffers.
+void BM_RendererStartDk2(benchmark::State& st) {
+    context();
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(kAssets + "/demo/left.yaml"),
+                                          io::load_camera_yaml(kAssets + "/demo/right.yaml")};
+    const HmdProfile hmd = io::load_hmd_profile(kAssets + "/hmd/dk2.json");
+    renderer::RendererConfig cfg;
+    cfg.shader_dir = bench::shader_dir();
+    { renderer::PanoramaRenderer warm(cfg, cams, hmd); }
+    cfg.lens_grid_quadratic = st.range(0) != 0;
+    for (auto _ : st) {
+        renderer::PanoramaRenderer r(cfg, cams, hmd);
+        gl::finish();
+    }
+}
+PANOVIEW_BENCHMARK(BM_RendererStartDk2)->Arg(1)->Arg(0)->Iterations(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The CPU side of the stereo pass: both eyes' lens grids for a new pose; arg 2: merged
 // blocks quadratic (1, the default) or linear (0).
 void BM_LensGridUpdateDk2(benchmark::State& st) {

@@ -350,9 +350,9 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
                 for (int q = 0; q < 4; ++q) bent_before += bent_[(j + (q / 2) * half) * cols_ + i + (q % 2) * half];
                 const bool may_bend =
                     quadratic_ && 6 * kBendPixelsPerTriangle >= (4 - bent_before) * (half * cell_) * (half * cell_);
-                float err = merged_error(out, i, j, span, W, H, false);
+                float err = merged_error(out, i, j, span, W, H, false, bound);
                 const bool bent = err > bound;
-                if (bent && may_bend) err = merged_error(out, i, j, span, W, H, true);
+                if (bent && may_bend) err = merged_error(out, i, j, span, W, H, true, bound);
                 if (err > bound) continue;
                 for (int b = 0; b < span; ++b)
                     for (int a = 0; a < span; ++a) level_[(j + b) * cols_ + i + a] = -1;
@@ -378,10 +378,12 @@ void LensGrid::classify(const AtlasSize& atlas, double max_error_texels, bool in
 }
 
 // The interpolation error of a block of span x span cells drawn as one cell, linearly
-// or quadratically, at every check point inside it: green at the covered cells'
+// or quadratically, at every check point inside it (or some error past `bound`, as soon
+// as one is found): green at the covered cells'
 // vertices, centres and edge midpoints; for a quadratic block also red and blue at its
 // vertices (their bend is green's, checked where their exact coordinates are at hand).
-float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic) const {
+float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic,
+                             float bound) const {
     auto k_of = [&](int a, int b) { return (j + b) * stride() + i + a; };
     auto uv_at = [&](int a, int b, int ch) {
         const LensGridVertex& v = f.vertices[k_of(a, b)];
@@ -400,6 +402,7 @@ float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, flo
     const float x0 = vertex_pos_[2 * k_of(0, 0)], y0 = vertex_pos_[2 * k_of(0, 0) + 1];
     const float sx = 1.0f / (vertex_pos_[2 * k_of(span, span)] - x0), sy = 1.0f / (vertex_pos_[2 * k_of(span, span) + 1] - y0);
     float worst = 0;
+    const float give_up = bound * bound;  // past the bound the rest need not be checked
     auto check = [&](const float (&cc)[4][2], float x, float y, const float* exact) {
         float m[2];
         block_value(cc, dev, (x - x0) * sx, (y - y0) * sy, m);
@@ -424,6 +427,7 @@ float LensGrid::merged_error(const LensGridFrame& f, int i, int j, int span, flo
                 check(c, 0.5f * (vertex_pos_[2 * k] + vertex_pos_[2 * k + 2]),
                       0.5f * (vertex_pos_[2 * k + 1] + vertex_pos_[2 * (k + stride()) + 1]), &centre_uv_[2 * cc]);
             }
+            if (worst > give_up) return std::sqrt(worst);
         }
     if (quadratic && chromatic_)
         for (int ch : {0, 2}) {

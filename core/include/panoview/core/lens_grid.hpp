@@ -112,7 +112,8 @@ public:
                          const Mat3& R_world_view, const Vec3& origin, double radius_m);
 
 private:
-    float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic) const;
+    float merged_error(const LensGridFrame& f, int i, int j, int span, float W, float H, bool quadratic,
+                       float bound) const;
 
     int cols_ = 0, rows_ = 0, cell_ = 0, max_level_ = 0;
     bool quadratic_ = true;
