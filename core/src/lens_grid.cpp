@@ -469,4 +469,38 @@ Vec2 lens_grid_interpolate(const LensGrid& grid, const LensGridFrame& frame, std
     return {out[0], out[1]};
 }
 
+LensGridBox lens_grid_cell_box(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell) {
+    const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
+    const std::uint32_t stride = std::uint32_t(grid.stride());
+    if (std::size_t(k00) + std::size_t(n) * (stride + 1) >= frame.vertices.size())
+        throw Error("lens grid", "cell entry " + std::to_string(cell) + " lies outside the grid");
+    const double u_ref = frame.vertices[k00].uv_g[0];
+    LensGridBox b;
+    auto add = [&](const Vec2& p) {
+        b.u0 = std::min(b.u0, p.x()), b.u1 = std::max(b.u1, p.x()), b.v0 = std::min(b.v0, p.y()), b.v1 = std::max(b.v1, p.y());
+    };
+    auto channel = [&](std::uint32_t k, int ch) {
+        const LensGridVertex& v = frame.vertices[k];
+        const float* uv = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
+        return Vec2(u_ref + wrap_half(double(uv[0]) - u_ref), uv[1]);
+    };
+    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * stride, k00 + n * (stride + 1)};
+    for (std::uint32_t k : corners)
+        for (int ch = 0; ch < 3; ++ch) add(channel(k, ch));
+    if (lens_grid_cell_quadratic(cell)) {
+        const std::uint32_t h = n / 2;
+        // Each edge's midpoint vertex and its ends: top, right, bottom, left, diagonal.
+        const std::uint32_t edges[5][3] = {{k00 + h, corners[0], corners[1]},
+                                           {k00 + n + h * stride, corners[1], corners[3]},
+                                           {k00 + n * stride + h, corners[2], corners[3]},
+                                           {k00 + h * stride, corners[0], corners[2]},
+                                           {k00 + h * (stride + 1), corners[0], corners[3]}};
+        for (const auto& e : edges) {
+            const Vec2 bend = channel(e[0], 1) - 0.5 * (channel(e[1], 1) + channel(e[2], 1));
+            for (int ch = 0; ch < 3; ++ch) add(0.5 * (channel(e[1], ch) + channel(e[2], ch)) + 2.0 * bend);
+        }
+    }
+    return b;
+}
+
 }  // namespace panoview

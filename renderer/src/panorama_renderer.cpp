@@ -35,58 +35,12 @@ constexpr std::int64_t kSlotWaitNs = 200'000'000;
 constexpr double kDirectGridMaxErrorPx = 0.25;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
-double wrap_half(double d) { return d - std::round(d); }
-
-// The box of a lens-grid cell's lookups (all channels, u unwrapped from the first
-// corner): its corners' coordinates and, for a quadratic block, each triangle's Bezier
-// control points, whose hull holds the whole patch (lens_grid_interpolate: red and blue
-// bend by green's midpoints). Its lookups stay within a fraction of a texel of it.
-struct UvBox {
-    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
-};
-UvBox cell_uv_box(const LensGridFrame& f, const LensGrid& g, std::uint32_t cell) {
-    const std::uint32_t k00 = lens_grid_cell_vertex(cell), n = std::uint32_t(lens_grid_cell_span(cell));
-    const std::uint32_t stride = std::uint32_t(g.stride());
-    const float u_ref = f.vertices[k00].uv_g[0];
-    UvBox b;
-    auto add = [&](double u, double v) {
-        b.u0 = std::min(b.u0, u), b.u1 = std::max(b.u1, u), b.v0 = std::min(b.v0, v), b.v1 = std::max(b.v1, v);
-    };
-    auto unwrapped = [&](const float* uv) { return Vec2(u_ref + wrap_half(double(uv[0]) - u_ref), uv[1]); };
-    auto channel = [&](std::uint32_t k, int ch) {
-        const LensGridVertex& v = f.vertices[k];
-        return unwrapped(ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b);
-    };
-    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * stride, k00 + n * (stride + 1)};
-    for (std::uint32_t k : corners)
-        for (int ch = 0; ch < 3; ++ch) {
-            const Vec2 p = channel(k, ch);
-            add(p.x(), p.y());
-        }
-    if (lens_grid_cell_quadratic(cell)) {
-        const std::uint32_t h = n / 2;
-        // Each edge's midpoint vertex and its two ends: top, right, bottom, left, diagonal.
-        const std::uint32_t edges[5][3] = {{k00 + h, corners[0], corners[1]},
-                                           {k00 + n + h * stride, corners[1], corners[3]},
-                                           {k00 + n * stride + h, corners[2], corners[3]},
-                                           {k00 + h * stride, corners[0], corners[2]},
-                                           {k00 + h * (stride + 1), corners[0], corners[3]}};
-        for (const auto& e : edges) {
-            const Vec2 bend = channel(e[0], 1) - 0.5 * (channel(e[1], 1) + channel(e[2], 1));
-            for (int ch = 0; ch < 3; ++ch) {
-                const Vec2 p = 0.5 * (channel(e[1], ch) + channel(e[2], ch)) + 2.0 * bend;
-                add(p.x(), p.y());
-            }
-        }
-    }
-    return b;
-}
 
 // Whether a lens-grid cell may see atlas content: its box against the coverage map, which
 // looks one coarse cell further. A direction cell near a pole, or whose corners spread far
 // in u, may wrap around the pole: it is tested against the whole cap beyond its nearest
 // corner.
-bool cell_may_see_content(UvBox b, bool direction, const AtlasCoverage& coverage) {
+bool cell_may_see_content(LensGridBox b, bool direction, const AtlasCoverage& coverage) {
     if (direction && (b.u1 - b.u0 > 0.25 || b.v0 < 0.1 || b.v1 > 0.9)) {
         b.u0 = 0, b.u1 = 1;
         if (b.v0 < 0.5) b.v0 = 0;
@@ -561,7 +515,7 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     flags.resize(f.vertices.size());
     if (test_unseen || test_covered)
         for (std::uint32_t c : f.interpolated) {
-            const UvBox b = cell_uv_box(f, grids_[e], c);
+            const LensGridBox b = lens_grid_cell_box(grids_[e], f, c);
             flags[lens_grid_cell_vertex(c)] =
                 std::uint8_t((!test_unseen || cell_may_see_content(b, false, s.coverage) ? kMaySee : 0) |
                              (test_covered && s.full.all(b.u0, b.u1, b.v0, b.v1) ? kCovered : 0));
@@ -578,7 +532,7 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
     const std::size_t dir_seen =
         test_unseen ? std::size_t(std::partition(f.direction.begin(), f.direction.end(),
                                                  [&](std::uint32_t c) {
-                                                     return cell_may_see_content(cell_uv_box(f, grids_[e], c), true,
+                                                     return cell_may_see_content(lens_grid_cell_box(grids_[e], f, c), true,
                                                                                  s.coverage);
                                                  }) -
                                   f.direction.begin())

@@ -363,3 +363,31 @@ TEST(LensGrid, QuadraticBlocksCoverMoreOfTheViewWithinTheSameBound) {
                     quad.cell_count(), in_blocks(fl.interpolated, 4), worst);
     }
 }
+
+TEST(LensGrid, EveryLookupOfAnEntryLiesInItsBox) {
+    // The renderer tests a cell's box against the coverage maps to skip lookups that read
+    // nothing or to skip the unseen grid's blend: a lookup outside it would be wrong.
+    const HmdProfile h = dk2();
+    const LensGrid g(h, Eye::Left, 24);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u01(0, 1);
+    size_t quadratic = 0;
+    for (const YprDeg v : {YprDeg{0, -5, 0}, YprDeg{30, 35, 10}, YprDeg{179, 0, 0}, YprDeg{-60, -45, 0}}) {
+        LensGridFrame f;
+        g.update(rotation_from_ypr(v), kOrigin, kRadius, kAtlas, kBound, true, f);
+        for (std::uint32_t c : f.interpolated) {
+            quadratic += lens_grid_cell_quadratic(c);
+            const LensGridBox b = lens_grid_cell_box(g, f, c);
+            for (int n = 0; n < 40; ++n) {
+                const double s = n < 4 ? double(n & 1) : u01(rng), t = n < 4 ? double(n >> 1) : u01(rng);
+                for (int ch = 0; ch < 3; ++ch) {
+                    const Vec2 p = lens_grid_interpolate(g, f, c, s, t, ch);
+                    ASSERT_TRUE(p.x() >= b.u0 - 1e-9 && p.x() <= b.u1 + 1e-9 && p.y() >= b.v0 - 1e-9 && p.y() <= b.v1 + 1e-9)
+                        << "entry " << c << " at (" << s << ", " << t << ") channel " << ch;
+                }
+            }
+        }
+    }
+    EXPECT_GT(quadratic, 0u);
+    EXPECT_THROW(lens_grid_cell_box(g, LensGridFrame{}, 0), panoview::Error);
+}

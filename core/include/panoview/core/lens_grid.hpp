@@ -146,4 +146,13 @@ private:
 Vec2 lens_grid_interpolate(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell, double s, double t,
                            int channel);
 
+/// Normalised atlas coordinates, u unwrapped as lens_grid_interpolate's.
+struct LensGridBox {
+    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+};
+/// A box holding every lookup of an interpolated list entry in every channel (what the
+/// renderer tests against the coverage maps): its corners' coordinates and, for a
+/// quadratic block, each triangle's Bezier control points, whose hull holds the patch.
+LensGridBox lens_grid_cell_box(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell);
+
 }  // namespace panoview
