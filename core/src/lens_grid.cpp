@@ -484,22 +484,17 @@ LensGridBox lens_grid_cell_box(const LensGrid& grid, const LensGridFrame& frame,
         const float* uv = ch == 0 ? v.uv_r : ch == 1 ? v.uv_g : v.uv_b;
         return Vec2(u_ref + wrap_half(double(uv[0]) - u_ref), uv[1]);
     };
-    const std::uint32_t corners[4] = {k00, k00 + n, k00 + n * stride, k00 + n * (stride + 1)};
-    for (std::uint32_t k : corners)
-        for (int ch = 0; ch < 3; ++ch) add(channel(k, ch));
-    if (lens_grid_cell_quadratic(cell)) {
-        const std::uint32_t h = n / 2;
-        // Each edge's midpoint vertex and its ends: top, right, bottom, left, diagonal.
-        const std::uint32_t edges[5][3] = {{k00 + h, corners[0], corners[1]},
-                                           {k00 + n + h * stride, corners[1], corners[3]},
-                                           {k00 + n * stride + h, corners[2], corners[3]},
-                                           {k00 + h * stride, corners[0], corners[2]},
-                                           {k00 + h * (stride + 1), corners[0], corners[3]}};
-        for (const auto& e : edges) {
-            const Vec2 bend = channel(e[0], 1) - 0.5 * (channel(e[1], 1) + channel(e[2], 1));
-            for (int ch = 0; ch < 3; ++ch) add(0.5 * (channel(e[1], ch) + channel(e[2], ch)) + 2.0 * bend);
+    const BlockNodes nodes = block_nodes(int(n));
+    auto vertex = [&](const int (&ab)[2]) { return k00 + std::uint32_t(ab[0]) + std::uint32_t(ab[1]) * stride; };
+    for (const auto& c : nodes.corner)
+        for (int ch = 0; ch < 3; ++ch) add(channel(vertex(c), ch));
+    if (lens_grid_cell_quadratic(cell))
+        for (int e = 0; e < 5; ++e) {
+            const std::uint32_t m = vertex(nodes.mid[e]), p = vertex(nodes.corner[nodes.ends[e][0]]),
+                                q = vertex(nodes.corner[nodes.ends[e][1]]);
+            const Vec2 bend = channel(m, 1) - 0.5 * (channel(p, 1) + channel(q, 1));
+            for (int ch = 0; ch < 3; ++ch) add(0.5 * (channel(p, ch) + channel(q, ch)) + 2.0 * bend);
         }
-    }
     return b;
 }
 

@@ -625,49 +625,36 @@ void PanoramaRenderer::render(const ViewParams& v) {
     // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
     const bool interpolate = cfg_.stereo_path == StereoPath::LensGrid && !direct;
     const bool direct_grid = direct && cfg_.direct_lens_grid;
-    const gl::Program* interp_prog = nullptr;
+    // Interpolated cells by group, in prepare_eye_grid's order: covered with the outline,
+    // with the outline, covered without it, plain (seen cells that cannot hold the
+    // outline), unseen; each for linear cells and blocks [0] and quadratic blocks [1]
+    // (drawn first in each group).
+    enum Group { kCoveredOutline, kOutline, kCoveredPlain, kPlain, kUnseen };
+    std::array<std::array<const gl::Program*, 5>, 2> interp_progs{};
     const gl::Program* direction_prog = nullptr;
-    const gl::Program* interp_unseen_prog = nullptr;
     const gl::Program* direction_unseen_prog = nullptr;
-    const gl::Program* interp_plain_prog = nullptr;  // seen cells that cannot hold the outline
-    // The same two for cells whose lookups all read fully covered atlas.
-    const gl::Program* interp_covered_prog = nullptr;
-    const gl::Program* interp_plain_covered_prog = nullptr;
-    // The same five for the lens grid's quadratic blocks (prepare_eye_grid puts them first
-    // in each group), in the order of the groups: covered with the outline, with the
-    // outline, covered, plain, unseen.
-    std::array<const gl::Program*, 5> quadratic_progs{};
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
         for (bool quadratic : {false, true}) {
             if (quadratic && !cfg_.lens_grid_quadratic) break;
+            auto& progs = interp_progs[quadratic ? 1 : 0];
             ProgramVariant cells = variant;
             cells.quadratic = quadratic;
-            const gl::Program* with_outline = &program(stereo_program_key(cells));
+            progs[kOutline] = &program(stereo_program_key(cells));
             ProgramVariant plain = cells;
             plain.footprint = false;
-            const gl::Program* without = &program(stereo_program_key(plain));
-            const gl::Program *covered_with = nullptr, *covered_without = nullptr, *unseen = nullptr;
+            progs[kPlain] = &program(stereo_program_key(plain));
             if (cfg_.skip_covered_blend) {
                 ProgramVariant covered = cells;
                 covered.covered = true;
-                covered_with = &program(stereo_program_key(covered));
+                progs[kCoveredOutline] = &program(stereo_program_key(covered));
                 covered.footprint = false;
-                covered_without = &program(stereo_program_key(covered));
+                progs[kCoveredPlain] = &program(stereo_program_key(covered));
             }
             if (cfg_.skip_unseen_cells) {
-                ProgramVariant u = cells;
-                u.unseen = true;
-                unseen = &program(stereo_program_key(u));
-            }
-            if (quadratic) {
-                quadratic_progs = {covered_with, with_outline, covered_without, without, unseen};
-            } else {
-                interp_prog = with_outline;
-                interp_plain_prog = without;
-                interp_covered_prog = covered_with;
-                interp_plain_covered_prog = covered_without;
-                interp_unseen_prog = unseen;
+                ProgramVariant unseen = cells;
+                unseen.unseen = true;
+                progs[kUnseen] = &program(stereo_program_key(unseen));
             }
         }
         variant.lookup = ProgramVariant::Lookup::Directions;
@@ -682,14 +669,14 @@ void PanoramaRenderer::render(const ViewParams& v) {
         // direction cells (prepare_direct_eye_grid).
         ProgramVariant cells = variant;
         cells.lookup = ProgramVariant::Lookup::Coordinates;
-        interp_prog = &program(stereo_program_key(cells));
+        interp_progs[0][kOutline] = &program(stereo_program_key(cells));
         cells.border = true;
         direction_prog = &program(stereo_program_key(cells));
         cells.border = false;
         cells.footprint = false;
-        interp_plain_prog = &program(stereo_program_key(cells));
+        interp_progs[0][kPlain] = &program(stereo_program_key(cells));
         cells.unseen = true;
-        interp_unseen_prog = &program(stereo_program_key(cells));
+        interp_progs[0][kUnseen] = &program(stereo_program_key(cells));
     }
     const Mat3 R_world_hmd = rotation_from_ypr(v.hmd);
 
@@ -770,13 +757,11 @@ void PanoramaRenderer::render(const ViewParams& v) {
         // The interpolated cells' five groups, each its quadratic blocks first.
         const std::size_t group_end[5] = {covered_outline, interp_outline, interp_outline + covered_plain, interp_seen,
                                           f.interpolated.size()};
-        const gl::Program* const linear_progs[5] = {interp_covered_prog, interp_prog, interp_plain_covered_prog,
-                                                    interp_plain_prog, interp_unseen_prog};
         std::array<Part, kBatchesPerEye> parts;
         for (int g = 0; g < 5; ++g) {
             const std::size_t begin = g == 0 ? 0 : group_end[g - 1], q = eye_jobs_[e].quadratic[g];
-            parts[2 * g] = {&f.interpolated, begin, q, quadratic_progs[g]};
-            parts[2 * g + 1] = {&f.interpolated, begin + q, group_end[g] - begin - q, linear_progs[g]};
+            parts[2 * g] = {&f.interpolated, begin, q, interp_progs[1][g]};
+            parts[2 * g + 1] = {&f.interpolated, begin + q, group_end[g] - begin - q, interp_progs[0][g]};
         }
         parts[10] = {&f.direction, 0, dir_seen, direction_prog};
         parts[11] = {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog};
