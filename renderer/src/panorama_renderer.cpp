@@ -638,24 +638,22 @@ void PanoramaRenderer::render(const ViewParams& v) {
         for (bool quadratic : {false, true}) {
             if (quadratic && !cfg_.lens_grid_quadratic) break;
             auto& progs = interp_progs[quadratic ? 1 : 0];
-            ProgramVariant cells = variant;
-            cells.quadratic = quadratic;
-            progs[kOutline] = &program(stereo_program_key(cells));
-            ProgramVariant plain = cells;
-            plain.footprint = false;
-            progs[kPlain] = &program(stereo_program_key(plain));
+            // This view's variant as one group draws it.
+            auto group = [&](bool outline, bool covered, bool unseen) {
+                ProgramVariant g = variant;
+                g.quadratic = quadratic;
+                g.footprint = variant.footprint && outline;
+                g.covered = covered;
+                g.unseen = unseen;
+                return &program(stereo_program_key(g));
+            };
+            progs[kOutline] = group(true, false, false);
+            progs[kPlain] = group(false, false, false);
             if (cfg_.skip_covered_blend) {
-                ProgramVariant covered = cells;
-                covered.covered = true;
-                progs[kCoveredOutline] = &program(stereo_program_key(covered));
-                covered.footprint = false;
-                progs[kCoveredPlain] = &program(stereo_program_key(covered));
+                progs[kCoveredOutline] = group(true, true, false);
+                progs[kCoveredPlain] = group(false, true, false);
             }
-            if (cfg_.skip_unseen_cells) {
-                ProgramVariant unseen = cells;
-                unseen.unseen = true;
-                progs[kUnseen] = &program(stereo_program_key(unseen));
-            }
+            if (cfg_.skip_unseen_cells) progs[kUnseen] = group(true, false, true);
         }
         variant.lookup = ProgramVariant::Lookup::Directions;
         direction_prog = &program(stereo_program_key(variant));
