@@ -1,6 +1,7 @@
 # Plain types and pure functions; depends on nothing but Eigen (header-only maths).
 add_library(panoview_core STATIC
   src/orientation.cpp
+  src/orientation_predictor.cpp
   src/camera_model.cpp
   src/hmd_profile.cpp
   src/panorama_geometry.cpp

@@ -27,7 +27,7 @@ function(panoview_test name)
 endfunction()
 
 panoview_test(test_core LABEL pure
-  SOURCES core/test_orientation.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
+  SOURCES core/test_orientation.cpp core/test_orientation_predictor.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
           core/test_panorama_geometry.cpp core/test_lens_grid.cpp core/test_direct_lens_grid.cpp
           core/test_atlas_coverage.cpp
   LIBS panoview::io OpenCV::core OpenCV::calib3d)

@@ -49,6 +49,12 @@ Vec2 lon_lat_from_direction(const Vec3& d) {
     return {std::atan2(d.y(), d.x()), std::atan2(d.z(), h)};
 }
 
+double rotation_angle_deg(const YprDeg& a, const YprDeg& b) {
+    const Eigen::Quaterniond d(rotation_from_ypr(a).transpose() * rotation_from_ypr(b));
+    // 2 atan2(|v|, |w|): accurate for small angles, where acos of the trace is not.
+    return rad_to_deg(2.0 * std::atan2(d.vec().norm(), std::abs(d.w())));
+}
+
 double angle_between(const Vec3& a, const Vec3& b) {
     return std::atan2(a.cross(b).norm(), a.dot(b));
 }

@@ -49,6 +49,9 @@ Vec2 lon_lat_from_direction(const Vec3& d);
 /// Angle between two directions in radians (robust near 0 and pi).
 double angle_between(const Vec3& a, const Vec3& b);
 
+/// The angle of the rotation between two orientations, in degrees (robust near 0).
+double rotation_angle_deg(const YprDeg& a, const YprDeg& b);
+
 /// Component-wise linear interpolation (for samples close in time; no wrap handling).
 inline YprDeg lerp(const YprDeg& a, const YprDeg& b, double f) {
     return {a.yaw + f * (b.yaw - a.yaw), a.pitch + f * (b.pitch - a.pitch), a.roll + f * (b.roll - a.roll)};
