@@ -100,10 +100,7 @@ YprDeg sample_at(const std::vector<Sample>& s, TimeNs t) {
     return interpolate_at(s.begin(), s.end(), t, [](const Sample& x) { return x.t; }, [](const Sample& x) { return x.ypr; });
 }
 
-double angle_deg(const YprDeg& a, const YprDeg& b) {
-    const Mat3 d = rotation_from_ypr(a).transpose() * rotation_from_ypr(b);
-    return std::acos(std::clamp((d.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
-}
+double angle_deg(const YprDeg& a, const YprDeg& b) { return rotation_angle_deg(a, b); }
 
 struct FrameEval {
     double t_s;              ///< from the first evaluated display frame
