@@ -285,6 +285,10 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.warm_up = run.warm_up;
     s.op.hmd = o.hmd;
     s.op.atlas_size = o.atlas;
+    // The paper's method, as it measured it: the view rendered at the pose as sampled (its
+    // direct mode shows images at the HMD pose, its panoramic mode's figures leave the
+    // display loop's own lag to the motion-to-photon time).
+    s.op.predict = "off";
     s.op.status = false;
     s.op.record_every = 0;
     s.op.video.clear();

@@ -342,6 +342,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     ccfg.refresh_hz = hmd.refresh_hz;
     ccfg.overlays = renderer::parse_overlays(o.overlays);
     ccfg.splice_budget_ms = o.splice_budget_ms;
+    ccfg.predict_ms = parse_predict(o.predict);
     fs::create_directories(o.render_dir);
     std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
     if (!csv || !eye_csv) throw Error("--render", "cannot write CSV files in " + o.render_dir.string());
@@ -358,7 +359,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
                                         desc.limits.pitch_max, desc.limits.roll_min, desc.limits.roll_max}},
                         {"frame_rate_hz", desc.frame_rate_hz},
                         {"encoder_rate_hz", desc.encoder_rate_hz}};
-        run["operator"] = {{"hmd", hmd.name},   {"mode", o.mode},           {"pose", pose->name()},
+        run["operator"] = {{"hmd", hmd.name},   {"mode", o.mode},           {"pose", pose->name()}, {"predict", o.predict},
                            {"command_hz", o.command_hz}, {"atlas", o.atlas_size}, {"link_delay_ms", o.link.delay_ms},
                            {"link_jitter_ms", o.link.jitter_ms}, {"link_loss", o.link.loss}};
         wo.meta_json = run.dump();
@@ -394,8 +395,12 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     if (window_fits()) r.set_render_target(renderer::RenderTarget::DefaultFramebuffer);
     const TimeNs period = TimeNs(1e9 / hmd.refresh_hz);
     std::uint64_t n = 0, missed = 0;
-    spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms", hmd.refresh_hz,
-                 hmd.name, pose->name(), ccfg.splice_budget_ms < 0 ? 1000.0 / hmd.refresh_hz / 3 : ccfg.splice_budget_ms);
+    spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms, prediction {}",
+                 hmd.refresh_hz, hmd.name, pose->name(),
+                 ccfg.splice_budget_ms < 0 ? 1000.0 / hmd.refresh_hz / 3 : ccfg.splice_budget_ms,
+                 ccfg.predict_ms < 0 ? std::string("auto (the measured sample-to-present time)")
+                                     : ccfg.predict_ms == 0 ? std::string("off")
+                                                            : fmt::format("{:g} ms", ccfg.predict_ms));
     bool status = o.status;
     TimeNs next_status = start, rate_t0 = start;
     std::uint64_t rate_n0 = 0;
@@ -656,6 +661,7 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--overlay", sim->op.overlays, "footprint, age, none (F and A toggle)")->delimiter(',')->capture_default_str();
     sc->add_option("--atlas-size", sim->op.atlas_size, "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     add_stereo_path_option(sc, sim->op.stereo_path);
+    add_predict_option(sc, sim->op.predict);
     sc->add_option("--splice-budget-ms", sim->op.splice_budget_ms,
                    "time box for splices per refresh (default a third of the refresh period)");
     sc->add_option("--fps", sim->robot.fps, "the simulated cameras' frame rate")->capture_default_str();
@@ -750,6 +756,7 @@ void add_link_commands(CLI::App& app) {
         ->capture_default_str();
     oc->add_option("--atlas-size", o->atlas_size, "--render: panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     add_stereo_path_option(oc, o->stereo_path, "--render: ");
+    add_predict_option(oc, o->predict, "--render: ");
     oc->add_option("--splice-budget-ms", o->splice_budget_ms,
                    "--render: time box for splices per refresh (default a third of the refresh period)");
     add_link_options(oc, o->link, "operator -> robot");

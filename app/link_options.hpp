@@ -73,6 +73,7 @@ struct OperatorOptions {
     bool status = true;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV
     double splice_budget_ms = -1;
+    std::string predict = "auto";  ///< parse_predict: auto, off, or milliseconds
     std::vector<std::string> overlays{"footprint"};
     fs::path record;  ///< --render: record the run here (docs/recording.md)
     std::string atlas_size = "4096x2048";

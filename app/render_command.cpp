@@ -121,6 +121,38 @@ void add_render_command(CLI::App& app) {
     c->callback([o] { run_render(*o); });
 }
 
+double parse_predict(const std::string& v) {
+    if (v == "auto") return -1;
+    if (v == "off") return 0;
+    std::size_t used = 0;
+    double ms = -1;
+    try {
+        ms = std::stod(v, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != v.size() || !(ms >= 0 && ms <= 200))
+        throw Error("prediction", "expected auto, off or milliseconds from 0 to 200, got '" + v + "'");
+    return ms;
+}
+
+void add_predict_option(CLI::App* c, std::string& predict, const std::string& prefix) {
+    c->add_option("--predict", predict,
+                  prefix + "render the view for when it is seen: auto (the measured sample-to-present time), off, "
+                           "or milliseconds")
+        ->check(CLI::Validator(
+            [](const std::string& v) {
+                try {
+                    parse_predict(v);
+                    return std::string();
+                } catch (const Error& e) {
+                    return std::string(e.what());
+                }
+            },
+            "auto|off|MS"))
+        ->capture_default_str();
+}
+
 void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& prefix) {
     c->add_option("--stereo-path", path,
                   prefix + "how the stereo pass finds atlas coordinates: auto (the lens grid on a software "

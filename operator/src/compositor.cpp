@@ -25,6 +25,15 @@ Compositor::Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* lin
     if (!(cfg_.splice_budget_ms < 0 || std::isfinite(cfg_.splice_budget_ms)))
         throw Error("compositor", "splice time box must be finite");
     if (cfg_.splice_budget_ms < 0) cfg_.splice_budget_ms = 1000.0 / cfg_.refresh_hz / 3;
+    if (!std::isfinite(cfg_.predict_ms) || cfg_.predict_ms > 1000)
+        throw Error("compositor", "prediction must be a finite time of at most 1000 ms (negative: measured)");
+    predictor_ = OrientationPredictor(cfg_.predictor);
+}
+
+double Compositor::prediction_ms() const {
+    if (cfg_.predict_ms >= 0) return cfg_.predict_ms;
+    const double measured = log_.recent("motion-to-photon");
+    return measured > 0 ? measured : 1000.0 / cfg_.refresh_hz;
 }
 
 void Compositor::push(const StampedFrame& f) {
@@ -134,6 +143,17 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     last_raw_ = raw;
     YprDeg view = raw;
     view.yaw = std::remainder(view.yaw - yaw_offset_, 360.0);
+    // The view is drawn for when it will be seen; the predictor holds the newest sample
+    // whenever its history is broken, so this is always a finite orientation.
+    predictor_.observe(now, raw);
+    const double ahead_ms = prediction_ms();
+    YprDeg rendered_raw = raw;
+    if (ahead_ms > 0) {
+        const YprDeg p = predictor_.predict(now + ms_to_ns(ahead_ms));
+        if (p.is_finite()) rendered_raw = p;
+    }
+    YprDeg shown = rendered_raw;
+    shown.yaw = std::remainder(shown.yaw - yaw_offset_, 360.0);
 
     if (warm_up_pending_ && link_ && link_->warm_ups_done() > warm_ups_seen_) warm_up_pending_ = false;  // handed over
     if (link_ && !warm_up_pending_ && now >= next_command_) {
@@ -157,12 +177,13 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     }
 
     renderer::ViewParams v;
-    v.hmd = view;
+    v.hmd = shown;
     v.mode = cfg_.mode;
     v.overlays = cfg_.overlays;
     v.display_time_ns = now;
     r_.render(v);
-    if (rec_) rec_->hmd_pose(out.index, now, view, cfg_.mode == renderer::ViewMode::Direct);
+    // The view rendered (predicted where prediction is on): a replay shows what was seen.
+    if (rec_) rec_->hmd_pose(out.index, now, shown, cfg_.mode == renderer::ViewMode::Direct);
 
     Inflight inf;
     inf.rec.index = out.index;
@@ -170,6 +191,8 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     inf.rec.pose_ns = now;
     inf.rec.newest_capture_ns = {newest_[0], newest_[1]};
     inf.rec.dt1_ms = log_.recent("dt1");
+    inf.rec.predicted_ms = ahead_ms > 0 ? ahead_ms : 0;
+    inf.rendered_raw = rendered_raw;
     inf.render_mark = r_.mark_gpu();
     inf.eyes = std::move(spliced_now_);
     for (auto& e : inf.eyes) e.rec.display_index = out.index;
@@ -181,7 +204,9 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
 
     out.display_ns = now;
     out.warm_up = warm_up_pending_;
-    out.hmd = view;
+    out.hmd = shown;
+    out.sampled = view;
+    out.predicted_ms = ahead_ms > 0 ? ahead_ms : 0;
     out.mode = cfg_.mode;
     out.newest_capture_ns[0] = newest_[0];
     out.newest_capture_ns[1] = newest_[1];
@@ -209,6 +234,9 @@ void Compositor::resolve() {
         const auto rendered = r_.gpu_time(f.render_mark);
         f.rec.rendered_ns = rendered ? *rendered : -1;
         f.rec.presented_ns = *presented;
+        // Panoramic mode only: direct mode's image is head-locked, wherever the view points.
+        if (const auto truth = f.rec.direct ? std::nullopt : pose_.truth(*presented); truth && truth->is_finite())
+            f.rec.photon_error_deg = rotation_angle_deg(f.rendered_raw, *truth);
         for (auto& e : f.eyes) {
             const auto s = r_.gpu_time(e.spliced_mark);
             e.rec.spliced_ns = s ? *s : -1;

@@ -22,7 +22,7 @@ LatencyLog::LatencyLog(std::ostream* eye_csv, std::ostream* display_csv) : eye_c
                      "display_index,dt2_ms,dt3_ms\n";
     if (display_csv_)
         *display_csv_ << "index,mode,pose_ns,rendered_ns,presented_ns,motion_to_photon_ms,age_left_ms,age_right_ms,"
-                         "dt1_ms,perceived_ms\n";
+                         "dt1_ms,perceived_ms,predicted_ms,photon_error_deg\n";
 }
 
 void LatencyLog::add(const std::string& name, TimeNs from, TimeNs to) {
@@ -54,13 +54,15 @@ void LatencyLog::display(const DisplayLatency& d) {
     add("rendered->presented", d.rendered_ns, d.presented_ns);
     const double p = d.perceived_ms();
     if (p >= 0) series_[d.direct ? "perceived direct" : "perceived panoramic"].add(p);
+    if (d.predicted_ms > 0) series_["prediction"].add(d.predicted_ms);
+    if (d.photon_error_deg >= 0) angles_["view error at photon"].add(d.photon_error_deg);
     for (Eye e : {Eye::Left, Eye::Right})
         if (d.content_age_ms(e) >= 0) series_[std::string("content age ") + eye_name(e)].add(d.content_age_ms(e));
     if (display_csv_)
         *display_csv_ << d.index << ',' << (d.direct ? "direct" : "panoramic") << ',' << d.pose_ns << ','
                       << d.rendered_ns << ',' << d.presented_ns << ',' << d.motion_to_photon_ms() << ','
                       << d.content_age_ms(Eye::Left) << ',' << d.content_age_ms(Eye::Right) << ',' << d.dt1_ms << ','
-                      << p << '\n';
+                      << p << ',' << d.predicted_ms << ',' << d.photon_error_deg << '\n';
 }
 
 void LatencyLog::command(TimeNs sampled_ns, TimeNs applied_ns, TimeNs reached_ns) {
@@ -81,6 +83,11 @@ std::string LatencyLog::format_summary() const {
         out += fmt::format("{:<20} {:>7} {:>9.1f} {:>9.1f} {:>9.1f} {:>9.1f}\n", name, x.count, x.mean, x.p50, x.p95,
                            x.max);
     }
+    for (const auto& [name, s] : angles_) {
+        const auto x = s.summary();
+        out += fmt::format("{:<20} {:>7} {:>9.2f} {:>9.2f} {:>9.2f} {:>9.2f}  (deg)\n", name, x.count, x.mean, x.p50,
+                           x.p95, x.max);
+    }
     for (const auto& [why, n] : lost_) out += fmt::format("{} records lost: {}\n", n, why);
     return out;
 }
@@ -90,6 +97,10 @@ std::string LatencyLog::summary_json() const {
     for (const auto& [name, s] : series_) {
         const auto x = s.summary();
         j["latency_ms"][name] = {{"count", x.count}, {"mean", x.mean}, {"p50", x.p50}, {"p95", x.p95}, {"max", x.max}};
+    }
+    for (const auto& [name, s] : angles_) {
+        const auto x = s.summary();
+        j["angle_deg"][name] = {{"count", x.count}, {"mean", x.mean}, {"p50", x.p50}, {"p95", x.p95}, {"max", x.max}};
     }
     for (const auto& [why, n] : lost_) j["lost"][why] = n;
     return j.dump(2);

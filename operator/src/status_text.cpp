@@ -15,7 +15,8 @@ std::vector<std::string> status_lines(const StatusInputs& in) {
     };
     const bool direct = in.mode == "direct";
     std::vector<std::string> lines{
-        fmt::format("{}{} | {:.1f} Hz of {:.0f}", in.mode, in.warm_up ? " | warm-up" : "", in.rate_hz, in.refresh_hz),
+        fmt::format("{}{} | {:.1f} Hz of {:.0f}{}", in.mode, in.warm_up ? " | warm-up" : "", in.rate_hz, in.refresh_hz,
+                    ms("prediction") == "-" ? std::string() : " | ahead " + ms("prediction") + " ms"),
         // Hershey fonts have no Greek: dt for the paper's delta-t.
         fmt::format("dt1 {} dt2 {} dt3 {} ms | perceived {} ms", ms("dt1"), ms("dt2"), ms("dt3"),
                     ms(direct ? "perceived direct" : "perceived panoramic")),

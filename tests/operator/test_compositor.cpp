@@ -226,6 +226,99 @@ TEST_F(Compositor, SplicesNewestFirstWithinTheTimeBox) {
     EXPECT_THROW(op::Compositor(r, nullptr, still, bad), Error);
 }
 
+// Prediction (docs/latency.md): the view is rendered for the pose the head will have
+// `predict_ms` after its sample, the robot commanded with the pose as sampled; a pose
+// source that breaks never reaches the renderer, predicted or not.
+TEST_F(Compositor, RendersTheViewPredictedForItsPhotonTime) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, HmdProfile::pinhole(64, 48, cams[0].intrinsics.fx / 10, 31.5, 23.5));
+    // A steady 90 deg/s turn (a quarter turn per second: yaw only, so constant velocity).
+    struct Turn : op::PoseSource {
+        std::string name() const override { return "turn"; }
+        YprDeg sample(TimeNs t) override { return {std::remainder(90.0 * double(t) * 1e-9, 360.0), 10, 0}; }
+    } turn;
+    for (const double ahead : {0.0, 25.0}) {
+        op::CompositorConfig cfg;
+        cfg.sample_pose_late = false;
+        cfg.predict_ms = ahead;
+        op::Compositor comp(r, nullptr, turn, cfg);
+        op::DisplayFrame d;
+        const TimeNs t0 = 3'900'000'000;  // the turn passes yaw 180 (the seam) during these frames
+        for (int i = 0; i < 8; ++i) d = comp.frame(t0 + i * 13'333'333);
+        const YprDeg sampled = turn.sample(d.display_ns);
+        EXPECT_NEAR(rotation_angle_deg(d.sampled, sampled), 0, 1e-9);
+        EXPECT_NEAR(rotation_angle_deg(d.hmd, turn.sample(d.display_ns + ms_to_ns(ahead))), 0, 1e-6) << ahead;
+        EXPECT_NEAR(rotation_angle_deg(d.hmd, sampled), 90.0 * ahead * 1e-3, 1e-6);
+        EXPECT_DOUBLE_EQ(d.predicted_ms, ahead);
+    }
+    // Auto: ahead by the measured sample-to-present time, one refresh before any measurement.
+    {
+        op::CompositorConfig cfg;
+        cfg.sample_pose_late = false;
+        cfg.predict_ms = -1;
+        op::Compositor comp(r, nullptr, turn, cfg);
+        const op::DisplayFrame d = comp.frame(1'000'000'000);
+        EXPECT_NEAR(d.predicted_ms, 1000.0 / cfg.refresh_hz, 1e-9);
+    }
+    // Broken samples: held, then predicted again from fresh ones; always finite.
+    struct Flaky : op::PoseSource {
+        int n = 0;
+        std::string name() const override { return "flaky"; }
+        YprDeg sample(TimeNs t) override {
+            if (++n % 3 == 0) return {std::nan(""), 0, 0};
+            return {60.0 * double(t) * 1e-9, 0, 0};
+        }
+    } flaky;
+    op::CompositorConfig cfg;
+    cfg.sample_pose_late = false;
+    cfg.predict_ms = 30;
+    op::Compositor comp(r, nullptr, flaky, cfg);
+    for (int i = 0; i < 12; ++i) {
+        const TimeNs now = 1'000'000'000 + i * 13'333'333;
+        const op::DisplayFrame d = comp.frame(now);
+        EXPECT_TRUE(d.hmd.is_finite()) << i;
+        // A held sample is a frame behind (0.8 deg here): the prediction stays within
+        // about that of where the head will be, never swinging off.
+        if (i > 2) {
+            EXPECT_LT(rotation_angle_deg(d.hmd, {60.0 * double(now + 30 * kMs) * 1e-9, 0, 0}), 1.2) << i;
+        }
+    }
+    op::CompositorConfig bad;
+    bad.predict_ms = std::nan("");
+    EXPECT_THROW(op::Compositor(r, nullptr, turn, bad), Error);
+}
+
+// Where the pose source knows the truth at any time (a scripted motion), the latency log
+// says how far the rendered view was from the head when the picture went out; on a
+// turning head prediction makes that far smaller than the pose as sampled does.
+TEST_F(Compositor, TheViewErrorAtPhotonShowsWhatPredictionLeft) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, HmdProfile::pinhole(64, 48, cams[0].intrinsics.fx / 10, 31.5, 23.5));
+    auto run = [&](double predict_ms) {
+        // The horizontal sweep at 120 deg/s through the middle; the loop paced at 75 Hz.
+        op::ScriptedMotion sweep(op::ScriptedMotion::Kind::Horizontal, 60, 60.0 * 2 * kPi / 120, monotonic_now_ns());
+        op::CompositorConfig cfg;
+        cfg.predict_ms = predict_ms;
+        std::ostringstream csv;
+        op::Compositor comp(r, nullptr, sweep, cfg, nullptr, &csv);
+        for (int i = 0; i < 30; ++i) {
+            comp.frame(monotonic_now_ns());
+            comp.presented();
+            std::this_thread::sleep_for(std::chrono::milliseconds(13));
+        }
+        comp.finish();
+        EXPECT_NE(csv.str().find("predicted_ms,photon_error_deg"), std::string::npos);
+        const auto& a = comp.latency().angles();
+        EXPECT_EQ(a.count("view error at photon"), 1u);
+        return a.count("view error at photon") ? a.at("view error at photon").summary() : Series::Summary{};
+    };
+    const Series::Summary sampled = run(0), predicted = run(-1);
+    EXPECT_GE(sampled.count, 20u);
+    EXPECT_GE(predicted.count, 20u);
+    EXPECT_GT(sampled.mean, 0.0);
+    EXPECT_LT(predicted.mean, 0.5 * sampled.mean) << "sampled " << sampled.mean << " deg, predicted " << predicted.mean;
+}
+
 // Late frames that reach the compositor together are spliced newest first, an older one
 // only where the newer did not write. A replay must splice them in that order too: in
 // the newer frame's feathered edge the atlas composites "over", so the order shows.

@@ -6,7 +6,9 @@
 //   2. sample the HMD pose as late as possible; stream the head command if due (the
 //      operator's pose, with its sample time, through the same safety guard as the
 //      robot's, built from the robot's own description);
-//   3. render; presented() after the picture went out marks the present.
+//   3. render, for the pose predicted at the photon time where prediction is on (the
+//      robot is still commanded with the pose as sampled); presented() after the
+//      picture went out marks the present.
 // Every stage's time goes to the LatencyLog once the GPU got there (GPU timestamps,
 // never a wait in the loop).
 #include <deque>
@@ -14,6 +16,7 @@
 #include <memory>
 #include <optional>
 
+#include "panoview/core/orientation_predictor.hpp"
 #include "panoview/io/recording.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "panoview/operator/latency.hpp"
@@ -37,12 +40,21 @@ struct CompositorConfig {
     /// Sample the pose at frame()'s time plus the splices' duration (as late as possible,
     /// for a live run); false: exactly at frame()'s time (replays in virtual time, tests).
     bool sample_pose_late = true;
+    /// Render the view for when its picture reaches the eyes (docs/latency.md,
+    /// "Prediction"): the HMD orientation extrapolated this many ms past its sample.
+    /// Negative: by the measured sample-to-present time (the recent median of
+    /// "motion-to-photon"; one refresh before any); 0: the pose as sampled (replays of
+    /// recorded poses, the evaluation, tests). At most `predictor.max_horizon_ns`.
+    double predict_ms = 0;
+    PredictorConfig predictor;
 };
 
 struct DisplayFrame {
     std::uint64_t index = 0;
     TimeNs display_ns = 0;       ///< when the pose was sampled (operator clock)
-    YprDeg hmd;                  ///< pose rendered (after recentring)
+    YprDeg hmd;                  ///< pose rendered (after recentring; predicted where prediction is on)
+    YprDeg sampled;              ///< pose as sampled (after recentring): what the robot is commanded
+    double predicted_ms = 0;     ///< how far past display_ns `hmd` was predicted
     renderer::ViewMode mode{};
     int spliced = 0;
     std::size_t waiting = 0;     ///< frames left for later refreshes
@@ -98,10 +110,12 @@ private:
     };
     struct Inflight {
         DisplayLatency rec;
+        YprDeg rendered_raw;  ///< the view rendered, before recentring (for the photon error)
         std::uint64_t render_mark = 0, present_mark = 0;
         std::vector<InflightEye> eyes;
     };
     void resolve();
+    double prediction_ms() const;
     int splice_pending(std::vector<InflightEye>& spliced);
 
     void retire(const StampedFrame& f, std::int64_t display_index) {
@@ -123,6 +137,7 @@ private:
     bool warm_up_pending_ = false;
     std::uint64_t warm_ups_seen_ = 0;
     YprDeg last_raw_;
+    OrientationPredictor predictor_;
     TimeNs next_command_ = 0;
     std::uint64_t dropped_ = 0, commands_ = 0, rejected_ = 0;
     TimeNs newest_[2] = {-1, -1};

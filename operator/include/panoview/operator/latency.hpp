@@ -11,6 +11,10 @@
 //              regions wait for the network, which the content age says),
 //   direct:    presented - capture + Δt1 (the head-locked image shows where the operator
 //              looked Δt1 before the robot captured it).
+//   With prediction (docs/latency.md) the view is rendered for the pose predicted
+//   `predicted_ms` past the sample; these times stay sample-to-photon, and where the pose
+//   source knows the truth at any time (scripted motions, tracks) the angle between the
+//   view rendered and the true pose at the present says what the operator saw of the lag.
 // Per head command (the robot's echo): Δt1 = head reached the target - pose sample.
 //
 // Pure bookkeeping: records come in complete; the compositor resolves GPU times first.
@@ -42,6 +46,8 @@ struct DisplayLatency {
     TimeNs pose_ns = -1, rendered_ns = -1, presented_ns = -1;
     std::array<TimeNs, 2> newest_capture_ns{-1, -1};  ///< per eye, in the atlas at render
     double dt1_ms = -1;                                 ///< the Δt1 estimate in use (-1: none yet)
+    double predicted_ms = 0;       ///< how far past pose_ns the rendered view was predicted
+    double photon_error_deg = -1;  ///< panoramic: rendered view vs the true pose at presented_ns (-1: unknown)
     double motion_to_photon_ms() const { return ns_to_ms(presented_ns - pose_ns); }
     double content_age_ms(Eye e) const {
         const TimeNs c = newest_capture_ns[int(e)];
@@ -65,8 +71,12 @@ public:
     /// Named series: "dt1", "dt1 applied", "dt2", "dt3", "capture->send", "send->receive",
     /// "receive->decoded", "decoded->uploaded", "uploaded->spliced", "spliced->displayed",
     /// "capture->displayed", "motion-to-photon", "pose->rendered", "rendered->presented",
-    /// "perceived panoramic", "perceived direct", "content age left", "content age right".
+    /// "perceived panoramic", "perceived direct", "content age left", "content age right",
+    /// "prediction" (the horizon used, where prediction is on).
     const std::map<std::string, Series>& series() const { return series_; }
+    /// Angles (degrees): "view error at photon" (the rendered view against the true pose
+    /// when the picture went out, where the pose source knows it).
+    const std::map<std::string, Series>& angles() const { return angles_; }
     double recent(const std::string& name) const;
     const std::map<std::string, std::uint64_t>& lost() const { return lost_; }
 
@@ -80,6 +90,7 @@ private:
     std::ostream* eye_csv_;
     std::ostream* display_csv_;
     std::map<std::string, Series> series_;
+    std::map<std::string, Series> angles_;
     std::map<std::string, std::uint64_t> lost_;
 };
 

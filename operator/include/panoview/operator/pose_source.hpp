@@ -3,6 +3,7 @@
 // paper's horizontal, vertical and freeform sweeps; a recorded track replays a CSV.
 // (OpenHMD and mouse/keyboard sources come with the windowed compositor, issue #5.)
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ public:
     virtual std::string name() const = 0;
     /// The HMD orientation at `now` (sampled as late as possible by the compositor).
     virtual YprDeg sample(TimeNs now) = 0;
+    /// The orientation at any time, for sources that are a function of time (scripted
+    /// motions, tracks, recorded poses): what the latency log compares the rendered
+    /// (predicted) view with at its photon time. Live sources cannot say: nullopt.
+    virtual std::optional<YprDeg> truth(TimeNs) { return std::nullopt; }
 };
 
 class ScriptedMotion : public PoseSource {
@@ -32,6 +37,7 @@ public:
     static constexpr double kStepTurnS = 0.2;
     std::string name() const override;
     YprDeg sample(TimeNs now) override;
+    std::optional<YprDeg> truth(TimeNs t) override { return sample(t); }
 
 private:
     Kind kind_;
@@ -59,6 +65,7 @@ public:
     TrackPose(const std::filesystem::path& csv, TimeNs start_ns);
     std::string name() const override { return "track " + file_; }
     YprDeg sample(TimeNs now) override;
+    std::optional<YprDeg> truth(TimeNs t) override { return sample(t); }
 
 private:
     std::string file_;

@@ -19,7 +19,7 @@ struct StatusInputs {
     const LatencyLog* latency = nullptr;
     std::string shader_error;       ///< shown in red when not empty
 };
-/// Mode and rate; Δt1/Δt2/Δt3 and the perceived latency; frame age; drops; errors.
+/// Mode, rate and prediction; Δt1/Δt2/Δt3 and the perceived latency; frame age; drops; errors.
 std::vector<std::string> status_lines(const StatusInputs& in);
 
 Image render_status_panel(const std::vector<std::string>& lines, int width_px = 480);
