@@ -1,5 +1,6 @@
 #include "panoview/operator/openhmd_pose.hpp"
 
+#include <chrono>
 #include <memory>
 
 #include <openhmd/openhmd.h>
@@ -55,18 +56,38 @@ OpenHmdPose::OpenHmdPose(int index) {
     auto* dev = ohmd_list_open_device(ctx, index);
     if (!dev) throw Error("openhmd", "cannot open " + product_ + ": " + ohmd_ctx_get_error(ctx));
     dev_ = dev;
-    ctx_ = owned.release();
+    ctx_ = ctx;
+    updater_ = std::thread([this] { run(); });  // a throw here still destroys the context
+    owned.release();
+}
+
+void OpenHmdPose::run() {
+    auto* ctx = static_cast<ohmd_context*>(ctx_);
+    auto* dev = static_cast<ohmd_device*>(dev_);
+    while (!stop_.load()) {
+        ohmd_ctx_update(ctx);
+        float q[4] = {0, 0, 0, 1};
+        if (ohmd_device_getf(dev, OHMD_ROTATION_QUAT, q) == OHMD_S_OK) {
+            const YprDeg o = ypr_from_openhmd_quat(q);
+            if (o.is_finite()) {
+                std::lock_guard<std::mutex> lk(mu_);
+                newest_ = o;
+            }
+        }
+        ++updates_;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
 }
 
 OpenHmdPose::~OpenHmdPose() {
+    stop_ = true;
+    if (updater_.joinable()) updater_.join();
     if (ctx_) ohmd_ctx_destroy(static_cast<ohmd_context*>(ctx_));  // closes its devices too
 }
 
 YprDeg OpenHmdPose::sample(TimeNs) {
-    ohmd_ctx_update(static_cast<ohmd_context*>(ctx_));
-    float q[4] = {0, 0, 0, 1};
-    if (ohmd_device_getf(static_cast<ohmd_device*>(dev_), OHMD_ROTATION_QUAT, q) != OHMD_S_OK) return {};
-    return ypr_from_openhmd_quat(q);
+    std::lock_guard<std::mutex> lk(mu_);
+    return newest_;
 }
 
 }  // namespace panoview::op

@@ -442,6 +442,11 @@ TEST(OpenHmd, TheNullDeviceOpensWithoutHardware) {
     const YprDeg p = hmd.sample(0);
     EXPECT_TRUE(p.is_finite());
     EXPECT_NEAR(p.yaw, 0, 1e-3);
+    // OpenHMD is updated on the device's own thread, whether or not anyone samples it.
+    const auto t0 = std::chrono::steady_clock::now();
+    while (hmd.updates() < 5 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_GE(hmd.updates(), 5u);
     EXPECT_THROW(op::OpenHmdPose(99), std::exception);
 }
 

@@ -1,8 +1,18 @@
 #pragma once
 // The HMD's orientation from OpenHMD (Debian's libopenhmd): a real DK2 or any headset it
 // supports, or its "HMD Null Device" when there is no hardware.
+//
+// OpenHMD fuses the IMU's reports when it is updated, and a DK2 sends 500 a second into a
+// kernel queue that holds 64: a display loop that updates it once a frame loses reports
+// (and integrates over the gap) whenever a frame takes longer than ~0.1 s. So a thread of
+// its own updates OpenHMD every millisecond and keeps the newest orientation; sample()
+// only reads that, and every OpenHMD call after the device is open is on that thread.
+#include <atomic>
+#include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "panoview/operator/pose_source.hpp"
@@ -25,12 +35,21 @@ public:
     explicit OpenHmdPose(int index = -1);
     ~OpenHmdPose() override;
     std::string name() const override { return "OpenHMD " + product_; }
+    /// The newest orientation OpenHMD's fusion gave (the device's own updater thread).
     YprDeg sample(TimeNs now) override;
+    /// How often the updater has updated OpenHMD so far (it never waits for sample()).
+    std::uint64_t updates() const { return updates_.load(); }
 
 private:
+    void run();
     void* ctx_ = nullptr;
     void* dev_ = nullptr;
     std::string product_;
+    mutable std::mutex mu_;
+    YprDeg newest_;
+    std::atomic<std::uint64_t> updates_{0};
+    std::atomic<bool> stop_{false};
+    std::thread updater_;
 };
 
 }  // namespace panoview::op
