@@ -343,6 +343,8 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     ccfg.overlays = renderer::parse_overlays(o.overlays);
     ccfg.splice_budget_ms = o.splice_budget_ms;
     ccfg.predict_ms = parse_predict(o.predict);
+    // An HMD's panel (a window) lights its middle half a refresh after the swap.
+    ccfg.scanout_ms = window ? 500.0 / hmd.refresh_hz : 0.0;
     fs::create_directories(o.render_dir);
     std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
     if (!csv || !eye_csv) throw Error("--render", "cannot write CSV files in " + o.render_dir.string());
@@ -398,7 +400,8 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms, prediction {}",
                  hmd.refresh_hz, hmd.name, pose->name(),
                  ccfg.splice_budget_ms < 0 ? 1000.0 / hmd.refresh_hz / 3 : ccfg.splice_budget_ms,
-                 ccfg.predict_ms < 0 ? std::string("auto (the measured sample-to-present time)")
+                 ccfg.predict_ms < 0 ? fmt::format("auto (the measured sample-to-present time + {:.1f} ms scan-out)",
+                                                   ccfg.scanout_ms)
                                      : ccfg.predict_ms == 0 ? std::string("off")
                                                             : fmt::format("{:g} ms", ccfg.predict_ms));
     bool status = o.status;

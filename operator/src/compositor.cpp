@@ -27,13 +27,15 @@ Compositor::Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* lin
     if (cfg_.splice_budget_ms < 0) cfg_.splice_budget_ms = 1000.0 / cfg_.refresh_hz / 3;
     if (!std::isfinite(cfg_.predict_ms) || cfg_.predict_ms > 1000)
         throw Error("compositor", "prediction must be a finite time of at most 1000 ms (negative: measured)");
+    if (!(cfg_.scanout_ms >= 0 && cfg_.scanout_ms <= 1000))
+        throw Error("compositor", "scan-out time must be within [0, 1000] ms");
     predictor_ = OrientationPredictor(cfg_.predictor);
 }
 
 double Compositor::prediction_ms() const {
     if (cfg_.predict_ms >= 0) return cfg_.predict_ms;
     const double measured = log_.recent("motion-to-photon");
-    return measured > 0 ? measured : 1000.0 / cfg_.refresh_hz;
+    return (measured > 0 ? measured : 1000.0 / cfg_.refresh_hz) + cfg_.scanout_ms;
 }
 
 void Compositor::push(const StampedFrame& f) {
@@ -235,7 +237,8 @@ void Compositor::resolve() {
         f.rec.rendered_ns = rendered ? *rendered : -1;
         f.rec.presented_ns = *presented;
         // Panoramic mode only: direct mode's image is head-locked, wherever the view points.
-        if (const auto truth = f.rec.direct ? std::nullopt : pose_.truth(*presented); truth && truth->is_finite())
+        const TimeNs seen = *presented + ms_to_ns(cfg_.scanout_ms);
+        if (const auto truth = f.rec.direct ? std::nullopt : pose_.truth(seen); truth && truth->is_finite())
             f.rec.photon_error_deg = rotation_angle_deg(f.rendered_raw, *truth);
         for (auto& e : f.eyes) {
             const auto s = r_.gpu_time(e.spliced_mark);

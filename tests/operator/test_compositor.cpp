@@ -251,14 +251,16 @@ TEST_F(Compositor, RendersTheViewPredictedForItsPhotonTime) {
         EXPECT_NEAR(rotation_angle_deg(d.hmd, sampled), 90.0 * ahead * 1e-3, 1e-6);
         EXPECT_DOUBLE_EQ(d.predicted_ms, ahead);
     }
-    // Auto: ahead by the measured sample-to-present time, one refresh before any measurement.
-    {
+    // Auto: ahead by the measured sample-to-present time (one refresh before any
+    // measurement) plus the panel's scan-out.
+    for (const double scanout : {0.0, 6.5}) {
         op::CompositorConfig cfg;
         cfg.sample_pose_late = false;
         cfg.predict_ms = -1;
+        cfg.scanout_ms = scanout;
         op::Compositor comp(r, nullptr, turn, cfg);
         const op::DisplayFrame d = comp.frame(1'000'000'000);
-        EXPECT_NEAR(d.predicted_ms, 1000.0 / cfg.refresh_hz, 1e-9);
+        EXPECT_NEAR(d.predicted_ms, 1000.0 / cfg.refresh_hz + scanout, 1e-9);
     }
     // Broken samples: held, then predicted again from fresh ones; always finite.
     struct Flaky : op::PoseSource {
@@ -286,6 +288,9 @@ TEST_F(Compositor, RendersTheViewPredictedForItsPhotonTime) {
     op::CompositorConfig bad;
     bad.predict_ms = std::nan("");
     EXPECT_THROW(op::Compositor(r, nullptr, turn, bad), Error);
+    op::CompositorConfig bad_scanout;
+    bad_scanout.scanout_ms = -1;
+    EXPECT_THROW(op::Compositor(r, nullptr, turn, bad_scanout), Error);
 }
 
 // Where the pose source knows the truth at any time (a scripted motion), the latency log

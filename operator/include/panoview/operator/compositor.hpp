@@ -46,6 +46,10 @@ struct CompositorConfig {
     /// "motion-to-photon"; one refresh before any); 0: the pose as sampled (replays of
     /// recorded poses, the evaluation, tests). At most `predictor.max_horizon_ns`.
     double predict_ms = 0;
+    /// From the present to when the picture is seen: a panel lights row by row after the
+    /// swap, so an HMD's window sees its middle half a refresh later; headless, 0. Added
+    /// to the measured horizon (auto), and where the view error at photon is taken.
+    double scanout_ms = 0;
     PredictorConfig predictor;
 };
 

@@ -47,7 +47,7 @@ struct DisplayLatency {
     std::array<TimeNs, 2> newest_capture_ns{-1, -1};  ///< per eye, in the atlas at render
     double dt1_ms = -1;                                 ///< the Δt1 estimate in use (-1: none yet)
     double predicted_ms = 0;       ///< how far past pose_ns the rendered view was predicted
-    double photon_error_deg = -1;  ///< panoramic: rendered view vs the true pose at presented_ns (-1: unknown)
+    double photon_error_deg = -1;  ///< panoramic: rendered view vs the true pose when seen (-1: unknown)
     double motion_to_photon_ms() const { return ns_to_ms(presented_ns - pose_ns); }
     double content_age_ms(Eye e) const {
         const TimeNs c = newest_capture_ns[int(e)];
