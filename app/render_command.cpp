@@ -138,8 +138,8 @@ double parse_predict(const std::string& v) {
 
 void add_predict_option(CLI::App* c, std::string& predict, const std::string& prefix) {
     c->add_option("--predict", predict,
-                  prefix + "render the view for when it is seen: auto (the measured sample-to-present time), off, "
-                           "or milliseconds")
+                  prefix + "render the view for when it is seen: auto (the measured sample-to-present time, plus "
+                           "half a refresh in a window), off, or milliseconds")
         ->check(CLI::Validator(
             [](const std::string& v) {
                 try {

@@ -94,14 +94,12 @@ std::string LatencyLog::format_summary() const {
 
 std::string LatencyLog::summary_json() const {
     nlohmann::json j;
-    for (const auto& [name, s] : series_) {
+    auto summary = [](const Series& s) {
         const auto x = s.summary();
-        j["latency_ms"][name] = {{"count", x.count}, {"mean", x.mean}, {"p50", x.p50}, {"p95", x.p95}, {"max", x.max}};
-    }
-    for (const auto& [name, s] : angles_) {
-        const auto x = s.summary();
-        j["angle_deg"][name] = {{"count", x.count}, {"mean", x.mean}, {"p50", x.p50}, {"p95", x.p95}, {"max", x.max}};
-    }
+        return nlohmann::json{{"count", x.count}, {"mean", x.mean}, {"p50", x.p50}, {"p95", x.p95}, {"max", x.max}};
+    };
+    for (const auto& [name, s] : series_) j["latency_ms"][name] = summary(s);
+    for (const auto& [name, s] : angles_) j["angle_deg"][name] = summary(s);
     for (const auto& [why, n] : lost_) j["lost"][why] = n;
     return j.dump(2);
 }
