@@ -236,9 +236,11 @@ void Compositor::resolve() {
         const auto rendered = r_.gpu_time(f.render_mark);
         f.rec.rendered_ns = rendered ? *rendered : -1;
         f.rec.presented_ns = *presented;
-        // Panoramic mode only: direct mode's image is head-locked, wherever the view points.
+        // Panoramic mode only (direct mode's image is head-locked, wherever the view points),
+        // and live runs only (in a replay's virtual time the present is not on the poses' clock).
         const TimeNs seen = *presented + ms_to_ns(cfg_.scanout_ms);
-        if (const auto truth = f.rec.direct ? std::nullopt : pose_.truth(seen); truth && truth->is_finite())
+        const bool knowable = !f.rec.direct && cfg_.sample_pose_late;
+        if (const auto truth = knowable ? pose_.truth(seen) : std::nullopt; truth && truth->is_finite())
             f.rec.photon_error_deg = rotation_angle_deg(f.rendered_raw, *truth);
         for (auto& e : f.eyes) {
             const auto s = r_.gpu_time(e.spliced_mark);

@@ -20,8 +20,8 @@ public:
     /// The HMD orientation at `now` (sampled as late as possible by the compositor).
     virtual YprDeg sample(TimeNs now) = 0;
     /// The orientation at any time, for sources that are a function of time (scripted
-    /// motions, tracks, recorded poses): what the latency log compares the rendered
-    /// (predicted) view with at its photon time. Live sources cannot say: nullopt.
+    /// motions, tracks): what the latency log compares the rendered (predicted) view with
+    /// when it is seen. Live sources cannot say: nullopt.
     virtual std::optional<YprDeg> truth(TimeNs) { return std::nullopt; }
 };
 

@@ -20,7 +20,6 @@ public:
     SampledPose(std::string name, std::vector<io::TimedYpr> samples);
     std::string name() const override { return name_; }
     YprDeg sample(TimeNs now) override;
-    std::optional<YprDeg> truth(TimeNs t) override { return sample(t); }
 
 private:
     std::string name_;
