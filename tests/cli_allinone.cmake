@@ -76,6 +76,17 @@ if(MODE STREQUAL "panoramic")
   p50(perceived "perceived panoramic")
   # The view follows the head at render speed, whatever the link.
   check("perceived panoramic p50 (ms)" ${perceived} 0 150)
+  # sim renders for the predicted photon time by default (docs/latency.md): ahead by the
+  # measured sample-to-present time, within the predictor's 60 ms bound, and the view's
+  # error against the scripted head's truth is logged.
+  p50(ahead "prediction")
+  check("prediction horizon p50 (ms)" ${ahead} 1 60)
+  string(JSON n ERROR_VARIABLE e GET "${j}" angle_deg "view error at photon" count)
+  if(e OR n LESS 10)
+    message(FATAL_ERROR "summary.json has no view error at photon (${e}, ${n} frames)\n${j}")
+  endif()
+  string(JSON err_p50 GET "${j}" angle_deg "view error at photon" p50)
+  message(STATUS "view error at photon p50 = ${err_p50} deg over ${n} frames")
 else()
   p50(perceived "perceived direct")
   math(EXPR lo "2 * ${delay}")
