@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -148,7 +149,8 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     // The view is drawn for when it will be seen; the predictor holds the newest sample
     // whenever its history is broken, so this is always a finite orientation.
     predictor_.observe(now, raw);
-    const double ahead_ms = prediction_ms();
+    // (The predictor never goes further ahead than its bound: neither does what is logged.)
+    const double ahead_ms = std::min(prediction_ms(), ns_to_ms(cfg_.predictor.max_horizon_ns));
     YprDeg rendered_raw = raw;
     if (ahead_ms > 0) {
         const YprDeg p = predictor_.predict(now + ms_to_ns(ahead_ms));
