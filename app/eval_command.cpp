@@ -73,6 +73,7 @@ struct EvalOptions {
     bool filmed = true;        ///< step-turn runs measured by filming the output (the paper's method)
     double step_period_s = 6;  ///< a turn every half period; the holds let the robot settle
     double fill_step_deg = 40; ///< the fill runs' step turns: beyond the cameras' half field
+    bool predict_runs = true;  ///< beyond the paper: panoramic runs rendered for the predicted photon time
 };
 
 // One run's conditions.
@@ -85,6 +86,7 @@ struct RunSpec {
     double stamp_offset_ms = 0;
     bool warm_up = true;
     std::string tag;  ///< appended to the run's name
+    bool predict = false;  ///< render for the predicted photon time (the paper's method: not)
 };
 
 // Object distances for beta_off with the eyes' parallax (0 = infinitely far).
@@ -144,6 +146,9 @@ struct Run {
     std::vector<FrameEval> frames;
     std::uint64_t uncovered = 0;  ///< panoramic display frames whose centre no frame covered yet
     double mtp_ms = 0;
+    bool predict = false;
+    Series::Summary photon_error_deg;  ///< panoramic: the view rendered against the head when seen
+    double predicted_ms = 0;           ///< p50 of the horizon used (prediction runs)
     bool warm_up = true;
     /// Panoramic: how long the centre of view stayed unseen each time it turned to where
     /// no frame had reached (ms, from the first such display frame to the first covered one).
@@ -268,6 +273,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     run.trial = spec.trial;
     run.stamp_offset_ms = spec.stamp_offset_ms;
     run.warm_up = spec.warm_up;
+    run.predict = spec.predict;
     run.name = fmt::format("{}_{}_{}_{:.0f}s_{}{}", p.name, mode, spec.motion, spec.period_s, spec.trial, spec.tag);
     SimOptions s;
     s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + spec.trial)};
@@ -287,8 +293,8 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.atlas_size = o.atlas;
     // The paper's method, as it measured it: the view rendered at the pose as sampled (its
     // direct mode shows images at the HMD pose, its panoramic mode's figures leave the
-    // display loop's own lag to the motion-to-photon time).
-    s.op.predict = "off";
+    // display loop's own lag to the motion-to-photon time). Prediction runs are apart.
+    s.op.predict = spec.predict ? "auto" : "off";
     s.op.status = false;
     s.op.record_every = 0;
     s.op.video.clear();
@@ -323,8 +329,10 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.on_frame = [&](const op::DisplayFrame& d) {
         display_ns.push_back(d.display_ns);
         if (d.warm_up) return;
+        // The view's centre is where the view was rendered (predicted, in prediction runs);
+        // the HMD track is the head as sampled.
         Shown x{d.display_ns, d.hmd, std::nullopt};
-        hmd.push_back({d.display_ns, d.hmd});
+        hmd.push_back({d.display_ns, d.sampled});
         // Only what happened is kept here: this runs on the display loop, so the geometry
         // that finds panoramic mode's frame waits until the run is over.
         if (direct && d.newest_capture_ns[0] >= 0) x.frame = d.newest_stamp[0];
@@ -334,6 +342,9 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.on_finish = [&](const op::LatencyLog& log) {
         const auto it = log.series().find("motion-to-photon");
         run.mtp_ms = it == log.series().end() ? 0 : it->second.summary().p50;
+        if (const auto e = log.angles().find("view error at photon"); e != log.angles().end())
+            run.photon_error_deg = e->second.summary();
+        if (const auto h = log.series().find("prediction"); h != log.series().end()) run.predicted_ms = h->second.summary().p50;
     };
     run_sim(s);
 
@@ -471,7 +482,7 @@ void run_eval(const EvalOptions& o) {
         RunSpec spec;
         std::vector<Run>* into;
     };
-    std::vector<Run> runs, filmed_runs, offset_runs, fill_runs;
+    std::vector<Run> runs, filmed_runs, offset_runs, fill_runs, predict_runs;
     std::vector<Planned> plan;
     for (const auto& p : ps)
         for (const std::string mode : {"direct", "panoramic"}) {
@@ -490,6 +501,13 @@ void run_eval(const EvalOptions& o) {
         plan.push_back({{&ps.front(), "panoramic", o.motions.front(), o.periods.front(), 0, o.amplitude_deg, off, o.warm_up,
                          fmt::format("_offset{:.0f}ms", off)},
                         &offset_runs});
+    // Beyond the paper: panoramic mode rendered for the predicted photon time, each motion
+    // once, against the same motion's first panoramic run as the paper renders it.
+    if (o.predict_runs)
+        for (const auto& motion : o.motions)
+            plan.push_back({{&ps.front(), "panoramic", motion, o.periods.front(), 0, o.amplitude_deg, 0, o.warm_up,
+                             "_predicted", true},
+                            &predict_runs});
     // Beyond the paper: how long a newly seen region waits for its first frame. Without the
     // warm-up the runs themselves turn to unseen regions; with it, extra runs without, and
     // step turns wider than the cameras' half field.
@@ -699,6 +717,41 @@ void run_eval(const EvalOptions& o) {
             summary["stamp_offset"][fmt::format("{:.0f}", r.stamp_offset_ms)] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
         }
     }
+    if (!predict_runs.empty()) {
+        md << "\n## The view against the head when it is seen: prediction\n\nPanoramic mode; the angle between the view "
+              "rendered and the simulated head's true orientation when the picture is seen (docs/latency.md). As the paper "
+              "renders it (the pose as sampled) and rendered for the predicted photon time (`--predict auto`).\n\n"
+              "| motion | as sampled: mean / p95 / max (deg) | predicted: mean / p95 / max (deg) | horizon p50 (ms) | "
+              "frames |\n|---|---|---|---|---|\n";
+        double sum_a = 0, sum_b = 0;
+        std::uint64_t n_a = 0, n_b = 0;
+        for (const auto& pr : predict_runs) {
+            const auto same = std::find_if(runs.begin(), runs.end(), [&](const Run& r) {
+                return r.preset == pr.preset && r.mode == "panoramic" && r.motion == pr.motion && r.period_s == pr.period_s &&
+                       r.trial == 0;
+            });
+            if (same == runs.end()) continue;
+            const auto& a = same->photon_error_deg;
+            const auto& b = pr.photon_error_deg;
+            md << fmt::format("| {} | {:.2f} / {:.2f} / {:.2f} | {:.2f} / {:.2f} / {:.2f} | {:.1f} | {} / {} |\n", pr.motion,
+                              a.mean, a.p95, a.max, b.mean, b.p95, b.max, pr.predicted_ms, a.count, b.count);
+            auto j = [](const Series::Summary& x) {
+                return nlohmann::json{{"mean", x.mean}, {"p95", x.p95}, {"max", x.max}, {"n", x.count}};
+            };
+            summary["prediction"][pr.motion] = {{"sampled", j(a)}, {"predicted", j(b)}, {"horizon_p50_ms", pr.predicted_ms}};
+            sum_a += a.mean * double(a.count);
+            sum_b += b.mean * double(b.count);
+            n_a += a.count;
+            n_b += b.count;
+        }
+        if (n_a > 0 && n_b > 0) {
+            const double ma = sum_a / double(n_a), mb = sum_b / double(n_b);
+            summary["prediction"]["all"] = {{"sampled", {{"mean", ma}, {"n", n_a}}},
+                                            {"predicted", {{"mean", mb}, {"n", n_b}}},
+                                            {"predicted_over_sampled", ma > 0 ? mb / ma : 0.0}};
+            md << fmt::format("| all | {:.2f} | {:.2f} | | {} / {} |\n", ma, mb, n_a, n_b);
+        }
+    }
     md << "\n## Fig. 5: β_off over time\n\n";
     for (const auto& p : ps)
         for (const auto& motion : o.motions) {
@@ -721,7 +774,7 @@ void run_eval(const EvalOptions& o) {
                        {"duration_s", o.duration_s}, {"amplitude_deg", o.amplitude_deg}, {"warm_up", o.warm_up},
                        {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}, {"stamp_offsets_ms", o.stamp_offsets_ms},
                        {"encoder_noise_deg", o.encoder_noise_deg}, {"encoder_quantum_deg", o.encoder_quantum_deg},
-                       {"fill_runs", o.fill_runs}};
+                       {"fill_runs", o.fill_runs}, {"predict_runs", o.predict_runs}};
     std::ofstream(o.out / "config.json") << cfg.dump(2) << '\n';
     spdlog::info("eval: wrote {} (report.md, summary.json, config.json, plots, runs/)", o.out.string());
 }
@@ -757,6 +810,9 @@ void add_eval_command(CLI::App& app) {
     c->add_option("--step-period", o->step_period_s, "step-turn runs: a turn every half of this many seconds")
         ->capture_default_str();
     c->add_option("--fill-step", o->fill_step_deg, "fill runs: the step turns' size (degrees)")->capture_default_str();
+    c->add_flag("--predict-runs,!--no-predict-runs", o->predict_runs,
+                "beyond the paper: each motion once more in panoramic mode, rendered for the predicted photon time")
+        ->capture_default_str();
     c->callback([o] { run_eval(*o); });
 }
 

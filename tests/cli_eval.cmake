@@ -61,3 +61,18 @@ string(JSON r GET "${j}" lan panoramic_over_direct filmed_mean)
 if(NOT r LESS 0.5)
   message(FATAL_ERROR "filmed: panoramic latency is not half of direct's or less (${fp} vs ${fd} ms)")
 endif()
+# Beyond the paper: panoramic runs rendered for the predicted photon time show the view
+# nearer the head when it is seen than the paper's unpredicted view (over all the motions'
+# frames: one short run each, so a single motion's figure is noisy).
+foreach(motion horizontal vertical freeform)
+  string(JSON a GET "${j}" prediction ${motion} sampled mean)
+  string(JSON b GET "${j}" prediction ${motion} predicted mean)
+  message(STATUS "${motion}: view error when seen, as sampled ${a} deg, predicted ${b} deg")
+endforeach()
+string(JSON a GET "${j}" prediction all sampled mean)
+string(JSON b GET "${j}" prediction all predicted mean)
+string(JSON r GET "${j}" prediction all predicted_over_sampled)
+message(STATUS "all motions: view error when seen ${a} -> ${b} deg with prediction (ratio ${r})")
+if(NOT r LESS 0.8)
+  message(FATAL_ERROR "prediction did not bring the view nearer the head when seen (${a} -> ${b} deg)\n${j}")
+endif()
