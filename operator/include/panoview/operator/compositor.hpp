@@ -43,8 +43,9 @@ struct CompositorConfig {
     /// Render the view for when its picture reaches the eyes (docs/latency.md,
     /// "Prediction"): the HMD orientation extrapolated this many ms past its sample.
     /// Negative: by the measured sample-to-present time (the recent median of
-    /// "motion-to-photon"; one refresh before any); 0: the pose as sampled (replays of
-    /// recorded poses, the evaluation, tests). At most `predictor.max_horizon_ns`.
+    /// "motion-to-photon"; one refresh before any) plus `scanout_ms`; 0: the pose as
+    /// sampled (replays, the evaluation's runs after the paper, tests). At most
+    /// `predictor.max_horizon_ns`.
     double predict_ms = 0;
     /// From the present to when the picture is seen: a panel lights row by row after the
     /// swap, so an HMD's window sees its middle half a refresh later; headless, 0. Added

@@ -14,7 +14,8 @@
 //   With prediction (docs/latency.md) the view is rendered for the pose predicted
 //   `predicted_ms` past the sample; these times stay sample-to-photon, and where the pose
 //   source knows the truth at any time (scripted motions, tracks) the angle between the
-//   view rendered and the true pose at the present says what the operator saw of the lag.
+//   view rendered and the true pose when the picture is seen (the present plus the
+//   panel's scan-out) says what the operator saw of the lag.
 // Per head command (the robot's echo): Δt1 = head reached the target - pose sample.
 //
 // Pure bookkeeping: records come in complete; the compositor resolves GPU times first.
@@ -75,7 +76,7 @@ public:
     /// "prediction" (the horizon used, where prediction is on).
     const std::map<std::string, Series>& series() const { return series_; }
     /// Angles (degrees): "view error at photon" (the rendered view against the true pose
-    /// when the picture went out, where the pose source knows it).
+    /// when the picture is seen, where the pose source knows it).
     const std::map<std::string, Series>& angles() const { return angles_; }
     double recent(const std::string& name) const;
     const std::map<std::string, std::uint64_t>& lost() const { return lost_; }
