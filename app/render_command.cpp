@@ -136,20 +136,28 @@ double parse_predict(const std::string& v) {
     return ms;
 }
 
+namespace {
+// A CLI11 check from a parser that throws panoview::Error: the error's message is the check's.
+template <typename Parse>
+CLI::Validator error_check(Parse parse, const std::string& expected) {
+    return CLI::Validator(
+        [parse](const std::string& v) {
+            try {
+                parse(v);
+                return std::string();
+            } catch (const Error& e) {
+                return std::string(e.what());
+            }
+        },
+        expected);
+}
+}  // namespace
+
 void add_predict_option(CLI::App* c, std::string& predict, const std::string& prefix) {
     c->add_option("--predict", predict,
                   prefix + "render the view for when it is seen: auto (the measured sample-to-present time, plus "
                            "half a refresh in a window), off, or milliseconds")
-        ->check(CLI::Validator(
-            [](const std::string& v) {
-                try {
-                    parse_predict(v);
-                    return std::string();
-                } catch (const Error& e) {
-                    return std::string(e.what());
-                }
-            },
-            "auto|off|MS"))
+        ->check(error_check(parse_predict, "auto|off|MS"))
         ->capture_default_str();
 }
 
@@ -157,16 +165,7 @@ void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& p
     c->add_option("--stereo-path", path,
                   prefix + "how the stereo pass finds atlas coordinates: auto (the lens grid on a software "
                            "rasteriser, each pixel's rays on a GPU), grid, per-pixel")
-        ->check(CLI::Validator(
-            [](const std::string& v) {
-                try {
-                    renderer::parse_stereo_path(v);
-                    return std::string();
-                } catch (const Error& e) {
-                    return std::string(e.what());
-                }
-            },
-            "auto|grid|per-pixel"))
+        ->check(error_check(renderer::parse_stereo_path, "auto|grid|per-pixel"))
         ->capture_default_str();
 }
 
