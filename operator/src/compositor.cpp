@@ -150,7 +150,8 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     // whenever its history is broken, so this is always a finite orientation.
     predictor_.observe(now, raw);
     // (The predictor never goes further ahead than its bound: neither does what is logged.)
-    const double ahead_ms = std::min(prediction_ms(), ns_to_ms(cfg_.predictor.max_horizon_ns));
+    const double ahead_ms =
+        pose_.predictable() ? std::min(prediction_ms(), ns_to_ms(cfg_.predictor.max_horizon_ns)) : 0.0;
     YprDeg rendered_raw = raw;
     if (ahead_ms > 0) {
         const YprDeg p = predictor_.predict(now + ms_to_ns(ahead_ms));

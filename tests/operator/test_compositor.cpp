@@ -285,6 +285,20 @@ TEST_F(Compositor, RendersTheViewPredictedForItsPhotonTime) {
             EXPECT_LT(rotation_angle_deg(d.hmd, {60.0 * double(now + 30 * kMs) * 1e-9, 0, 0}), 1.2) << i;
         }
     }
+    // Mouse and keyboard jump: never extrapolated (a 5 deg key step would overshoot by 11).
+    {
+        op::DeskPose desk;
+        op::CompositorConfig dc;
+        dc.sample_pose_late = false;
+        dc.predict_ms = 30;
+        op::Compositor dcomp(r, nullptr, desk, dc);
+        for (int i = 0; i < 4; ++i) {
+            if (i == 2) desk.key(263);  // left arrow: 5 deg at once
+            const op::DisplayFrame d = dcomp.frame(1'000'000'000 + i * 13'333'333);
+            EXPECT_NEAR(rotation_angle_deg(d.hmd, d.sampled), 0, 1e-12) << i;
+            EXPECT_EQ(d.predicted_ms, 0.0);
+        }
+    }
     op::CompositorConfig bad;
     bad.predict_ms = std::nan("");
     EXPECT_THROW(op::Compositor(r, nullptr, turn, bad), Error);

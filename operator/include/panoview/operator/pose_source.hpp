@@ -23,6 +23,10 @@ public:
     /// motions, tracks): what the latency log compares the rendered (predicted) view with
     /// when it is seen. Live sources cannot say: nullopt.
     virtual std::optional<YprDeg> truth(TimeNs) { return std::nullopt; }
+    /// Whether its recent motion says where it will be (a head turns with inertia): the
+    /// compositor predicts only then. Mouse and keyboard jump (an arrow key turns 5 deg at
+    /// once), and a jump extrapolated overshoots.
+    virtual bool predictable() const { return true; }
 };
 
 class ScriptedMotion : public PoseSource {
@@ -53,6 +57,7 @@ class DeskPose : public PoseSource {
 public:
     std::string name() const override { return "mouse and keyboard"; }
     YprDeg sample(TimeNs) override { return pose_; }
+    bool predictable() const override { return false; }
     void drag(double dx_px, double dy_px);
     void key(int glfw_key);
 
