@@ -102,8 +102,6 @@ YprDeg sample_at(const std::vector<Sample>& s, TimeNs t) {
     return interpolate_at(s.begin(), s.end(), t, [](const Sample& x) { return x.t; }, [](const Sample& x) { return x.ypr; });
 }
 
-double angle_deg(const YprDeg& a, const YprDeg& b) { return rotation_angle_deg(a, b); }
-
 struct FrameEval {
     double t_s;              ///< from the first evaluated display frame
     YprDeg hmd, shown, truth;
@@ -146,7 +144,6 @@ struct Run {
     std::vector<FrameEval> frames;
     std::uint64_t uncovered = 0;  ///< panoramic display frames whose centre no frame covered yet
     double mtp_ms = 0;
-    bool predict = false;
     Series::Summary photon_error_deg;  ///< panoramic: the view rendered against the head when seen
     double predicted_ms = 0;           ///< p50 of the horizon used (prediction runs)
     bool warm_up = true;
@@ -208,7 +205,7 @@ void film(const std::vector<View>& views, const std::vector<YprDeg>& hmd_at, Tim
     }
     std::size_t still = 0;
     for (std::size_t k = 1; k < hmd_at.size(); ++k) {
-        if (angle_deg(hmd_at[k], hmd_at[k - 1]) < 0.01) {
+        if (rotation_angle_deg(hmd_at[k], hmd_at[k - 1]) < 0.01) {
             ++still;
             continue;
         }
@@ -219,7 +216,7 @@ void film(const std::vector<View>& views, const std::vector<YprDeg>& hmd_at, Tim
         const std::size_t rest = k - 1;
         still = 0;
         std::size_t onset = k;
-        while (onset < hmd_at.size() && angle_deg(hmd_at[onset], hmd_at[rest]) < 0.5) ++onset;
+        while (onset < hmd_at.size() && rotation_angle_deg(hmd_at[onset], hmd_at[rest]) < 0.5) ++onset;
         if (onset >= hmd_at.size() || !shown[rest]) continue;
         double settled = 0;  // the picture's own change over the still half second
         for (std::size_t j = rest - kStill + 1; j <= rest; ++j)
@@ -273,7 +270,6 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     run.trial = spec.trial;
     run.stamp_offset_ms = spec.stamp_offset_ms;
     run.warm_up = spec.warm_up;
-    run.predict = spec.predict;
     run.name = fmt::format("{}_{}_{}_{:.0f}s_{}{}", p.name, mode, spec.motion, spec.period_s, spec.trial, spec.tag);
     SimOptions s;
     s.robot.link = {p.delay_ms, p.jitter_ms, p.loss, 0, std::uint64_t(1000 + spec.trial)};
@@ -305,7 +301,8 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     std::vector<FrameStamp> spliced;
     struct Shown {
         TimeNs t;
-        YprDeg hmd;
+        YprDeg hmd;   ///< the head as sampled
+        YprDeg view;  ///< the view rendered (predicted, in prediction runs): where its centre looks
         std::optional<FrameStamp> frame;  ///< direct mode: the newest left frame
         std::size_t spliced = 0;          ///< panoramic mode: left frames spliced by then
     };
@@ -329,9 +326,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.on_frame = [&](const op::DisplayFrame& d) {
         display_ns.push_back(d.display_ns);
         if (d.warm_up) return;
-        // The view's centre is where the view was rendered (predicted, in prediction runs);
-        // the HMD track is the head as sampled.
-        Shown x{d.display_ns, d.hmd, std::nullopt};
+        Shown x{d.display_ns, d.sampled, d.hmd, std::nullopt};
         hmd.push_back({d.display_ns, d.sampled});
         // Only what happened is kept here: this runs on the display loop, so the geometry
         // that finds panoramic mode's frame waits until the run is over.
@@ -353,7 +348,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     if (!direct)
         for (auto& x : shown) {
             // The newest left frame spliced by then that covers the centre of the left eye's view.
-            const Vec3 dir = rotation_from_ypr(x.hmd) * Vec3(1, 0, 0);
+            const Vec3 dir = rotation_from_ypr(x.view) * Vec3(1, 0, 0);
             const auto& K = cams[0].intrinsics;
             const std::size_t first = x.spliced > 400 ? x.spliced - 400 : 0;
             for (std::size_t i = x.spliced; i-- > first;) {
@@ -403,13 +398,13 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         f.shown = direct ? x.hmd : x.frame->head;
         f.beta_yaw = std::remainder(f.shown.yaw - f.truth.yaw, 360.0);
         f.beta_pitch = f.shown.pitch - f.truth.pitch;
-        f.beta = angle_deg(f.shown, f.truth);
+        f.beta = rotation_angle_deg(f.shown, f.truth);
         f.age_ms = ns_to_ms(x.t - tc);
         for (std::size_t k = 0; k < kDepthsM.size(); ++k)
             f.beta_depth[k] = beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, direct, radius, kDepthsM[k]);
         {
             const TimeNs dt = 20'000'000;  // the head's speed over the last 20 ms of the HMD track
-            f.speed_deg_s = angle_deg(sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
+            f.speed_deg_s = rotation_angle_deg(sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
         }
         if (direct) {
             // When did the operator last look where this image looks? Search back at 2 ms
@@ -417,7 +412,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
             TimeNs best_t = x.t;
             double best = 1e9;
             for (TimeNs t = x.t; t >= std::max(x.t - 4'000'000'000, hmd.front().t); t -= 2'000'000) {
-                const double a = angle_deg(sample_at(hmd, t), f.truth);
+                const double a = rotation_angle_deg(sample_at(hmd, t), f.truth);
                 if (a < best) {
                     best = a;
                     best_t = t;
