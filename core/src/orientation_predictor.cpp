@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
-#include <vector>
 
 namespace panoview {
 
@@ -42,27 +40,22 @@ void OrientationPredictor::fit() {
     const std::size_t n = samples_.size();
     if (n < 2) return;
     // phi_i = log(R_i R_newest^T) ~ omega (t_i - t_newest): the world-frame rotation from the
-    // newest sample to sample i. Least squares with an intercept: the slope is the velocity.
+    // newest sample to sample i. Least squares with an intercept: the slope is the velocity,
+    // from running sums (no storage: this runs every display frame).
     const Sample& last = samples_.back();
-    double mean_t = 0;
-    Vec3 mean_phi = Vec3::Zero();
-    std::vector<std::pair<double, Vec3>> pts;
-    pts.reserve(n);
+    double st = 0, stt = 0;
+    Vec3 sp = Vec3::Zero(), stp = Vec3::Zero();
     for (const auto& s : samples_) {
         const double t = double(s.t_ns - last.t_ns) * 1e-9;
         const Vec3 phi = log_so3(s.R_world_head * last.R_world_head.transpose());
-        pts.emplace_back(t, phi);
-        mean_t += t;
-        mean_phi += phi;
+        st += t;
+        stt += t * t;
+        sp += phi;
+        stp += t * phi;
     }
-    mean_t /= double(n);
-    mean_phi /= double(n);
-    double stt = 0;
-    Vec3 stp = Vec3::Zero();
-    for (const auto& [t, phi] : pts) {
-        stt += (t - mean_t) * (t - mean_t);
-        stp += (t - mean_t) * (phi - mean_phi);
-    }
+    const double dn = double(n);
+    stt -= st * st / dn;  // sum of (t - mean t)^2
+    stp -= st * sp / dn;  // sum of (t - mean t) (phi - mean phi)
     if (!(stt > 0)) return;
     Vec3 omega = rad_to_deg(1.0) * stp / stt;
     const double rate = omega.norm();

@@ -146,8 +146,8 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     last_raw_ = raw;
     YprDeg view = raw;
     view.yaw = std::remainder(view.yaw - yaw_offset_, 360.0);
-    // The view is drawn for when it will be seen; the predictor holds the newest sample
-    // whenever its history is broken, so this is always a finite orientation.
+    // The view is drawn for when it will be seen. The predictor holds the newest sample
+    // whenever its history is broken; its result is checked all the same, as the pose is.
     predictor_.observe(now, raw);
     // (The predictor never goes further ahead than its bound: neither does what is logged.)
     const double ahead_ms =
@@ -196,7 +196,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     inf.rec.pose_ns = now;
     inf.rec.newest_capture_ns = {newest_[0], newest_[1]};
     inf.rec.dt1_ms = log_.recent("dt1");
-    inf.rec.predicted_ms = ahead_ms > 0 ? ahead_ms : 0;
+    inf.rec.predicted_ms = ahead_ms;
     inf.rendered_raw = rendered_raw;
     inf.render_mark = r_.mark_gpu();
     inf.eyes = std::move(spliced_now_);
@@ -211,7 +211,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     out.warm_up = warm_up_pending_;
     out.hmd = shown;
     out.sampled = view;
-    out.predicted_ms = ahead_ms > 0 ? ahead_ms : 0;
+    out.predicted_ms = ahead_ms;
     out.mode = cfg_.mode;
     out.newest_capture_ns[0] = newest_[0];
     out.newest_capture_ns[1] = newest_[1];

@@ -14,9 +14,10 @@ std::vector<std::string> status_lines(const StatusInputs& in) {
         return v < 0 ? std::string("-") : fmt::format("{:.0f}", v);
     };
     const bool direct = in.mode == "direct";
+    const std::string ahead = ms("prediction");
     std::vector<std::string> lines{
         fmt::format("{}{} | {:.1f} Hz of {:.0f}{}", in.mode, in.warm_up ? " | warm-up" : "", in.rate_hz, in.refresh_hz,
-                    ms("prediction") == "-" ? std::string() : " | ahead " + ms("prediction") + " ms"),
+                    ahead == "-" ? std::string() : " | ahead " + ahead + " ms"),
         // Hershey fonts have no Greek: dt for the paper's delta-t.
         fmt::format("dt1 {} dt2 {} dt3 {} ms | perceived {} ms", ms("dt1"), ms("dt2"), ms("dt3"),
                     ms(direct ? "perceived direct" : "perceived panoramic")),

@@ -38,7 +38,8 @@ struct CompositorConfig {
     std::size_t max_pending = 8;     ///< per eye; beyond it the oldest are dropped
     TimeNs max_pending_age_ns = 2'000'000'000;  ///< older waiting frames are dropped too
     /// Sample the pose at frame()'s time plus the splices' duration (as late as possible,
-    /// for a live run); false: exactly at frame()'s time (replays in virtual time, tests).
+    /// for a live run); false: exactly at frame()'s time (replays in virtual time, tests),
+    /// whose presents are then not on the poses' clock, so no view error at photon is taken.
     bool sample_pose_late = true;
     /// Render the view for when its picture reaches the eyes (docs/latency.md,
     /// "Prediction"): the HMD orientation extrapolated this many ms past its sample.
