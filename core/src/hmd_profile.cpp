@@ -1,6 +1,8 @@
 #include "panoview/core/hmd_profile.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "panoview/core/error.hpp"
 
@@ -50,6 +52,38 @@ void HmdProfile::validate(const std::string& where) const {
         if (!c.is_finite()) throw Error(where, "eye calibration contains NaN or inf");
     if (std::abs(radial_scale(*this, 0.0)) < 1e-6)
         throw Error(where, "distortion_k[3] (the scale at the lens centre) must not be zero");
+}
+
+HmdProfile make_hmd_profile(const HmdDescription& d, const std::string& where) {
+    HmdProfile h;
+    h.name = d.name;
+    h.source = d.source;
+    h.eye_width_px = d.eye_width_px;
+    h.eye_height_px = d.eye_height_px;
+    h.refresh_hz = d.refresh_hz;
+    h.viewport_width_m = d.screen_width_m / 2;
+    h.viewport_height_m = d.screen_height_m;
+    h.eye_to_screen_m = d.eye_to_screen_m;
+    // The lens height is measured from the panel's bottom edge, as OpenHMD reports it; the
+    // profile's lens centres from each eye's top-left corner.
+    const double vpos = d.lens_vertical_position_m.value_or(d.screen_height_m / 2);
+    h.lens[0].centre_m = {h.viewport_width_m - d.lens_separation_m / 2, d.screen_height_m - vpos};
+    h.lens[1].centre_m = {d.lens_separation_m / 2, d.screen_height_m - vpos};
+    // OpenHMD's examples normalise the radius by the larger of the two lens-centre x
+    // offsets, so that r = 1 at the nasal edge.
+    h.warp_scale_m = d.warp_scale_m.value_or(std::max(h.lens[0].centre_m.x(), h.lens[1].centre_m.x()));
+    h.distortion_k = d.distortion_k;
+    h.aberration = d.aberration;
+    h.eye_calibration = d.eye_calibration;
+    if (!(std::isfinite(d.screen_width_m) && d.screen_width_m > 0 && std::isfinite(d.screen_height_m) && d.screen_height_m > 0))
+        throw Error(where, "screen size " + std::to_string(d.screen_width_m) + " x " + std::to_string(d.screen_height_m) +
+                               " m must be positive");
+    if (!(std::isfinite(d.lens_separation_m) && d.lens_separation_m > 0 && d.lens_separation_m < d.screen_width_m))
+        throw Error(where, "lens separation " + std::to_string(d.lens_separation_m) + " m must lie inside the panel's width");
+    if (!(std::isfinite(vpos) && vpos > 0 && vpos < d.screen_height_m))
+        throw Error(where, "lens vertical position " + std::to_string(vpos) + " m must lie inside the panel's height");
+    h.validate(where);
+    return h;
 }
 
 HmdProfile HmdProfile::pinhole(int width, int height, double f_px, double cx, double cy,

@@ -2,6 +2,7 @@
 
 #include "panoview/core/hmd_profile.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
+#include "expect_error.hpp"
 
 using namespace panoview;
 
@@ -92,4 +93,42 @@ TEST(HmdLens, InvalidProfilesAreRejected) {
     h = dk2();
     h.aberration[1] = std::nan("");
     EXPECT_THROW(h.validate("p"), std::exception);
+}
+
+// One description -> profile function for files and devices alike: lens axes from the
+// separation and the height above the panel's bottom edge.
+TEST(HmdLens, DescriptionsPlaceTheLensAxes) {
+    HmdDescription d;
+    d.name = "t";
+    d.eye_width_px = 960;
+    d.eye_height_px = 1080;
+    d.screen_width_m = 0.12;
+    d.screen_height_m = 0.07;
+    d.lens_separation_m = 0.064;
+    d.eye_to_screen_m = 0.04;
+    HmdProfile h = make_hmd_profile(d, "t");
+    EXPECT_DOUBLE_EQ(h.viewport_width_m, 0.06);
+    EXPECT_DOUBLE_EQ(h.lens[0].centre_m.x(), 0.06 - 0.032);  // nasal side of the left eye's viewport
+    EXPECT_DOUBLE_EQ(h.lens[1].centre_m.x(), 0.032);
+    EXPECT_DOUBLE_EQ(h.lens[0].centre_m.y(), 0.035);          // centred when not given
+    EXPECT_DOUBLE_EQ(h.warp_scale_m, 0.032);                  // the larger x offset
+    d.lens_vertical_position_m = 0.03;                        // 3 cm above the bottom edge
+    h = make_hmd_profile(d, "t");
+    EXPECT_DOUBLE_EQ(h.lens[1].centre_m.y(), 0.04);
+    // The lens centre looks straight ahead in both eyes.
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const Vec2 c = h.lens[int(e)].centre_m;
+        const Vec2 px{c.x() / h.viewport_width_m * 960, c.y() / h.viewport_height_m * 1080};
+        EXPECT_LT(lens_tangent(h, e, px, 1).norm(), 1e-12);
+    }
+    auto fails = [&](auto edit, const std::string& part) {
+        HmdDescription b = d;
+        edit(b);
+        return test::fails_with([&] { make_hmd_profile(b, "where"); }, part);
+    };
+    EXPECT_TRUE(fails([](HmdDescription& b) { b.lens_separation_m = 0.2; }, "where: lens separation"));
+    EXPECT_TRUE(fails([](HmdDescription& b) { b.lens_separation_m = std::nan(""); }, "lens separation"));
+    EXPECT_TRUE(fails([](HmdDescription& b) { b.lens_vertical_position_m = -0.01; }, "lens vertical position"));
+    EXPECT_TRUE(fails([](HmdDescription& b) { b.screen_height_m = 0; }, "screen size"));
+    EXPECT_TRUE(fails([](HmdDescription& b) { b.eye_to_screen_m = std::nan(""); }, "eye_to_screen_m"));
 }

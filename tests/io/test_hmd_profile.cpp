@@ -37,3 +37,36 @@ TEST(HmdProfileJson, BadProfilesAreClearErrors) {
     EXPECT_EQ(error_of(base + "[0,0,0,1]}"), "");
     EXPECT_NE(error_of("{}").find(".json"), std::string::npos);  // names the file
 }
+
+// A profile written out (what a recording keeps, what `info --openhmd --save-hmd` writes)
+// reads back as the same profile to the bit.
+TEST(HmdProfileJson, SavedDescriptionsLoadAsTheSameProfile) {
+    for (const char* n : {"dk2", "dk2-quarter", "undistorted"}) {
+        const fs::path src = fs::path(PANOVIEW_TEST_ASSET_DIR) / "hmd" / (std::string(n) + ".json");
+        HmdDescription d = io::load_hmd_description(src);
+        d.eye_calibration[1] = {0.25, -0.5, 0.125};  // the optional key too
+        d.warp_scale_m = 0.04;
+        const fs::path p = test::test_output_dir("io/hmd") / (std::string(n) + "_saved.json");
+        io::save_hmd_description(p, d);
+        const HmdProfile a = make_hmd_profile(d, "a"), b = io::load_hmd_profile(p);
+        EXPECT_EQ(a.name, b.name);
+        EXPECT_EQ(a.source, b.source);
+        EXPECT_EQ(a.eye_width_px, b.eye_width_px);
+        EXPECT_EQ(a.eye_height_px, b.eye_height_px);
+        EXPECT_EQ(a.refresh_hz, b.refresh_hz);
+        EXPECT_EQ(a.viewport_width_m, b.viewport_width_m);
+        EXPECT_EQ(a.viewport_height_m, b.viewport_height_m);
+        EXPECT_EQ(a.eye_to_screen_m, b.eye_to_screen_m);
+        EXPECT_EQ(a.warp_scale_m, b.warp_scale_m);
+        EXPECT_EQ(a.distortion_k, b.distortion_k);
+        EXPECT_EQ(a.aberration, b.aberration);
+        for (int e = 0; e < 2; ++e) {
+            EXPECT_EQ(a.lens[e].centre_m, b.lens[e].centre_m);
+            EXPECT_EQ(a.eye_calibration[e].yaw, b.eye_calibration[e].yaw);
+            EXPECT_EQ(a.eye_calibration[e].pitch, b.eye_calibration[e].pitch);
+            EXPECT_EQ(a.eye_calibration[e].roll, b.eye_calibration[e].roll);
+        }
+    }
+    EXPECT_TRUE(test::fails_with([] { io::save_hmd_description("/nonexistent/dir/h.json", HmdDescription{}); },
+                                 "/nonexistent/dir/h.json: cannot write"));
+}

@@ -53,6 +53,30 @@ struct HmdProfile {
                               double refresh_hz = 60.0);
 };
 
+/// A headset's display as its maker or its driver describes it: the numbers a profile file
+/// holds and OpenHMD reports (whole panel, lens axes, distortion). make_hmd_profile() turns
+/// it into the per-eye HmdProfile the renderer uses; one function for every source, so a
+/// device's own description and a file with the same numbers give the same profile.
+struct HmdDescription {
+    std::string name;
+    std::string source;
+    int eye_width_px = 0;   ///< the panel is 2 * eye_width_px wide
+    int eye_height_px = 0;
+    double refresh_hz = 60.0;
+    double screen_width_m = 0;   ///< the whole panel
+    double screen_height_m = 0;
+    double lens_separation_m = 0;
+    std::optional<double> lens_vertical_position_m;  ///< above the panel's bottom edge; default centred
+    double eye_to_screen_m = 0;
+    std::optional<double> warp_scale_m;  ///< default: the larger lens-centre x offset (OpenHMD's examples)
+    std::array<double, 4> distortion_k{0, 0, 0, 1};
+    std::array<double, 3> aberration{1, 1, 1};
+    std::array<YprDeg, 2> eye_calibration{};
+};
+
+/// The profile of a description, validated (errors prefixed by `where`).
+HmdProfile make_hmd_profile(const HmdDescription& d, const std::string& where);
+
 /// Panel pixel -> eye-space tangent for one colour channel (0 r, 1 g, 2 b).
 Vec2 lens_tangent(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel);
 
