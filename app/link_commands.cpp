@@ -292,7 +292,28 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     if (!link.wait_connected(10'000'000'000)) throw Error("operator", "no robot within 10 s");
     const auto desc = *link.description();
 
-    const HmdProfile hmd = io::load_hmd_profile(hmd_profile_path(o.hmd));
+    // The headset, opened once when it gives the profile, the pose or both.
+    const bool hmd_from_device = o.hmd == "openhmd";
+    std::unique_ptr<op::OpenHmdPose> headset;
+    if (hmd_from_device || o.openhmd) {
+        for (const auto& d : op::OpenHmdPose::list()) spdlog::info("operator: OpenHMD device {}: {} {}", d.index, d.vendor, d.product);
+        headset = std::make_unique<op::OpenHmdPose>(o.openhmd_index);
+    }
+    HmdDescription hmd_desc;
+    if (hmd_from_device) {
+        // OpenHMD has no refresh rate: --refresh-hz, else the HMD's monitor (below), else 60 Hz.
+        std::vector<std::string> doubts;
+        hmd_desc = op::hmd_description_from_openhmd(headset->display(), o.refresh_hz > 0 ? o.refresh_hz : 60.0, &doubts);
+        for (const auto& w : doubts) spdlog::warn("operator: {}", w);
+        spdlog::info("operator: HMD profile from the device: {} ({}x{} per eye, eye-to-screen {:.4f} m, k {} {} {} {})",
+                     hmd_desc.name, hmd_desc.eye_width_px, hmd_desc.eye_height_px, hmd_desc.eye_to_screen_m,
+                     hmd_desc.distortion_k[0], hmd_desc.distortion_k[1], hmd_desc.distortion_k[2], hmd_desc.distortion_k[3]);
+    } else {
+        hmd_desc = io::load_hmd_description(hmd_profile_path(o.hmd));
+        if (o.refresh_hz > 0) hmd_desc.refresh_hz = o.refresh_hz;
+    }
+    const std::string hmd_where = hmd_from_device ? "--hmd openhmd" : "hmd profile " + hmd_profile_path(o.hmd).string();
+    HmdProfile hmd = make_hmd_profile(hmd_desc, hmd_where);
     // A window (full screen on the HMD's monitor, or a desk window), or headless.
     std::unique_ptr<gl::Window> window;
     std::unique_ptr<gl::HeadlessContext> headless;
@@ -309,6 +330,17 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         } catch (const Error& e) {
             if (!o.window_fallback) throw;
             spdlog::warn("operator: no window ({}); running headless", e.what());
+        }
+    }
+    if (window && o.refresh_hz <= 0) {
+        // Full screen on the HMD's monitor: the display loop runs at that monitor's rate.
+        const int monitor_hz = window->monitor_refresh_hz();
+        if (monitor_hz > 0 && std::abs(monitor_hz - hmd.refresh_hz) > 0.5) {
+            if (!hmd_from_device)
+                spdlog::warn("operator: the monitor refreshes at {} Hz, the profile {} says {} Hz; following the monitor",
+                             monitor_hz, hmd.name, hmd.refresh_hz);
+            hmd_desc.refresh_hz = monitor_hz;
+            hmd = make_hmd_profile(hmd_desc, hmd_where);
         }
     }
     if (!window) {
@@ -330,8 +362,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         desk = d.get();
         pose = std::move(d);
     } else if (o.openhmd) {
-        for (const auto& d : op::OpenHmdPose::list()) spdlog::info("operator: OpenHMD device {}: {} {}", d.index, d.vendor, d.product);
-        pose = std::make_unique<op::OpenHmdPose>(o.openhmd_index);
+        pose = std::move(headset);
     } else if (!o.track.empty())
         pose = std::make_unique<op::TrackPose>(o.track, start);
     else
@@ -354,7 +385,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
         io::RecordingWriter::Options wo;
         wo.dir = o.record;
         wo.cameras = desc.cameras;
-        wo.hmd_profile_file = hmd_profile_path(o.hmd);
+        wo.hmd = hmd_desc;
         nlohmann::json run;
         run["robot"] = {{"name", desc.robot_name},
                         {"limits_deg", {desc.limits.yaw_min, desc.limits.yaw_max, desc.limits.pitch_min,
@@ -738,7 +769,11 @@ void add_link_commands(CLI::App& app) {
     oc->add_flag("--warm-up", o->warm_up, "ask the robot for its warm-up sweep at connect");
     oc->add_option("--dump", o->dump, "write received frames as a frame directory (for panoview render)");
     oc->add_option("--render", o->render_dir, "headless display loop: render at the HMD's refresh into this directory");
-    oc->add_option("--hmd", o->hmd, "--render: HMD profile")->capture_default_str();
+    oc->add_option("--hmd", o->hmd,
+                   "--render: HMD profile: a name in assets/hmd, a JSON path, or openhmd (the headset's own, through OpenHMD)")
+        ->capture_default_str();
+    oc->add_option("--refresh-hz", o->refresh_hz,
+                   "--render: display refresh (default: the profile's; full screen on a monitor: the monitor's)");
     oc->add_option("--mode", o->mode, "--render: panoramic or direct")->capture_default_str();
     oc->add_option("--motion", o->motion, "--render: still, horizontal, vertical, freeform, step")->capture_default_str();
     oc->add_option("--amplitude", o->amplitude_deg, "--render: motion amplitude (degrees)")->capture_default_str();

@@ -69,6 +69,7 @@ struct OperatorOptions {
     int monitor = -1;
     bool openhmd = false;
     int openhmd_index = -1;
+    double refresh_hz = 0;  ///< 0: the profile's (an OpenHMD profile: the monitor's, else 60 Hz)
     bool desk = false;
     bool status = true;
     fs::path video;  ///< --render: also write a video (every Nth refresh) through OpenCV

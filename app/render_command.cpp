@@ -11,6 +11,7 @@
 #include "panoview/io/frame_index.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 #include "panoview/io/image_io.hpp"
+#include "panoview/operator/openhmd_pose.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "paths.hpp"
 
@@ -170,8 +171,34 @@ void add_stereo_path_option(CLI::App* c, std::string& path, const std::string& p
 }
 
 void add_info_command(CLI::App& app) {
+    struct InfoOptions {
+        bool openhmd = false;
+        int openhmd_index = -1;
+        double refresh_hz = 60;
+        fs::path save_hmd;
+    };
+    auto o = std::make_shared<InfoOptions>();
     CLI::App* c = app.add_subcommand("info", "Print the headless GL driver and the data paths");
-    c->callback([] {
+    c->add_flag("--openhmd", o->openhmd, "also list OpenHMD's devices and the HMD profile the chosen one reports");
+    c->add_option("--openhmd-device", o->openhmd_index, "--openhmd: device index (default: the first real headset)");
+    c->add_option("--refresh-hz", o->refresh_hz, "--openhmd: the refresh rate to write (OpenHMD does not report one)")
+        ->capture_default_str();
+    c->add_option("--save-hmd", o->save_hmd, "--openhmd: write that profile as an HMD profile JSON file (docs/hmd-profiles.md)");
+    c->callback([o] {
+        if (o->openhmd) {
+            for (const auto& d : op::OpenHmdPose::list()) spdlog::info("OpenHMD device {}: {} {} ({})", d.index, d.vendor, d.product, d.path);
+            const op::OpenHmdPose headset(o->openhmd_index);
+            std::vector<std::string> doubts;
+            const HmdDescription desc = op::hmd_description_from_openhmd(headset.display(), o->refresh_hz, &doubts);
+            for (const auto& w : doubts) spdlog::warn("{}", w);
+            spdlog::info("HMD profile of {}:\n{}", headset.name(), io::hmd_description_json(desc));
+            if (!o->save_hmd.empty()) {
+                io::save_hmd_description(o->save_hmd, desc);
+                spdlog::info("wrote {}", o->save_hmd.string());
+            }
+        } else if (!o->save_hmd.empty()) {
+            throw Error("--save-hmd", "needs --openhmd (the profile comes from the device)");
+        }
         gl::HeadlessContext ctx;
         spdlog::info("GL driver ({}): {}", ctx.platform(), ctx.info().summary());
         spdlog::info("max compute invocations per group: {}", ctx.info().max_compute_work_group_invocations);

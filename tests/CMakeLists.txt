@@ -96,6 +96,10 @@ add_test(NAME cli.operator_display_loop
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47813 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_display.cmake)
 set_tests_properties(cli.operator_display_loop PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47813)
+add_test(NAME cli.operator_hmd_from_openhmd
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47815 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openhmd.cmake)
+set_tests_properties(cli.operator_hmd_from_openhmd PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47815)
 # RUN_SERIAL: these check that the display loop keeps its rate, which needs the machine.
 foreach(mode panoramic direct)
   add_test(NAME cli.sim_all_in_one_${mode}

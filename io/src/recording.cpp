@@ -159,10 +159,7 @@ RecordingWriter::RecordingWriter(const Options& o) : impl_(std::make_unique<Impl
     if (ec) throw Error(where, "cannot create the directory: " + ec.message());
     save_camera_yaml(o.dir / "left.yaml", o.cameras[0]);
     save_camera_yaml(o.dir / "right.yaml", o.cameras[1]);
-    if (!o.hmd_profile_file.empty()) {
-        fs::copy_file(o.hmd_profile_file, o.dir / "hmd.json", fs::copy_options::overwrite_existing, ec);
-        if (ec) throw Error(where, "cannot copy the HMD profile " + o.hmd_profile_file.string() + ": " + ec.message());
-    }
+    if (o.hmd) save_hmd_description(o.dir / "hmd.json", *o.hmd);
     nlohmann::json meta;
     meta["format"] = "panoview-recording";
     meta["version"] = kRecordingVersion;

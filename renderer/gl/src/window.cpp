@@ -70,6 +70,13 @@ Window::Window(const Options& o) {
     info_ = query_context_info();
 }
 
+int Window::monitor_refresh_hz() const {
+    GLFWmonitor* m = glfwGetWindowMonitor(static_cast<GLFWwindow*>(window_));
+    if (!m) return 0;
+    const GLFWvidmode* mode = glfwGetVideoMode(m);
+    return mode ? mode->refreshRate : 0;
+}
+
 Window::~Window() {
     if (window_) glfwDestroyWindow(static_cast<GLFWwindow*>(window_));
 }

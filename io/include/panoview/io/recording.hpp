@@ -38,7 +38,8 @@ public:
         std::filesystem::path dir;
         std::array<CameraModel, 2> cameras;
         std::string meta_json = "{}";           ///< goes into recording.json as "run"
-        std::filesystem::path hmd_profile_file;  ///< copied to hmd.json; may be empty
+        /// Written to hmd.json (the headset's numbers, from a file or from the device itself).
+        std::optional<HmdDescription> hmd;
         std::size_t max_queued_frames = 256;
     };
     /// Throws panoview::Error when the directory cannot be created or written at all.

@@ -29,6 +29,9 @@ public:
     int width() const;
     int height() const;
     bool should_close() const;
+    /// The refresh rate of the monitor the window is full screen on, in Hz; 0 for a window
+    /// on the desktop or when the monitor does not say.
+    int monitor_refresh_hz() const;
     /// Handles window events; returns the keys pressed since the last call (GLFW key codes).
     std::vector<int> poll_events();
     /// Cursor movement (pixels) since the last call, while the left button is held.
