@@ -773,7 +773,8 @@ void add_link_commands(CLI::App& app) {
                    "--render: HMD profile: a name in assets/hmd, a JSON path, or openhmd (the headset's own, through OpenHMD)")
         ->capture_default_str();
     oc->add_option("--refresh-hz", o->refresh_hz,
-                   "--render: display refresh (default: the profile's; full screen on a monitor: the monitor's)");
+                   "--render: display refresh (default: the profile's; full screen on a monitor: the monitor's)")
+        ->check(CLI::Range(1.0, 1000.0));
     oc->add_option("--mode", o->mode, "--render: panoramic or direct")->capture_default_str();
     oc->add_option("--motion", o->motion, "--render: still, horizontal, vertical, freeform, step")->capture_default_str();
     oc->add_option("--amplitude", o->amplitude_deg, "--render: motion amplitude (degrees)")->capture_default_str();
