@@ -24,6 +24,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   # network: sockets (standalone Asio) and JPEG (libjpeg-turbo's TurboJPEG API)
   libasio-dev libturbojpeg0-dev
+  # forward error correction of frame fragments (Cauchy Reed-Solomon over GF(256))
+  libcm256cc-dev
   # the evaluation's plots (panoview eval)
   gnuplot-nox
   # tests and benchmarks; clang for the libFuzzer target of the packet decoder

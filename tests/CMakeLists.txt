@@ -165,13 +165,14 @@ if(PANOVIEW_CLANGXX)
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/fuzz")
   set(_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_packet_decoder.cpp
                 ${CMAKE_SOURCE_DIR}/net/src/protocol.cpp ${CMAKE_SOURCE_DIR}/net/src/reassembly.cpp
+                ${CMAKE_SOURCE_DIR}/net/src/fec.cpp
                 ${CMAKE_SOURCE_DIR}/core/src/camera_model.cpp ${CMAKE_SOURCE_DIR}/core/src/orientation.cpp)
   get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   add_custom_command(OUTPUT "${_fuzz_bin}"
     COMMAND "${PANOVIEW_CLANGXX}" -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
             -fno-sanitize-recover=undefined
             -I${CMAKE_SOURCE_DIR}/core/include -I${CMAKE_SOURCE_DIR}/net/include -I${_eigen_inc}
-            ${_fuzz_src} -o "${_fuzz_bin}"
+            -DUSE_SSSE3 -mssse3 ${_fuzz_src} -lcm256cc -o "${_fuzz_bin}"
     DEPENDS ${_fuzz_src}
     COMMENT "Building the packet-decoder fuzzer with clang/libFuzzer")
   # YARP's protocol: stand-alone, so only its own source.

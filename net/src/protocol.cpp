@@ -1,5 +1,7 @@
 #include "panoview/net/protocol.hpp"
 
+#include "panoview/net/fec.hpp"
+
 #include <cmath>
 
 #include "panoview/net/wire.hpp"
@@ -83,6 +85,16 @@ struct PayloadWriter {
         w.u32(m.offset);
         w.bytes(m.data, m.data_size);
     }
+    void operator()(const FrameRecovery& m) {
+        w.u32(m.frame_id);
+        w.u16(m.count);
+        w.u32(m.total_size);
+        w.u16(m.groups);
+        w.u16(m.group);
+        w.u8(m.index);
+        w.u8(m.recovery_count);
+        w.bytes(m.data, m.data_size);
+    }
     void operator()(const HeadState& m) {
         w.i64(m.time_ns);
         put_ypr(w, m.ypr);
@@ -107,7 +119,9 @@ struct PayloadWriter {
 MsgType type_of(const Message& m) {
     static constexpr MsgType kTypes[] = {MsgType::Hello,         MsgType::RobotDescription, MsgType::Control,
                                          MsgType::FrameFragment, MsgType::HeadState,        MsgType::HeadCommand,
-                                         MsgType::ClockPing,     MsgType::ClockPong,        MsgType::CommandEcho};
+                                         MsgType::ClockPing,     MsgType::ClockPong,        MsgType::CommandEcho,
+                                         MsgType::FrameRecovery};
+    static_assert(std::size(kTypes) == std::variant_size_v<Message>);
     return kTypes[m.index()];
 }
 
@@ -124,6 +138,7 @@ const char* msg_type_name(MsgType t) {
         case MsgType::ClockPing: return "clock-ping";
         case MsgType::ClockPong: return "clock-pong";
         case MsgType::CommandEcho: return "command-echo";
+        case MsgType::FrameRecovery: return "frame-recovery";
     }
     return "unknown";
 }
@@ -172,7 +187,8 @@ DecodeStatus decode_header(const std::uint8_t* p, std::size_t n, Header& h) {
         case MsgType::HeadCommand:
         case MsgType::ClockPing:
         case MsgType::ClockPong:
-        case MsgType::CommandEcho: break;
+        case MsgType::CommandEcho:
+        case MsgType::FrameRecovery: break;
         default: return DecodeStatus::UnknownType;
     }
     h.type = MsgType(t);
@@ -240,6 +256,22 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
                             std::uint64_t(x.offset) + x.data_size <= x.total_size &&
                             std::uint64_t(x.count) * kMaxFragmentData >= x.total_size;
             return finish(ok);
+        }
+        case MsgType::FrameRecovery: {
+            FrameRecovery x;
+            x.frame_id = r.u32();
+            x.count = r.u16();
+            x.total_size = r.u32();
+            x.groups = r.u16();
+            x.group = r.u16();
+            x.index = r.u8();
+            x.recovery_count = r.u8();
+            x.data_size = std::uint16_t(std::min<std::size_t>(r.remaining(), 0xffff));
+            x.data = r.view(x.data_size);
+            m = x;
+            if (x.total_size > kMaxFrameBytes) return DecodeStatus::Oversized;
+            return finish(fec_layout_valid(x.count, x.total_size, x.groups, x.group, x.recovery_count) &&
+                          x.index < x.recovery_count && x.data_size == kMaxFragmentData);
         }
         case MsgType::HeadState: {
             HeadState x;

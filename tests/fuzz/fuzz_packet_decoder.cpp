@@ -1,5 +1,5 @@
 // libFuzzer target for everything that parses bytes from the network: the message
-// decoder, the frame-message decoder and the fragment reassembler. Built with clang
+// decoder, the frame-message decoder and the fragment reassembler (with its recovery blocks). Built with clang
 // (-fsanitize=fuzzer,address,undefined) by tests/CMakeLists.txt; run for a bounded
 // time on the committed seed corpus by the test suite (test fuzz.packet_decoder).
 #include <cstddef>
@@ -17,11 +17,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Header h;
     Message m;
     if (decode(data, size, h, m) == DecodeStatus::Ok) {
-        if (auto* f = std::get_if<FrameFragment>(&m)) {
-            if (auto whole = reassembler.add(*f, now)) {
-                FrameMessage fm;
-                decode_frame(whole->data(), whole->size(), fm);
-            }
+        std::optional<std::vector<std::uint8_t>> whole;
+        if (auto* f = std::get_if<FrameFragment>(&m)) whole = reassembler.add(*f, now);
+        if (auto* r = std::get_if<FrameRecovery>(&m)) whole = reassembler.add(*r, now);
+        if (whole) {
+            FrameMessage fm;
+            decode_frame(whole->data(), whole->size(), fm);
         }
     }
     FrameMessage fm;

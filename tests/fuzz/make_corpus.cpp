@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
     frame.resize(3000, 0);
     fragment_frame(frame, 10, h, dg);
     for (std::size_t i = 0; i < dg.size(); ++i) write(dir, "fragment_" + std::to_string(i) + ".bin", dg[i]);
+    // The same frame with forward error correction: its three fragments, then recovery blocks.
+    fragment_frame(frame, 11, h, dg, 0.5);
+    for (std::size_t i = 3; i < dg.size(); ++i) write(dir, "recovery_" + std::to_string(i - 3) + ".bin", dg[i]);
     std::printf("wrote the seed corpus to %s\n", dir.c_str());
     return 0;
 }

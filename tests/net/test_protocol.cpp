@@ -223,3 +223,36 @@ TEST(Protocol, RandomBytesNeverCrashTheDecoders) {
     }
     SUCCEED();
 }
+
+TEST(Protocol, RecoveryBlocksRoundTripAndTheirLayoutIsChecked) {
+    std::vector<std::uint8_t> block(kMaxFragmentData, 3), d;
+    Header h;
+    h.seq = 9;
+    // 100 fragments in 2 groups: group 1 holds 50 of them, with 5 recovery blocks.
+    encode(h, FrameRecovery{9, 100, 99 * kMaxFragmentData + 1, 2, 1, 4, 5, block.data(), std::uint16_t(block.size())}, d);
+    EXPECT_LE(d.size(), kMaxDatagram);
+    Header h2;
+    Message m;
+    ASSERT_EQ(decode(d.data(), d.size(), h2, m), DecodeStatus::Ok);
+    const FrameRecovery r = std::get<FrameRecovery>(m);
+    EXPECT_EQ(r.count, 100);
+    EXPECT_EQ(r.groups, 2);
+    EXPECT_EQ(r.group, 1);
+    EXPECT_EQ(r.index, 4);
+    EXPECT_EQ(r.recovery_count, 5);
+    EXPECT_EQ(r.data_size, kMaxFragmentData);
+    auto status = [&](FrameRecovery x) {
+        encode(h, x, d);
+        return decode_bytes(d);
+    };
+    const std::uint32_t total = 99 * kMaxFragmentData + 1;
+    const std::uint16_t bs = std::uint16_t(block.size());
+    EXPECT_EQ(status({9, 100, total, 2, 2, 0, 5, block.data(), bs}), DecodeStatus::BadValue);    // group >= groups
+    EXPECT_EQ(status({9, 100, total, 2, 1, 5, 5, block.data(), bs}), DecodeStatus::BadValue);    // index >= recovery count
+    EXPECT_EQ(status({9, 100, total, 0, 0, 0, 5, block.data(), bs}), DecodeStatus::BadValue);    // no groups
+    EXPECT_EQ(status({9, 100, total, 101, 0, 0, 5, block.data(), bs}), DecodeStatus::BadValue);  // more groups than fragments
+    EXPECT_EQ(status({9, 100, total + kMaxFragmentData, 2, 1, 0, 5, block.data(), bs}), DecodeStatus::BadValue);  // count != size
+    EXPECT_EQ(status({9, 300, 299 * kMaxFragmentData + 1, 1, 0, 0, 5, block.data(), bs}), DecodeStatus::BadValue);  // > 256 blocks
+    EXPECT_EQ(status({9, 100, total, 2, 1, 0, 5, block.data(), 100}), DecodeStatus::BadValue);   // not a whole block
+    EXPECT_EQ(status({9, 100, 0xffffffffu, 2, 1, 0, 5, block.data(), bs}), DecodeStatus::Oversized);
+}

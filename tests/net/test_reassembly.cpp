@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <random>
 
+#include "panoview/net/fec.hpp"
 #include "panoview/net/reassembly.hpp"
 
 using namespace panoview;
@@ -155,4 +156,142 @@ TEST(Reassembly, ShuffledStreamOfManyFramesDeliversOnlyNewerFrames) {
         }
     }
     EXPECT_GT(delivered, 5);
+}
+
+namespace {
+// One datagram into the reassembler, whichever of the two frame messages it carries.
+std::optional<std::vector<std::uint8_t>> feed(Reassembler& r, const std::vector<std::uint8_t>& d, TimeNs now = 0) {
+    Header h;
+    Message m;
+    EXPECT_EQ(decode(d.data(), d.size(), h, m), DecodeStatus::Ok);
+    if (auto* f = std::get_if<FrameFragment>(&m)) return r.add(*f, now);
+    return r.add(std::get<FrameRecovery>(m), now);
+}
+
+struct Coded {
+    std::vector<std::vector<std::uint8_t>> datagrams;
+    int count = 0, groups = 0;
+    std::vector<int> recovery;  // per group
+};
+Coded code(const std::vector<std::uint8_t>& frame, std::uint32_t id, double ratio) {
+    Coded c;
+    fragment_frame(frame, id, Header{}, c.datagrams, ratio);
+    c.count = fragment_count(std::uint32_t(frame.size()));
+    c.groups = fec_group_count(c.count, ratio);
+    for (int g = 0; g < c.groups; ++g) c.recovery.push_back(fec_recovery_count(fec_group_size(c.count, c.groups, g), ratio));
+    return c;
+}
+}  // namespace
+
+// A group survives the loss of as many of its datagrams as it has recovery blocks, which
+// datagrams they are does not matter; one more loses the frame.
+TEST(Fec, AnyRecoveryCountOfLossesPerGroupIsRebuilt) {
+    std::mt19937 rng(7);
+    for (std::size_t size : {std::size_t(1), kMaxFragmentData, kMaxFragmentData + 1, std::size_t(50'000), std::size_t(700'000)})
+        for (double ratio : {0.05, 0.25, 1.0}) {
+            const auto frame = payload(size, std::uint8_t(size));
+            const Coded c = code(frame, 1, ratio);
+            int total_r = 0;
+            for (int r : c.recovery) total_r += r;
+            ASSERT_EQ(int(c.datagrams.size()), c.count + total_r);
+            for (const auto& d : c.datagrams) EXPECT_LE(d.size(), kMaxDatagram);
+            for (int extra = 0; extra <= 1; ++extra) {
+                // Lose recovery[g] (+ extra in group 0) random datagrams of each group: data or recovery.
+                std::vector<bool> lost(c.datagrams.size(), false);
+                std::size_t first_recovery = std::size_t(c.count);
+                for (int g = 0; g < c.groups; ++g) {
+                    std::vector<std::size_t> members;
+                    for (int i = g; i < c.count; i += c.groups) members.push_back(std::size_t(i));
+                    for (int j = 0; j < c.recovery[std::size_t(g)]; ++j) members.push_back(first_recovery + std::size_t(j));
+                    first_recovery += std::size_t(c.recovery[std::size_t(g)]);
+                    std::shuffle(members.begin(), members.end(), rng);
+                    const int n_lose = std::min<int>(int(members.size()), c.recovery[std::size_t(g)] + (g == 0 ? extra : 0));
+                    for (int j = 0; j < n_lose; ++j) lost[members[std::size_t(j)]] = true;
+                }
+                Reassembler r;
+                std::optional<std::vector<std::uint8_t>> out;
+                for (std::size_t i = 0; i < c.datagrams.size() && !out; ++i)
+                    if (!lost[i]) out = feed(r, c.datagrams[i]);
+                SCOPED_TRACE(testing::Message() << size << " bytes, ratio " << ratio << ", " << c.groups << " groups");
+                if (extra == 0) {
+                    ASSERT_TRUE(out);
+                    EXPECT_EQ(*out, frame);
+                    EXPECT_EQ(r.counters().completed, 1u);
+                } else {
+                    EXPECT_FALSE(out);  // still waiting (or nothing arrived), never delivered wrong
+                    EXPECT_EQ(r.counters().completed, 0u);
+                }
+            }
+        }
+}
+
+// Groups take fragments round-robin, so a burst of consecutive losses spreads over them.
+TEST(Fec, ABurstSpreadsOverTheGroups) {
+    const auto frame = payload(2 * 640 * 480 * 3, 5);  // two raw eyes: 1352 fragments
+    const Coded c = code(frame, 3, 0.1);
+    ASSERT_GT(c.groups, 1);
+    int total_r = 0;
+    for (int r : c.recovery) total_r += r;
+    // Lose a run of consecutive data fragments as long as all the recovery blocks together.
+    Reassembler::Limits lim;
+    lim.max_frame_bytes = frame.size();
+    Reassembler r(lim);
+    std::optional<std::vector<std::uint8_t>> out;
+    for (std::size_t i = 0; i < c.datagrams.size() && !out; ++i)
+        if (i < 400 || i >= 400 + std::size_t(total_r)) out = feed(r, c.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(*out, frame);
+    EXPECT_EQ(r.counters().recovered, 1u);
+    EXPECT_EQ(r.counters().recovered_fragments, std::uint64_t(total_r));
+}
+
+// Order does not matter (recovery blocks first, data reversed), and a clean link needs none
+// of the blocks: they are counted as unneeded, not as stale frames.
+TEST(Fec, RecoveryInAnyOrderAndUnneededOnACleanLink) {
+    const auto frame = payload(20'000, 9);
+    Coded c = code(frame, 4, 0.25);
+    std::reverse(c.datagrams.begin(), c.datagrams.end());
+    Reassembler r;
+    std::optional<std::vector<std::uint8_t>> out;
+    std::size_t fed = 0;
+    for (const auto& d : c.datagrams) {
+        ++fed;
+        if ((out = feed(r, d))) break;
+    }
+    ASSERT_TRUE(out);
+    EXPECT_EQ(*out, frame);
+    EXPECT_EQ(fed, std::size_t(c.count));  // exactly as many blocks as fragments
+    const Coded clean = code(payload(20'000, 10), 5, 0.25);
+    Reassembler r2;
+    std::size_t i = 0;
+    for (; i < std::size_t(clean.count); ++i) out = feed(r2, clean.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(r2.counters().recovered, 0u);
+    for (; i < clean.datagrams.size(); ++i) EXPECT_FALSE(feed(r2, clean.datagrams[i]));
+    EXPECT_EQ(r2.counters().unneeded_recovery, clean.datagrams.size() - std::size_t(clean.count));
+    EXPECT_EQ(r2.counters().stale, 0u);
+}
+
+// A peer's numbers never make the reassembler allocate for a frame they do not describe,
+// and blocks that contradict the frame's fragments discard it.
+TEST(Fec, ContradictionsDiscardTheFrame) {
+    Reassembler r;
+    std::vector<std::uint8_t> data(10, 1);
+    // 60000 fragments claimed for a 10-byte frame: refused before any allocation.
+    EXPECT_FALSE(r.add(FrameFragment{1, 0, 60000, 10, 0, data.data(), 10}, 0));
+    EXPECT_EQ(r.counters().inconsistent, 1u);
+    EXPECT_EQ(r.partial_frames(), 0u);
+    const auto frame = payload(10'000, 2);
+    const Coded c = code(frame, 2, 0.5);
+    feed(r, c.datagrams[0]);
+    feed(r, c.datagrams[std::size_t(c.count)]);  // a first recovery block says: one group
+    Header h;
+    Message m;
+    ASSERT_EQ(decode(c.datagrams.back().data(), c.datagrams.back().size(), h, m), DecodeStatus::Ok);
+    FrameRecovery rec = std::get<FrameRecovery>(m);
+    rec.groups = 2;  // another coding of the same frame (the decoder accepts it alone)
+    rec.group = 1;
+    EXPECT_FALSE(r.add(rec, 0));
+    EXPECT_EQ(r.counters().inconsistent, 2u);
+    EXPECT_EQ(r.partial_frames(), 0u);
 }

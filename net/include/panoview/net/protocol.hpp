@@ -38,6 +38,7 @@ enum class MsgType : std::uint8_t {
     ClockPing = 19,        // UDP, operator -> robot
     ClockPong = 20,        // UDP, robot -> operator
     CommandEcho = 21,      // UDP, robot -> operator
+    FrameRecovery = 22,    // UDP, robot -> operator
 };
 const char* msg_type_name(MsgType t);
 
@@ -79,6 +80,22 @@ struct FrameFragment {
     std::uint16_t data_size = 0;
 };
 
+/// A recovery block for a frame's fragments (forward error correction, net/fec.hpp): the
+/// frame's data fragments are dealt round-robin into `groups` groups (fragment i into
+/// group i % groups), and each group gets `recovery_count` blocks computed from its
+/// fragments; any `recovery_count` of a group's fragments may be lost and the frame still
+/// completes. `data` is always kMaxFragmentData bytes (the frame's last fragment counts as
+/// zero-padded to that size).
+struct FrameRecovery {
+    std::uint32_t frame_id = 0;
+    std::uint16_t count = 0;       ///< the frame's data fragments
+    std::uint32_t total_size = 0;  ///< bytes of the whole frame message
+    std::uint16_t groups = 0, group = 0;
+    std::uint8_t index = 0, recovery_count = 0;  ///< this block of the group's recovery_count
+    const std::uint8_t* data = nullptr;
+    std::uint16_t data_size = 0;
+};
+
 struct HeadState {
     TimeNs time_ns = 0;  ///< encoder sample time, robot clock
     YprDeg ypr;
@@ -106,7 +123,7 @@ struct CommandEcho {
 };
 
 using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,
-                             ClockPong, CommandEcho>;
+                             ClockPong, CommandEcho, FrameRecovery>;
 
 enum class DecodeStatus {
     Ok,

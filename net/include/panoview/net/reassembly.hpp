@@ -32,9 +32,13 @@ private:
     std::uint32_t last_ = 0;
 };
 
-/// Splits one encoded frame message into FrameFragment datagrams (header included).
+/// How many FrameFragments carry a frame message of `total_size` bytes (at least one).
+std::uint16_t fragment_count(std::uint32_t total_size);
+
+/// Splits one encoded frame message into FrameFragment datagrams (header included),
+/// followed, when fec_ratio > 0, by its FrameRecovery datagrams (net/fec.hpp).
 void fragment_frame(const std::vector<std::uint8_t>& frame, std::uint32_t frame_id, const Header& base,
-                    std::vector<std::vector<std::uint8_t>>& datagrams);
+                    std::vector<std::vector<std::uint8_t>>& datagrams, double fec_ratio = 0);
 
 class Reassembler {
 public:
@@ -48,6 +52,9 @@ public:
     struct Counters {
         std::uint64_t completed = 0, stale = 0, duplicate_fragments = 0, inconsistent = 0, evicted = 0,
                       timed_out = 0, oversized = 0;
+        std::uint64_t recovered = 0;            ///< frames completed with recovery blocks
+        std::uint64_t recovered_fragments = 0;  ///< data fragments rebuilt
+        std::uint64_t unneeded_recovery = 0;    ///< recovery blocks of a frame already complete
     };
 
     Reassembler() : Reassembler(Limits{}) {}
@@ -56,6 +63,8 @@ public:
     /// Feeds one fragment received at `now_ns`. Returns the whole frame message when this
     /// fragment completes it.
     std::optional<std::vector<std::uint8_t>> add(const FrameFragment& f, TimeNs now_ns);
+    /// Feeds one recovery block; returns the whole frame when it lets the frame complete.
+    std::optional<std::vector<std::uint8_t>> add(const FrameRecovery& r, TimeNs now_ns);
     /// Drops partial frames that have waited too long.
     void expire(TimeNs now_ns);
     void reset();
@@ -68,9 +77,18 @@ private:
         std::uint32_t total_size = 0;
         std::uint16_t count = 0, received = 0;
         TimeNs first_ns = 0;
-        std::vector<std::uint8_t> data;
+        std::vector<std::uint8_t> data;  ///< count * kMaxFragmentData: the last fragment zero-padded
         std::vector<bool> have;
+        // Forward error correction, once a recovery block has said how the frame is coded.
+        std::uint16_t groups = 0;
+        std::vector<std::uint8_t> recovery_count;        ///< per group
+        std::vector<std::uint16_t> usable;               ///< per group: data fragments + recovery blocks held
+        std::vector<std::vector<std::vector<std::uint8_t>>> recovery;  ///< per group, per block (empty: none)
     };
+    std::vector<Partial>::iterator find_or_start(std::uint32_t frame_id, std::uint32_t total_size, std::uint16_t count,
+                                                 TimeNs now);
+    bool recoverable(const Partial& p) const;
+    std::optional<std::vector<std::uint8_t>> complete(std::vector<Partial>::iterator it);
     Limits limits_;
     Counters counters_;
     std::vector<Partial> partial_;
