@@ -180,6 +180,7 @@ void run_robot(const RobotOptions& o) {
     cfg.port = port;
     cfg.link = o.link;
     cfg.jpeg_quality = o.jpeg_quality;
+    cfg.fec_ratio = o.fec;
     cfg.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
     cfg.description.robot_name = r.source->name();
     cfg.description.limits = r.source->limits();
@@ -703,6 +704,9 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--link-delay-ms", sim->robot.link.delay_ms, "emulated one-way delay, each way")->capture_default_str();
     sc->add_option("--link-jitter-ms", sim->robot.link.jitter_ms, "emulated jitter (SD), each way")->capture_default_str();
     sc->add_option("--link-loss", sim->robot.link.loss, "emulated datagram loss, robot -> operator")->capture_default_str();
+    sc->add_option("--fec", sim->robot.fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     sc->add_option("--robot-config", sim->robot.config, "robot description JSON");
     sc->callback([sim] {
         SimOptions s = *sim;
@@ -755,6 +759,9 @@ void add_link_commands(CLI::App& app) {
     rc->add_option("--encoder-hz", r->encoder_hz, "head state rate")->capture_default_str();
     rc->add_option("--duration", r->duration_s, "seconds to run (0 = until interrupted)")->capture_default_str();
     rc->add_option("--jpeg-quality", r->jpeg_quality, "JPEG quality 1..100")->capture_default_str();
+    rc->add_option("--fec", r->fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     rc->add_flag("--raw", r->raw, "send raw BGR instead of JPEG");
     add_link_options(rc, r->link, "robot -> operator");
     rc->callback([r] { run_robot(*r); });

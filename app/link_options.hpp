@@ -27,6 +27,9 @@ struct RobotOptions {
     double encoder_hz = 100;
     double duration_s = 0;
     int jpeg_quality = 85;
+    /// Recovery blocks per frame fragment (docs/network.md): a tenth costs a tenth more
+    /// bandwidth and turns 1 % datagram loss from a third of the frames lost to almost none.
+    double fec = 0.1;
     bool raw = false;
     bool warm_up = false;
     fs::path dump;    ///< offline: write frames here instead of serving them

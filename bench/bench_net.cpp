@@ -1,5 +1,6 @@
-// Network stages: JPEG encode and decode per eye frame (640x480 and 1920x1080), and the
-// loopback latency from capture stamp to decoded frame through both endpoints.
+// Network stages: JPEG encode and decode per eye frame (640x480 and 1920x1080), fragmenting
+// and reassembling a stereo pair with and without error correction, and the loopback
+// latency from capture stamp to decoded frame through both endpoints.
 // Run: build/bench/panoview_bench_net  (see docs/performance.md)
 #include <benchmark/benchmark.h>
 
@@ -8,6 +9,7 @@
 
 #include "panoview/net/endpoints.hpp"
 #include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/reassembly.hpp"
 #include "bandwidth.hpp"
 #include "bench_data.hpp"
 
@@ -52,6 +54,72 @@ void BM_JpegDecode(benchmark::State& st) {
     timer.report(st, double(jpg.size()) + double(img.width) * img.height * bytes_per_pixel(fmt));
 }
 BENCHMARK(BM_JpegDecode)->ArgsProduct({{640, 1920}, {0, 1}})->ArgNames({"", "rgba"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One stereo pair's frame message as the robot sends it: two JPEG eyes of the demo.
+std::vector<std::uint8_t> stereo_pair_message() {
+    net::JpegCodec c;
+    const Image img = frame_of_size(640);
+    net::FrameMessage m;
+    for (int e = 0; e < 2; ++e) {
+        net::EncodedEye eye;
+        eye.stamp = {Eye(e), 1, 1000, {0, 0, 0}};
+        eye.encoding = net::ImageEncoding::Jpeg;
+        eye.width = std::uint16_t(img.width);
+        eye.height = std::uint16_t(img.height);
+        c.encode(img, 85, eye.data);
+        m.eyes.push_back(std::move(eye));
+    }
+    std::vector<std::uint8_t> out;
+    net::encode_frame(m, out);
+    return out;
+}
+
+// Fragmenting one stereo pair, with recovery blocks at a tenth (arg 10) or a quarter (25)
+// of its fragments, or none (0): what error correction adds to the robot's send.
+void BM_FragmentStereoPair(benchmark::State& st) {
+    const auto msg = stereo_pair_message();
+    const double ratio = double(st.range(0)) / 100;
+    std::vector<std::vector<std::uint8_t>> dg;
+    const bench::StageTimer timer;
+    for (auto _ : st) net::fragment_frame(msg, 1, net::Header{}, dg, ratio);
+    st.counters["datagrams"] = double(dg.size());
+    st.counters["data_fragments"] = double(net::fragment_count(std::uint32_t(msg.size())));
+    timer.report(st, double(msg.size()) * (1 + ratio) * 2);  // at least: read the message, write the datagrams
+}
+BENCHMARK(BM_FragmentStereoPair)->Arg(0)->Arg(10)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Reassembling that pair with as many data fragments lost as it has recovery blocks (the
+// most a decode ever rebuilds), against reassembling it whole (arg 0).
+void BM_RebuildStereoPair(benchmark::State& st) {
+    const auto msg = stereo_pair_message();
+    const double ratio = double(st.range(0)) / 100;
+    std::vector<std::vector<std::uint8_t>> dg;
+    net::fragment_frame(msg, 1, net::Header{}, dg, ratio);
+    const std::size_t count = net::fragment_count(std::uint32_t(msg.size()));
+    std::vector<net::Message> parts;
+    for (std::size_t i = 0; i < dg.size(); ++i) {
+        if (i < dg.size() - count && ratio > 0) continue;  // lose the first (datagrams - count) data fragments
+        net::Header h;
+        net::Message m;
+        if (net::decode(dg[i].data(), dg[i].size(), h, m) != net::DecodeStatus::Ok) st.SkipWithError("decode");
+        parts.push_back(m);
+    }
+    std::uint32_t id = 0;
+    const bench::StageTimer timer;
+    for (auto _ : st) {
+        net::Reassembler r;
+        ++id;
+        std::optional<std::vector<std::uint8_t>> whole;
+        for (auto m : parts) {
+            if (auto* f = std::get_if<net::FrameFragment>(&m)) f->frame_id = id, whole = r.add(*f, 0);
+            if (auto* b = std::get_if<net::FrameRecovery>(&m)) b->frame_id = id, whole = r.add(*b, 0);
+        }
+        if (!whole || whole->size() != msg.size()) st.SkipWithError("not rebuilt");
+    }
+    st.counters["rebuilt_fragments"] = double(dg.size() - count);
+    timer.report(st, double(msg.size()) * 2);
+}
+BENCHMARK(BM_RebuildStereoPair)->Arg(0)->Arg(10)->Arg(25)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One stereo pair from capture stamp to both eyes decoded on the operator, over loopback.
 void BM_LoopbackCaptureToDecoded(benchmark::State& st) {

@@ -96,6 +96,10 @@ add_test(NAME cli.operator_display_loop
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47813 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_display.cmake)
 set_tests_properties(cli.operator_display_loop PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47813)
+add_test(NAME cli.fec_rebuilds_frames_over_a_lossy_link
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47816 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_fec.cmake)
+set_tests_properties(cli.fec_rebuilds_frames_over_a_lossy_link PROPERTIES LABELS net RESOURCE_LOCK port47816)
 add_test(NAME cli.operator_hmd_from_openhmd
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47815 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openhmd.cmake)

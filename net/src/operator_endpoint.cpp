@@ -247,11 +247,15 @@ struct OperatorEndpoint::Impl {
         Header h;
         Message m;
         if (!detail::accept_datagram(rx_buf.data(), n, rx_from, s, h, m, malformed, log, "operator")) return;
-        if (auto* f = std::get_if<FrameFragment>(&m)) {
+        auto* fragment = std::get_if<FrameFragment>(&m);
+        auto* recovery = std::get_if<FrameRecovery>(&m);
+        if (fragment || recovery) {
             frames.packet(n);
             const auto before = reassembler.counters();
-            auto whole = reassembler.add(*f, now);
+            auto whole = fragment ? reassembler.add(*fragment, now) : reassembler.add(*recovery, now);
             const auto& after = reassembler.counters();
+            if (after.recovered > before.recovered) frames.event("rebuilt by error correction");
+            if (after.unneeded_recovery > before.unneeded_recovery) frames.event("recovery blocks unneeded");
             if (after.stale > before.stale) frames.drop("stale");
             if (after.duplicate_fragments > before.duplicate_fragments) frames.drop("duplicate fragment");
             if (after.inconsistent > before.inconsistent) frames.drop("inconsistent fragments");

@@ -3,6 +3,7 @@
 #include <thread>
 
 #include "endpoint_common.hpp"
+#include "panoview/net/fec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
 #include "panoview/net/reassembly.hpp"
 
@@ -85,6 +86,8 @@ struct RobotEndpoint::Impl {
     explicit Impl(Config c) : cfg(std::move(c)), sender(io, cfg.link) {
         if (!cfg.clock) cfg.clock = monotonic_now_ns;
         if (cfg.jpeg_quality < 1 || cfg.jpeg_quality > 100) throw Error("robot endpoint", "jpeg quality must be 1..100");
+        if (!(cfg.fec_ratio >= 0 && cfg.fec_ratio <= kMaxFecRatio))
+            throw Error("robot endpoint", "error-correction ratio must be in [0, 1] (recovery blocks per fragment)");
         const auto addr = detail::resolve_host(cfg.host);
         asio::error_code ec;
         const tcp::endpoint tep(addr, cfg.port);
@@ -327,7 +330,9 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
     Header h;
     h.session = I.session;
     h.seq = ++I.frame_id;
-    fragment_frame(I.frame_buf, h.seq, h, I.datagrams);
+    fragment_frame(I.frame_buf, h.seq, h, I.datagrams, I.cfg.fec_ratio);
+    const std::size_t data_fragments = fragment_count(std::uint32_t(I.frame_buf.size()));
+    if (I.datagrams.size() > data_fragments) I.frames.event("recovery blocks sent", I.datagrams.size() - data_fragments);
     for (auto& d : I.datagrams) {
         I.frames.packet(d.size());
         I.sender.send(std::move(d));

@@ -33,6 +33,11 @@ void ChannelStats::drop(const std::string& reason) {
     ++drops_[reason];
 }
 
+void ChannelStats::event(const std::string& what, std::uint64_t n) {
+    std::lock_guard<std::mutex> lk(mu_);
+    events_[what] += n;
+}
+
 void ChannelStats::latency(const std::string& stage, TimeNs ns) {
     std::lock_guard<std::mutex> lk(mu_);
     latency_[stage].add(ns);
@@ -40,7 +45,7 @@ void ChannelStats::latency(const std::string& stage, TimeNs ns) {
 
 ChannelStats::Snapshot ChannelStats::snapshot() const {
     std::lock_guard<std::mutex> lk(mu_);
-    Snapshot s{name_, packets_, bytes_, 0, 0, drops_, {}};
+    Snapshot s{name_, packets_, bytes_, 0, 0, drops_, events_, {}};
     const TimeNs now = monotonic_now_ns();
     std::size_t n = 0, b = 0;
     for (auto it = recent_.rbegin(); it != recent_.rend() && now - it->first <= kRateWindowNs; ++it) {
@@ -64,6 +69,11 @@ std::uint64_t ChannelStats::Snapshot::dropped(const std::string& reason) const {
     return it == drops.end() ? 0 : it->second;
 }
 
+std::uint64_t ChannelStats::Snapshot::counted(const std::string& event) const {
+    const auto it = events.find(event);
+    return it == events.end() ? 0 : it->second;
+}
+
 std::string format_snapshot(const ChannelStats::Snapshot& s) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s: %llu pkts %.2f MB (%.0f pkt/s, %.2f MB/s)", s.name.c_str(),
@@ -78,6 +88,7 @@ std::string format_snapshot(const ChannelStats::Snapshot& s) {
         }
         out += ")";
     }
+    for (const auto& [k, v] : s.events) out += ", " + k + " " + std::to_string(v);
     for (const auto& [k, v] : s.latency) {
         std::snprintf(buf, sizeof buf, ", %s p50 %.1f p95 %.1f ms", k.c_str(), v.p50_ms, v.p95_ms);
         out += buf;

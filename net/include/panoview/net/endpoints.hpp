@@ -43,6 +43,9 @@ public:
         LinkConfig link;  ///< robot -> operator
         ImageEncoding encoding = ImageEncoding::Jpeg;
         int jpeg_quality = 85;
+        /// Recovery blocks per frame fragment (net/fec.hpp): 0 none; 0.1 rebuilds any frame
+        /// that lost at most a tenth of its datagrams. At most 1.
+        double fec_ratio = 0;
         Clock clock;  ///< robot clock; default monotonic_now_ns
         TimeNs handshake_timeout_ns = 5'000'000'000;
     };

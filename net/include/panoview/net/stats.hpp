@@ -34,6 +34,8 @@ public:
     explicit ChannelStats(std::string name) : name_(std::move(name)) {}
     void packet(std::size_t bytes);
     void drop(const std::string& reason);
+    /// Something worth counting that is not a loss (frames rebuilt by error correction).
+    void event(const std::string& what, std::uint64_t n = 1);
     void latency(const std::string& stage, TimeNs ns);
 
     struct Snapshot {
@@ -41,7 +43,9 @@ public:
         std::uint64_t packets = 0, bytes = 0;
         double packets_per_s = 0, bytes_per_s = 0;  ///< over the last two seconds
         std::map<std::string, std::uint64_t> drops;
+        std::map<std::string, std::uint64_t> events;
         std::map<std::string, LatencyStat::Summary> latency;
+        std::uint64_t counted(const std::string& event) const;
         std::uint64_t dropped_total() const;
         std::uint64_t dropped(const std::string& reason) const;
     };
@@ -54,6 +58,7 @@ private:
     std::deque<std::pair<TimeNs, std::size_t>> recent_;  ///< packets of the rate window
     std::size_t recent_bytes_ = 0;
     std::map<std::string, std::uint64_t> drops_;
+    std::map<std::string, std::uint64_t> events_;
     std::map<std::string, LatencyStat> latency_;
 };
 
