@@ -55,7 +55,8 @@ panoview_test(test_yarp_loopback LABEL net
 target_compile_options(test_yarp_loopback PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 target_compile_options(test_yarp PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 panoview_test(test_net LABEL net
-  SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_jpeg_clock_link.cpp net/test_endpoints.cpp
+  SOURCES net/test_protocol.cpp net/test_reassembly.cpp net/test_rate_control.cpp net/test_jpeg_clock_link.cpp
+          net/test_endpoints.cpp
   LIBS panoview::net)
 target_compile_definitions(test_net PRIVATE ASIO_STANDALONE)
 panoview_test(test_renderer LABEL gl

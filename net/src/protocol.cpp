@@ -95,6 +95,12 @@ struct PayloadWriter {
         w.u8(m.recovery_count);
         w.bytes(m.data, m.data_size);
     }
+    void operator()(const ReceiverReport& m) {
+        w.u32(m.newest_frame_id);
+        w.u64(m.bytes);
+        w.i64(m.interval_ns);
+        w.i64(m.delay_ns);
+    }
     void operator()(const HeadState& m) {
         w.i64(m.time_ns);
         put_ypr(w, m.ypr);
@@ -120,7 +126,7 @@ MsgType type_of(const Message& m) {
     static constexpr MsgType kTypes[] = {MsgType::Hello,         MsgType::RobotDescription, MsgType::Control,
                                          MsgType::FrameFragment, MsgType::HeadState,        MsgType::HeadCommand,
                                          MsgType::ClockPing,     MsgType::ClockPong,        MsgType::CommandEcho,
-                                         MsgType::FrameRecovery};
+                                         MsgType::FrameRecovery, MsgType::ReceiverReport};
     static_assert(std::size(kTypes) == std::variant_size_v<Message>);
     return kTypes[m.index()];
 }
@@ -139,6 +145,7 @@ const char* msg_type_name(MsgType t) {
         case MsgType::ClockPong: return "clock-pong";
         case MsgType::CommandEcho: return "command-echo";
         case MsgType::FrameRecovery: return "frame-recovery";
+        case MsgType::ReceiverReport: return "receiver-report";
     }
     return "unknown";
 }
@@ -188,7 +195,8 @@ DecodeStatus decode_header(const std::uint8_t* p, std::size_t n, Header& h) {
         case MsgType::ClockPing:
         case MsgType::ClockPong:
         case MsgType::CommandEcho:
-        case MsgType::FrameRecovery: break;
+        case MsgType::FrameRecovery:
+        case MsgType::ReceiverReport: break;
         default: return DecodeStatus::UnknownType;
     }
     h.type = MsgType(t);
@@ -272,6 +280,16 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
             if (x.total_size > kMaxFrameBytes) return DecodeStatus::Oversized;
             return finish(fec_layout_valid(x.count, x.total_size, x.groups, x.group, x.recovery_count) &&
                           x.index < x.recovery_count && x.data_size == kMaxFragmentData);
+        }
+        case MsgType::ReceiverReport: {
+            ReceiverReport x;
+            x.newest_frame_id = r.u32();
+            x.bytes = r.u64();
+            x.interval_ns = r.i64();
+            x.delay_ns = r.i64();
+            m = x;
+            return finish(x.interval_ns > 0 && x.interval_ns <= 10'000'000'000 && x.delay_ns >= -1 &&
+                          x.bytes <= (std::uint64_t(1) << 40));
         }
         case MsgType::HeadState: {
             HeadState x;

@@ -200,6 +200,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Parti
     }
     std::vector<std::uint8_t> whole = std::move(p.data);
     whole.resize(p.total_size);
+    last_first_ns_ = p.first_ns;
     newest_completed_ = p.frame_id;
     has_completed_ = true;
     partial_.erase(it);

@@ -39,6 +39,7 @@ enum class MsgType : std::uint8_t {
     ClockPong = 20,        // UDP, robot -> operator
     CommandEcho = 21,      // UDP, robot -> operator
     FrameRecovery = 22,    // UDP, robot -> operator
+    ReceiverReport = 23,   // UDP, operator -> robot
 };
 const char* msg_type_name(MsgType t);
 
@@ -122,8 +123,17 @@ struct CommandEcho {
     TimeNs reached_ns = 0;        ///< robot clock: the head's encoders reached its target
 };
 
+/// What arrived of the frames over the last interval, for the robot's send rate
+/// (net/rate_control.hpp).
+struct ReceiverReport {
+    std::uint32_t newest_frame_id = 0;  ///< newest frame completed so far
+    std::uint64_t bytes = 0;            ///< frame datagrams' bytes received in the interval
+    TimeNs interval_ns = 0;
+    TimeNs delay_ns = -1;  ///< median send -> first datagram of the interval's frames (operator clock); -1: none
+};
+
 using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,
-                             ClockPong, CommandEcho, FrameRecovery>;
+                             ClockPong, CommandEcho, FrameRecovery, ReceiverReport>;
 
 enum class DecodeStatus {
     Ok,

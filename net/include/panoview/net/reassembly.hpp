@@ -70,6 +70,9 @@ public:
     void reset();
     const Counters& counters() const { return counters_; }
     std::size_t partial_frames() const { return partial_.size(); }
+    /// When the first datagram of the frame completed last arrived: its one-way delay,
+    /// without the frame's own serialisation, is what tells a queue on the path.
+    TimeNs last_completed_first_ns() const { return last_first_ns_; }
 
 private:
     struct Partial {
@@ -93,6 +96,7 @@ private:
     Counters counters_;
     std::vector<Partial> partial_;
     bool has_completed_ = false;
+    TimeNs last_first_ns_ = 0;
     std::uint32_t newest_completed_ = 0;
 };
 
