@@ -181,6 +181,7 @@ void run_robot(const RobotOptions& o) {
     cfg.link = o.link;
     cfg.jpeg_quality = o.jpeg_quality;
     cfg.fec_ratio = o.fec;
+    cfg.rate_control = o.rate_control;
     cfg.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
     cfg.description.robot_name = r.source->name();
     cfg.description.limits = r.source->limits();
@@ -707,6 +708,11 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--fec", sim->robot.fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
+    sc->add_option("--link-bandwidth-mbps", sim->robot.link.bandwidth_mbps, "emulated bandwidth cap, robot -> operator (0 = none)")
+        ->capture_default_str();
+    sc->add_flag("--rate-control,!--no-rate-control", sim->robot.rate_control,
+                 "skip frames instead of queueing them when the link is slower than the cameras")
+        ->capture_default_str();
     sc->add_option("--robot-config", sim->robot.config, "robot description JSON");
     sc->callback([sim] {
         SimOptions s = *sim;
@@ -761,6 +767,9 @@ void add_link_commands(CLI::App& app) {
     rc->add_option("--jpeg-quality", r->jpeg_quality, "JPEG quality 1..100")->capture_default_str();
     rc->add_option("--fec", r->fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
         ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    rc->add_flag("--rate-control,!--no-rate-control", r->rate_control,
+                 "skip frames instead of queueing them when the link is slower than the cameras")
         ->capture_default_str();
     rc->add_flag("--raw", r->raw, "send raw BGR instead of JPEG");
     add_link_options(rc, r->link, "robot -> operator");

@@ -101,6 +101,10 @@ add_test(NAME cli.fec_rebuilds_frames_over_a_lossy_link
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47816 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_fec.cmake)
 set_tests_properties(cli.fec_rebuilds_frames_over_a_lossy_link PROPERTIES LABELS net RESOURCE_LOCK port47816)
+add_test(NAME cli.rate_control_keeps_a_slow_link_short
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47817 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_rate.cmake)
+set_tests_properties(cli.rate_control_keeps_a_slow_link_short PROPERTIES LABELS net RESOURCE_LOCK port47817)
 add_test(NAME cli.operator_hmd_from_openhmd
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47815 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openhmd.cmake)

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -19,7 +20,7 @@ struct OperatorEndpoint::Impl {
     tcp::socket tcp_socket{io};
     udp::socket udp_rx{io};
     detail::UdpSender sender;
-    asio::steady_timer ping_timer{io}, reconnect_timer{io};
+    asio::steady_timer ping_timer{io}, reconnect_timer{io}, report_timer{io};
     std::thread thread;
     asio::ip::address robot_addr;
 
@@ -39,6 +40,11 @@ struct OperatorEndpoint::Impl {
     std::array<std::deque<StampedFrame>, 2> ready;
 
     Reassembler reassembler;  // network thread
+    // What arrived since the last receiver report (network thread).
+    std::uint64_t report_bytes = 0;
+    std::vector<TimeNs> report_delays;
+    TimeNs report_from = 0;
+    std::uint32_t newest_frame = 0, report_seq = 0;
     NewestWins state_filter, pong_filter, echo_filter;
     std::atomic<std::uint32_t> command_seq{0}, ping_seq{0};
     std::atomic<std::uint64_t> warm_ups_done{0};
@@ -74,6 +80,7 @@ struct OperatorEndpoint::Impl {
         receive();
         connect();
         ping();
+        report();
         thread = std::thread([this] { io.run(); });
     }
 
@@ -229,6 +236,37 @@ struct OperatorEndpoint::Impl {
         });
     }
 
+    // Every 100 ms: what arrived of the frames, for the robot's send rate.
+    void report() {
+        report_timer.expires_after(std::chrono::milliseconds(100));
+        report_timer.async_wait([this](const asio::error_code& ec) {
+            if (ec) return;
+            const TimeNs now = cfg.clock();
+            if (const std::uint32_t s = live_session(); s && report_from > 0) {
+                ReceiverReport rr;
+                rr.newest_frame_id = newest_frame;
+                rr.bytes = report_bytes;
+                rr.interval_ns = std::clamp<TimeNs>(now - report_from, 1, 10'000'000'000);
+                if (!report_delays.empty()) {
+                    auto mid = report_delays.begin() + std::ptrdiff_t(report_delays.size() / 2);
+                    std::nth_element(report_delays.begin(), mid, report_delays.end());
+                    rr.delay_ns = std::max<TimeNs>(0, *mid);
+                }
+                Header h;
+                h.session = s;
+                h.seq = ++report_seq;
+                std::vector<std::uint8_t> out;
+                encode(h, rr, out);
+                frames.event("receiver reports sent");
+                sender.send(std::move(out));
+            }
+            report_bytes = 0;
+            report_delays.clear();
+            report_from = now;
+            report();
+        });
+    }
+
     void receive() {
         udp_rx.async_receive_from(asio::buffer(rx_buf), rx_from, [this](const asio::error_code& ec, std::size_t n) {
             if (ec == asio::error::operation_aborted) return;
@@ -251,6 +289,7 @@ struct OperatorEndpoint::Impl {
         auto* recovery = std::get_if<FrameRecovery>(&m);
         if (fragment || recovery) {
             frames.packet(n);
+            report_bytes += n;
             const auto before = reassembler.counters();
             auto whole = fragment ? reassembler.add(*fragment, now) : reassembler.add(*recovery, now);
             const auto& after = reassembler.counters();
@@ -270,6 +309,9 @@ struct OperatorEndpoint::Impl {
                 log.warn("frame-bad", "operator: dropped a frame: {}", decode_status_name(fs));
                 return;
             }
+            newest_frame = h.seq;
+            if (clock.estimate().valid)
+                report_delays.push_back(reassembler.last_completed_first_ns() - clock.to_operator(fm.send_time_ns));
             std::unique_lock<std::mutex> lk(mu);
             if (decode_queue.size() >= kDecodeQueue) {
                 decode_queue.pop_front();

@@ -5,6 +5,7 @@
 #include "endpoint_common.hpp"
 #include "panoview/net/fec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/rate_control.hpp"
 #include "panoview/net/reassembly.hpp"
 
 namespace panoview::net {
@@ -74,6 +75,11 @@ struct RobotEndpoint::Impl {
     JpegCodec codec;
     std::vector<std::uint8_t> frame_buf;
     std::vector<std::vector<std::uint8_t>> datagrams;
+    // The send rate the operator's reports allow (net/rate_control.hpp).
+    std::mutex rate_mu;
+    RateController rate;
+    std::size_t last_frame_bytes = 0;
+    NewestWins report_filter;
 
     std::mutex cb_mu;
     std::function<void(const HeadCommand&)> on_command;
@@ -208,6 +214,11 @@ struct RobotEndpoint::Impl {
             session = s;
             command_filter.reset();
             ping_filter.reset();
+            report_filter.reset();
+            {
+                std::lock_guard<std::mutex> lk(rate_mu);
+                rate.reset();  // a new operator, perhaps over another link
+            }
             const auto remote = c->socket.remote_endpoint().address();
             sender.set_peer(udp::endpoint(remote, hello->udp_port));
             Header rh;
@@ -277,6 +288,16 @@ struct RobotEndpoint::Impl {
             std::vector<std::uint8_t> out;
             encode(ph, pong, out);
             sender.send(std::move(out));
+        } else if (auto* rr = std::get_if<ReceiverReport>(&m)) {
+            frames.event("receiver reports");
+            if (!report_filter.accept(h.seq)) return;
+            if (!cfg.rate_control) return;
+            std::lock_guard<std::mutex> lk(rate_mu);
+            const std::uint64_t cuts = rate.decreases();
+            rate.on_report(now, rr->bytes, rr->interval_ns, rr->delay_ns);
+            if (rate.decreases() > cuts)
+                log.warn("rate", "robot: the link is queueing ({:.0f} ms): sending at most {:.1f} Mbit/s", rate.queue_ms(),
+                         rate.rate_mbps());
         } else {
             malformed.drop("unexpected on UDP");
         }
@@ -312,6 +333,15 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
         I.frames.drop("no operator");
         return;
     }
+    if (I.cfg.rate_control) {
+        // Over a queueing link a frame sent now would only arrive late: skip it (newest
+        // wins), before spending the encoding on it.
+        std::lock_guard<std::mutex> rl(I.rate_mu);
+        if (!I.rate.admit(I.cfg.clock(), I.last_frame_bytes)) {
+            I.frames.drop("link rate");
+            return;
+        }
+    }
     std::lock_guard<std::mutex> lk(I.codec_mu);
     int i = 0;
     for (const StampedFrame* f : {&a, b}) {
@@ -333,10 +363,14 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
     fragment_frame(I.frame_buf, h.seq, h, I.datagrams, I.cfg.fec_ratio);
     const std::size_t data_fragments = fragment_count(std::uint32_t(I.frame_buf.size()));
     if (I.datagrams.size() > data_fragments) I.frames.event("recovery blocks sent", I.datagrams.size() - data_fragments);
+    std::size_t bytes = 0;
     for (auto& d : I.datagrams) {
+        bytes += d.size();
         I.frames.packet(d.size());
         I.sender.send(std::move(d));
     }
+    std::lock_guard<std::mutex> rl(I.rate_mu);
+    I.last_frame_bytes = bytes;
 }
 
 namespace {

@@ -46,6 +46,9 @@ public:
         /// Recovery blocks per frame fragment (net/fec.hpp): 0 none; 0.1 rebuilds any frame
         /// that lost at most a tenth of its datagrams. At most 1.
         double fec_ratio = 0;
+        /// Skip frames rather than queue them when the operator's reports show the link
+        /// queueing (net/rate_control.hpp).
+        bool rate_control = true;
         Clock clock;  ///< robot clock; default monotonic_now_ns
         TimeNs handshake_timeout_ns = 5'000'000'000;
     };
