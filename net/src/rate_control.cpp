@@ -8,9 +8,11 @@ namespace panoview::net {
 void RateController::on_report(TimeNs now, std::uint64_t bytes, TimeNs interval_ns, TimeNs delay_ns) {
     if (interval_ns <= 0) return;
     const double arrival_bps = double(bytes) * 8.0 / (double(interval_ns) * 1e-9);
+    if (delay_ns < 0) return;  // nothing completed: no delay to judge by
+    // Growth is per second since the last report that could be judged (at a low rate most
+    // reports carry no frame).
     const double dt_s = last_report_ < 0 ? 0.1 : std::clamp(double(now - last_report_) * 1e-9, 0.0, 1.0);
     last_report_ = now;
-    if (delay_ns < 0) return;  // nothing completed: no delay to judge by
     // The base delay: the smallest over the window (propagation, no queue).
     while (!delays_.empty() && now - delays_.front().first > cfg_.base_window_ns) delays_.pop_front();
     while (!delays_.empty() && delays_.back().second >= delay_ns) delays_.pop_back();  // monotonic deque of minima
