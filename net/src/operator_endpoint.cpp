@@ -247,11 +247,9 @@ struct OperatorEndpoint::Impl {
                 rr.newest_frame_id = newest_frame;
                 rr.bytes = report_bytes;
                 rr.interval_ns = std::clamp<TimeNs>(now - report_from, 1, 10'000'000'000);
-                if (!report_delays.empty()) {
-                    auto mid = report_delays.begin() + std::ptrdiff_t(report_delays.size() / 2);
-                    std::nth_element(report_delays.begin(), mid, report_delays.end());
-                    rr.delay_ns = std::max<TimeNs>(0, *mid);
-                }
+                // The smallest: a queue delays every frame, jitter only some.
+                if (!report_delays.empty())
+                    rr.delay_ns = std::max<TimeNs>(0, *std::min_element(report_delays.begin(), report_delays.end()));
                 Header h;
                 h.session = s;
                 h.seq = ++report_seq;

@@ -20,7 +20,8 @@ void RateController::on_report(TimeNs now, std::uint64_t bytes, TimeNs interval_
     const TimeNs base = delays_.front().second;
     queue_ms_ = ns_to_ms(delay_ns - base);
     if (now < hold_until_) return;
-    if (queue_ms_ > cfg_.target_queue_ms) {
+    overused_ = queue_ms_ > cfg_.target_queue_ms ? overused_ + 1 : 0;
+    if (overused_ >= cfg_.overuse_reports) {
         // Over-use: what arrived is what the link carries. Below it, by enough to drain the
         // queue that built up (its delay's worth of the link's bits) within a second.
         link_bps_ = arrival_bps;
@@ -29,6 +30,7 @@ void RateController::on_report(TimeNs now, std::uint64_t bytes, TimeNs interval_
         if (!limited_) tokens_at_ = now;
         limited_ = true;
         hold_until_ = now + cfg_.hold_after_decrease_ns;
+        overused_ = 0;
         ++decreases_;
     } else if (limited_ && queue_ms_ < cfg_.target_queue_ms / 2) {
         // Drained: back to just below what the link carried, then probing upwards.

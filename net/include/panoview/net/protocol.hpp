@@ -129,7 +129,7 @@ struct ReceiverReport {
     std::uint32_t newest_frame_id = 0;  ///< newest frame completed so far
     std::uint64_t bytes = 0;            ///< frame datagrams' bytes received in the interval
     TimeNs interval_ns = 0;
-    TimeNs delay_ns = -1;  ///< median send -> first datagram of the interval's frames (operator clock); -1: none
+    TimeNs delay_ns = -1;  ///< smallest send -> first datagram of the interval's frames (operator clock); -1: none
 };
 
 using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,

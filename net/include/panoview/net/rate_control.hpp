@@ -5,12 +5,14 @@
 // climbs to the queue's whole depth (a second or more) and stays there. Panoview's rule is
 // newest wins, so the robot should send fewer frames, not late ones.
 //
-// The operator reports, every 100 ms, how many frame bytes arrived and how long its frames
-// took from send to complete (ReceiverReport). The delay above the smallest one seen
-// recently is queueing; when it exceeds the target the link is over-used, and the rate
-// drops below what arrived, by enough to drain the queue; once it is drained the rate
-// returns to just below the link's and grows multiplicatively until the queue builds
-// again (as delay-based congestion control does, e.g. WebRTC's). A token bucket at that rate
+// The operator reports, every 100 ms, how many frame bytes arrived and the smallest delay
+// from a frame's send to its first datagram (ReceiverReport: the first datagram, so the
+// frame's own serialisation is not counted; the smallest, so jitter is not). The delay
+// above the smallest one seen recently is queueing; when it exceeds the target in several
+// reports running (a jittery link or a busy receiver delays a moment, a queue lasts) the
+// link is over-used, and the rate drops below what arrived, by enough to drain the queue;
+// once it is drained the rate returns to just below the link's and grows multiplicatively
+// until the queue builds again (as delay-based congestion control does, e.g. WebRTC's). A token bucket at that rate
 // admits frames; a frame it refuses is skipped, never queued. Pure (times passed in), so
 // it is tested without a network.
 #include <cstddef>
@@ -24,7 +26,8 @@ namespace panoview::net {
 class RateController {
 public:
     struct Config {
-        double target_queue_ms = 40;   ///< queueing delay that means over-use
+        double target_queue_ms = 60;   ///< queueing delay that means over-use...
+        int overuse_reports = 3;       ///< ...in this many reports in a row (not a jittery or busy moment)
         double decrease = 0.85;        ///< new rate = decrease x arrival rate, on over-use
         double increase_per_s = 1.5;   ///< growth factor per second while the queue is short
         double min_mbps = 0.5;         ///< never below (one small frame a second or so)
@@ -57,6 +60,7 @@ private:
     TimeNs tokens_at_ = 0;
     TimeNs last_report_ = -1, hold_until_ = 0;
     double queue_ms_ = 0;
+    int overused_ = 0;
     std::uint64_t decreases_ = 0;
     std::deque<std::pair<TimeNs, TimeNs>> delays_;  ///< (time, delay) for the base delay
 };
