@@ -1,5 +1,6 @@
-# Error correction over a lossy link: 3 % of the robot's datagrams lost (a 25 to 60
-# datagram stereo pair then loses most frames whole), recovery blocks at a quarter.
+# Error correction over a lossy link: 3 % of the robot's datagrams lost (a 54 datagram
+# stereo pair then arrives whole only 0.97^54 = 19 % of the time), recovery blocks at a
+# quarter: frames are rebuilt, and none is lost for want of a datagram.
 set(dir "${OUT}/cli_fec")
 file(REMOVE_RECURSE "${dir}")
 execute_process(
@@ -10,19 +11,29 @@ execute_process(
 if(NOT rcs STREQUAL "0;0")
   message(FATAL_ERROR "exit codes ${rcs}\n${out}${err}")
 endif()
-string(REGEX MATCH "rebuilt by error correction ([0-9]+)" m "${out}${err}")
-if(NOT m OR CMAKE_MATCH_1 LESS 10)
-  message(FATAL_ERROR "no frames rebuilt by error correction:\n${out}${err}")
-endif()
 string(REGEX MATCH "recovery blocks sent ([0-9]+)" m "${out}${err}")
 if(NOT m)
   message(FATAL_ERROR "the robot sent no recovery blocks:\n${out}${err}")
 endif()
-# Without correction about four pairs in five would be lost (the demo's pairs are 54
-# datagrams: 0.97^54 = 0.19 arrive whole, about 35 eye frames in 3 s); with it nearly none
-# (180 at 30 pairs/s; the operator's first connection attempt may cost a little of it).
+# The operator's statistics at exit: the last of its frame lines.
+string(REGEX MATCHALL "frames: [^\n]*receiver reports sent[^\n]*" lines "${out}${err}")
+list(POP_BACK lines last)
+string(REGEX MATCH "rebuilt by error correction ([0-9]+)" m "${last}")
+if(NOT m OR CMAKE_MATCH_1 LESS 10)
+  message(FATAL_ERROR "no frames rebuilt by error correction:\n${out}${err}")
+endif()
+# A frame that lost a datagram is dropped once a newer frame completes (stale), or evicted
+# or timed out; with the recovery blocks there should be none (`--fec 0.02` here loses a
+# dozen or more). Frames the test's own dump did not take in time, on a busy machine, are
+# another matter and not counted.
+foreach(reason "stale" "incomplete \\(evicted\\)" "incomplete \\(timed out\\)")
+  string(REGEX MATCH "${reason} ([0-9]+)" m "${last}")
+  if(m AND CMAKE_MATCH_1 GREATER 3)
+    message(FATAL_ERROR "frames lost through the lossy link despite error correction:\n${last}\n${out}${err}")
+  endif()
+endforeach()
 file(STRINGS "${dir}/index.csv" rows REGEX "^[lr]")
 list(LENGTH rows n)
-if(n LESS 120)
+if(n LESS 40)
   message(FATAL_ERROR "only ${n} eye frames arrived through the lossy link\n${out}${err}")
 endif()
