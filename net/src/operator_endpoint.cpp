@@ -44,7 +44,7 @@ struct OperatorEndpoint::Impl {
     std::uint64_t report_bytes = 0;
     std::vector<TimeNs> report_delays;
     TimeNs report_from = 0;
-    std::uint32_t newest_frame = 0, report_seq = 0;
+    std::uint32_t report_seq = 0;
     NewestWins state_filter, pong_filter, echo_filter;
     std::atomic<std::uint32_t> command_seq{0}, ping_seq{0};
     std::atomic<std::uint64_t> warm_ups_done{0};
@@ -244,7 +244,6 @@ struct OperatorEndpoint::Impl {
             const TimeNs now = cfg.clock();
             if (const std::uint32_t s = live_session(); s && report_from > 0) {
                 ReceiverReport rr;
-                rr.newest_frame_id = newest_frame;
                 rr.bytes = report_bytes;
                 rr.interval_ns = std::clamp<TimeNs>(now - report_from, 1, 10'000'000'000);
                 // The smallest: a queue delays every frame, jitter only some.
@@ -307,7 +306,6 @@ struct OperatorEndpoint::Impl {
                 log.warn("frame-bad", "operator: dropped a frame: {}", decode_status_name(fs));
                 return;
             }
-            newest_frame = h.seq;
             if (clock.estimate().valid)
                 report_delays.push_back(reassembler.last_completed_first_ns() - clock.to_operator(fm.send_time_ns));
             std::unique_lock<std::mutex> lk(mu);

@@ -96,7 +96,6 @@ struct PayloadWriter {
         w.bytes(m.data, m.data_size);
     }
     void operator()(const ReceiverReport& m) {
-        w.u32(m.newest_frame_id);
         w.u64(m.bytes);
         w.i64(m.interval_ns);
         w.i64(m.delay_ns);
@@ -283,7 +282,6 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
         }
         case MsgType::ReceiverReport: {
             ReceiverReport x;
-            x.newest_frame_id = r.u32();
             x.bytes = r.u64();
             x.interval_ns = r.i64();
             x.delay_ns = r.i64();

@@ -259,16 +259,15 @@ TEST(Protocol, RecoveryBlocksRoundTripAndTheirLayoutIsChecked) {
 
 TEST(Protocol, ReceiverReportsRoundTripAndAreChecked) {
     Header h;
-    const ReceiverReport r = round_trip(ReceiverReport{41, 1'234'567, 100'000'000, 35'000'000}, h);
-    EXPECT_EQ(r.newest_frame_id, 41u);
+    const ReceiverReport r = round_trip(ReceiverReport{1'234'567, 100'000'000, 35'000'000}, h);
     EXPECT_EQ(r.bytes, 1'234'567u);
     EXPECT_EQ(r.interval_ns, 100'000'000);
     EXPECT_EQ(r.delay_ns, 35'000'000);
     std::vector<std::uint8_t> d;
-    encode(h, ReceiverReport{1, 10, 0, 5}, d);  // no interval
+    encode(h, ReceiverReport{10, 0, 5}, d);  // no interval
     EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
-    encode(h, ReceiverReport{1, 10, 100, -2}, d);  // a delay below "none"
+    encode(h, ReceiverReport{10, 100, -2}, d);  // a delay below "none"
     EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
-    encode(h, ReceiverReport{1, 10, 100, -1}, d);  // none: fine
+    encode(h, ReceiverReport{10, 100, -1}, d);  // none: fine
     EXPECT_EQ(decode_bytes(d), DecodeStatus::Ok);
 }

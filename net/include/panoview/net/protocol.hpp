@@ -126,7 +126,6 @@ struct CommandEcho {
 /// What arrived of the frames over the last interval, for the robot's send rate
 /// (net/rate_control.hpp).
 struct ReceiverReport {
-    std::uint32_t newest_frame_id = 0;  ///< newest frame completed so far
     std::uint64_t bytes = 0;            ///< frame datagrams' bytes received in the interval
     TimeNs interval_ns = 0;
     TimeNs delay_ns = -1;  ///< smallest send -> first datagram of the interval's frames (operator clock); -1: none
