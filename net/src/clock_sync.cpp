@@ -20,9 +20,13 @@ bool ClockSync::add(TimeNs t1, TimeNs t2, TimeNs t3, TimeNs t4) {
 void ClockSync::update_locked() {
     std::vector<Sample> s(samples_.begin(), samples_.end());
     std::sort(s.begin(), s.end(), [](const Sample& a, const Sample& b) { return a.rtt < b.rtt; });
+    // The lowest-RTT quarter, and of it only round trips near the best: while a queue stands
+    // one way (a slow link the frames fill) most samples wait in it, and each is biased by
+    // half its wait; a quarter of the window would take some of those in.
     const std::size_t n = std::max<std::size_t>(1, s.size() / 4);
+    const TimeNs near_best = s.front().rtt + std::max<TimeNs>(1'000'000, s.front().rtt / 2);
     std::vector<TimeNs> offs;
-    for (std::size_t i = 0; i < n; ++i) offs.push_back(s[i].offset);
+    for (std::size_t i = 0; i < n && (i == 0 || s[i].rtt <= near_best); ++i) offs.push_back(s[i].offset);
     std::sort(offs.begin(), offs.end());
     cached_.valid = true;
     cached_.offset_ns = offs[offs.size() / 2];

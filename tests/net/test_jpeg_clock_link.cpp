@@ -115,6 +115,27 @@ TEST(ClockSync, RecoversOffsetDespiteQueueingNoise) {
     EXPECT_FALSE(cs.add(100, 0, 0, 50));  // t4 before t1: refused
 }
 
+// A slow link the frames fill: the pongs wait in its queue (robot -> operator) for 20 to
+// 500 ms, and only a few slip through while it is empty. Each queued sample is off by half
+// its wait; the estimate must come from the few. (The lowest quarter's median was 29 ms off.)
+TEST(ClockSync, AQueueOneWayDoesNotBiasTheEstimate) {
+    ClockSync cs;
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<TimeNs> queue(20'000'000, 500'000'000);
+    const TimeNs offset = -61'000'000, base = 60'000;
+    TimeNs t = 1'000'000'000;
+    for (int i = 0; i < 32; ++i) {
+        const TimeNs wait = i % 11 == 3 ? TimeNs(rng() % 20'000) : queue(rng);  // 3 of 32 unqueued
+        const TimeNs t1 = t, t2 = t1 + base + offset, t3 = t2 + 20'000;
+        const TimeNs t4 = t3 - offset + base + wait;
+        ASSERT_TRUE(cs.add(t1, t2, t3, t4));
+        t += 50'000'000;
+    }
+    const auto e = cs.estimate();
+    EXPECT_NEAR(double(e.offset_ns), double(offset), 0.1e6);
+    EXPECT_LT(e.rtt_ns, 200'000);
+}
+
 TEST(LinkEmulator, PassThroughDeliversImmediately) {
     int n = 0;
     LinkEmulator l(LinkConfig{}, [&](const std::vector<std::uint8_t>&) { ++n; });

@@ -3,7 +3,8 @@
 // the operator's clock and t2, t3 on the robot's; offset = ((t2 - t1) + (t3 - t4)) / 2 and
 // round trip = (t4 - t1) - (t3 - t2). Samples with the shortest round trips carry the
 // least queueing error (NTP's clock filter), so the estimate is the median offset of the
-// lowest-RTT quarter of a sliding window. An asymmetric path biases every NTP-style
+// lowest-RTT quarter of a sliding window, less those whose round trip is well above the
+// best (over max(1 ms, half the best)): a queue one way biases all it delays. An asymmetric path biases every NTP-style
 // estimate by half the asymmetry; that limit is documented, not hidden.
 #include <cstddef>
 #include <deque>
