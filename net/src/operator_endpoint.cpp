@@ -42,7 +42,7 @@ struct OperatorEndpoint::Impl {
     Reassembler reassembler;  // network thread
     // What arrived since the last receiver report (network thread).
     std::uint64_t report_bytes = 0;
-    std::vector<TimeNs> report_delays;
+    std::vector<std::pair<TimeNs, TimeNs>> report_delays;  ///< (delay, the frame's send stamp)
     TimeNs report_from = 0;
     std::uint32_t report_seq = 0;
     NewestWins state_filter, pong_filter, echo_filter;
@@ -247,8 +247,12 @@ struct OperatorEndpoint::Impl {
                 rr.bytes = report_bytes;
                 rr.interval_ns = std::clamp<TimeNs>(now - report_from, 1, 10'000'000'000);
                 // The smallest: a queue delays every frame, jitter only some.
-                if (!report_delays.empty())
-                    rr.delay_ns = std::max<TimeNs>(0, *std::min_element(report_delays.begin(), report_delays.end()));
+                if (!report_delays.empty()) {
+                    const auto smallest = *std::min_element(report_delays.begin(), report_delays.end());
+                    rr.delay_ns = std::clamp(smallest.first, -ReceiverReport::kMaxDelayMagnitude,
+                                             ReceiverReport::kMaxDelayMagnitude);
+                    rr.frame_send_ns = smallest.second;
+                }
                 Header h;
                 h.session = s;
                 h.seq = ++report_seq;
@@ -306,8 +310,10 @@ struct OperatorEndpoint::Impl {
                 log.warn("frame-bad", "operator: dropped a frame: {}", decode_status_name(fs));
                 return;
             }
-            if (clock.estimate().valid)
-                report_delays.push_back(reassembler.last_completed_first_ns() - clock.to_operator(fm.send_time_ns));
+            // Raw clocks, not the offset estimate: see ReceiverReport::delay_ns. (A stamp from
+            // far away must not overflow.)
+            if (TimeNs d; !__builtin_sub_overflow(reassembler.last_completed_first_ns(), fm.send_time_ns, &d))
+                report_delays.emplace_back(d, fm.send_time_ns);
             std::unique_lock<std::mutex> lk(mu);
             if (decode_queue.size() >= kDecodeQueue) {
                 decode_queue.pop_front();

@@ -99,6 +99,7 @@ struct PayloadWriter {
         w.u64(m.bytes);
         w.i64(m.interval_ns);
         w.i64(m.delay_ns);
+        w.i64(m.frame_send_ns);
     }
     void operator()(const HeadState& m) {
         w.i64(m.time_ns);
@@ -285,8 +286,9 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
             x.bytes = r.u64();
             x.interval_ns = r.i64();
             x.delay_ns = r.i64();
+            x.frame_send_ns = r.i64();
             m = x;
-            return finish(x.interval_ns > 0 && x.interval_ns <= 10'000'000'000 && x.delay_ns >= -1 &&
+            return finish(x.interval_ns > 0 && x.interval_ns <= 10'000'000'000 && (x.delay_ns == ReceiverReport::kNoDelay || (x.delay_ns >= -ReceiverReport::kMaxDelayMagnitude && x.delay_ns <= ReceiverReport::kMaxDelayMagnitude)) &&
                           x.bytes <= (std::uint64_t(1) << 40));
         }
         case MsgType::HeadState: {

@@ -294,10 +294,10 @@ struct RobotEndpoint::Impl {
             if (!cfg.rate_control) return;
             std::lock_guard<std::mutex> lk(rate_mu);
             const std::uint64_t cuts = rate.decreases();
-            rate.on_report(now, rr->bytes, rr->interval_ns, rr->delay_ns);
+            rate.on_report(now, *rr);
             if (rate.decreases() > cuts)
-                log.warn("rate", "robot: the link is queueing ({:.0f} ms): sending at most {:.1f} Mbit/s", rate.queue_ms(),
-                         rate.rate_mbps());
+                log.warn("rate", "robot: the link is queueing ({:.0f} ms; it carries {:.1f} Mbit/s): sending at most {:.1f} Mbit/s",
+                         rate.queue_ms(), rate.link_mbps(), rate.rate_mbps());
         } else {
             malformed.drop("unexpected on UDP");
         }
@@ -371,6 +371,7 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
     }
     std::lock_guard<std::mutex> rl(I.rate_mu);
     I.last_frame_bytes = bytes;
+    I.rate.on_sent(msg.send_time_ns, bytes);
 }
 
 namespace {

@@ -266,8 +266,13 @@ TEST(Protocol, ReceiverReportsRoundTripAndAreChecked) {
     std::vector<std::uint8_t> d;
     encode(h, ReceiverReport{10, 0, 5}, d);  // no interval
     EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
-    encode(h, ReceiverReport{10, 100, -2}, d);  // a delay below "none"
-    EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
-    encode(h, ReceiverReport{10, 100, -1}, d);  // none: fine
+    // A delay is read on two clocks, so negative is fine; beyond 2^62 ns it is refused
+    // (differences of two must not overflow); "none" has its own value.
+    encode(h, ReceiverReport{10, 100, -2}, d);
     EXPECT_EQ(decode_bytes(d), DecodeStatus::Ok);
+    encode(h, ReceiverReport{10, 100, ReceiverReport::kMaxDelayMagnitude + 1}, d);
+    EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
+    encode(h, ReceiverReport{10, 100, -ReceiverReport::kMaxDelayMagnitude - 1}, d);
+    EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
+    EXPECT_EQ(round_trip(ReceiverReport{10, 100, ReceiverReport::kNoDelay}, h).delay_ns, ReceiverReport::kNoDelay);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "panoview/net/protocol.hpp"
 #include "panoview/net/rate_control.hpp"
 
 using namespace panoview;
@@ -12,13 +13,15 @@ constexpr TimeNs kMs = 1'000'000;
 
 // A bottleneck of `link_mbps` with an unbounded queue, fed by a source of `source_mbps` in
 // frames of `frame_bytes` through the controller; every 100 ms a report as the operator
-// makes it: the bytes that arrived and the median send-to-complete delay of the frames
-// completed from send to its first datagram's arrival (propagation + the queue ahead of it).
+// makes it: the bytes that arrived and the smallest delay, over the frames completed, from
+// send to the first datagram's arrival (propagation + the queue ahead of it), read on the
+// operator's clock against the robot's stamp: `clock_offset_ns` apart.
 struct Sim {
     Sim(double link, double source) : link_mbps(link), source_mbps(source) {}
     double link_mbps, source_mbps;
     std::size_t frame_bytes = 75'000;
     TimeNs base_delay_ns = 20 * kMs;
+    TimeNs clock_offset_ns = 0;  ///< operator clock minus robot clock
     RateController rc;
     TimeNs link_free = 0;
     std::uint64_t sent = 0, skipped = 0;
@@ -41,31 +44,35 @@ struct Sim {
                     const TimeNs start = std::max(link_free, t);
                     link_free = start + serialise;
                     flight.push_back({t, start + base_delay_ns, link_free + base_delay_ns});
+                    rc.on_sent(t, frame_bytes);
                     ++sent;
                 } else {
                     ++skipped;
                 }
             }
             if (t >= next_report) {
-                std::vector<TimeNs> delays;
-                std::uint64_t bytes = 0;
+                std::vector<std::pair<TimeNs, TimeNs>> delays;  // (delay, send) of the frames completed
+                double bytes = 0;  // as datagrams arrive: spread over each frame's serialisation
+                const TimeNs from = t - 100 * kMs;
                 for (auto it = flight.begin(); it != flight.end();) {
+                    const TimeNs overlap = std::min(it->done, t) - std::max(it->first, from);
+                    if (overlap > 0) bytes += double(frame_bytes) * double(overlap) / double(it->done - it->first);
                     if (it->done > t) {
                         ++it;
                         continue;
                     }
-                    delays.push_back(it->first - it->sent);
-                    bytes += frame_bytes;
+                    delays.emplace_back(it->first - it->sent, it->sent);
                     it = flight.erase(it);
                 }
-                TimeNs median = -1;
+                ReceiverReport r{std::uint64_t(bytes), 100 * kMs, ReceiverReport::kNoDelay, 0};
                 if (!delays.empty()) {
-                    std::nth_element(delays.begin(), delays.begin() + std::ptrdiff_t(delays.size() / 2), delays.end());
-                    median = delays[delays.size() / 2];
-                    max_delay_ms = std::max(max_delay_ms, ns_to_ms(median));
-                    if (end - t <= 1'000'000'000) last.push_back(ns_to_ms(median));
+                    const auto [d, sent_at] = *std::min_element(delays.begin(), delays.end());
+                    max_delay_ms = std::max(max_delay_ms, ns_to_ms(d));
+                    if (end - t <= 1'000'000'000) last.push_back(ns_to_ms(d));
+                    r.delay_ns = d + clock_offset_ns;
+                    r.frame_send_ns = sent_at;
                 }
-                rc.on_report(t, bytes, 100 * kMs, median);
+                rc.on_report(t, r);
                 next_report += 100 * kMs;
             }
         }
@@ -104,6 +111,58 @@ TEST(RateControl, ASlowLinkKeepsItsQueueShortBySkippingFrames) {
     TimeNs t2 = 0;
     unlimited.run(20, t2);
     EXPECT_GT(unlimited.max_delay_ms, 5000);
+}
+
+// A link that queues nothing, but a receiver that is busy for a moment (two cores, a
+// decoder, a renderer): its reports show a delay for a report or two, and after a stall more
+// arrives at once than went. Not a queue: nothing is limited.
+TEST(RateControl, AMomentsDelayAtTheReceiverIsNoQueue) {
+    RateController rc;
+    const std::size_t frame = 75'000;  // 30 frames/s: 18 Mbit/s
+    TimeNs last_frame = 0;
+    for (int i = 0; i < 300; ++i) {  // 10 s of frames, a report every third
+        const TimeNs t = TimeNs(i) * 33 * kMs;
+        ASSERT_TRUE(rc.admit(t, frame)) << "frame " << i;
+        rc.on_sent(t, frame);
+        if (i % 3 != 2) continue;
+        ReceiverReport r{3 * frame, 99 * kMs, 20 * kMs, last_frame};
+        if (i == 62 || i == 65) r.delay_ns += 80 * kMs;  // busy for two reports, not three
+        // Stalled for 300 ms: no reports, then one over all it read at once, late.
+        if (i >= 122 && i < 131) continue;
+        if (i == 131) r = {12 * frame, 400 * kMs, 300 * kMs, TimeNs(120) * 33 * kMs};
+        rc.on_report(t + 5 * kMs, r);
+        last_frame = t;
+    }
+    EXPECT_EQ(rc.decreases(), 0u);
+    EXPECT_EQ(rc.rate_mbps(), 0.0);
+}
+
+// Into a link that takes longer than a report's interval to carry one frame, the frame on
+// its way is no queue: the link is still filled, and the delay stays near propagation.
+// (Counting the newest frame as queued halved the rate: 2.4 of 4 Mbit/s.)
+TEST(RateControl, FramesLongerThanAReportToCarryStillFillTheLink) {
+    Sim s(4, 22);  // 75 kB: 150 ms at 4 Mbit/s
+    TimeNs t = 0;
+    const auto last = s.run(20, t);
+    ASSERT_FALSE(last.empty());
+    EXPECT_LT(*std::max_element(last.begin(), last.end()), 20 + 100);
+    const double carried_mbps = double(s.sent) * double(s.frame_bytes) * 8 / 20 / 1e6;
+    EXPECT_GT(carried_mbps, 0.75 * 4);
+}
+
+// The two machines' clocks are hours apart (either way): the delays are read against each
+// other, so the same link is kept as short. (Reading them through the operator's estimate of
+// the offset let its corrections, as a queue built and drained, look like queueing.)
+TEST(RateControl, TheMachinesClocksNeedNotAgree) {
+    for (const TimeNs offset : {TimeNs(-3'600'000'000'000), TimeNs(3'600'000'000'000)}) {
+        Sim s(12, 22);
+        s.clock_offset_ns = offset;
+        TimeNs t = 0;
+        const auto last = s.run(20, t);
+        ASSERT_FALSE(last.empty());
+        EXPECT_LT(*std::max_element(last.begin(), last.end()), 20 + 150) << "offset " << offset;
+        EXPECT_GT(s.skipped, 0u);
+    }
 }
 
 // When the link gets fast again the limit grows and is then lifted.

@@ -128,7 +128,17 @@ struct CommandEcho {
 struct ReceiverReport {
     std::uint64_t bytes = 0;            ///< frame datagrams' bytes received in the interval
     TimeNs interval_ns = 0;
-    TimeNs delay_ns = -1;  ///< smallest send -> first datagram of the interval's frames (operator clock); -1: none
+    /// Smallest, over the interval's frames, of the operator's clock at the frame's first
+    /// datagram minus the robot's send stamp (robot clock): a one-way delay plus the clocks'
+    /// offset. Only its changes are read, so the offset cancels, and no estimate of the offset
+    /// enters (a queue biases the estimate, and its corrections would read as queueing).
+    /// kNoDelay: no frame completed.
+    TimeNs delay_ns = kNoDelay;
+    /// That frame's send stamp (robot clock): what the robot sent after it is still queued
+    /// behind it, so the robot can tell the queue now, not as it was when that frame went.
+    TimeNs frame_send_ns = 0;
+    static constexpr TimeNs kNoDelay = INT64_MIN;
+    static constexpr TimeNs kMaxDelayMagnitude = TimeNs(1) << 62;  ///< beyond: refused (differences must not overflow)
 };
 
 using Message = std::variant<Hello, RobotDescription, Control, FrameFragment, HeadState, HeadCommand, ClockPing,
