@@ -296,6 +296,7 @@ struct OperatorEndpoint::Impl {
             const auto& after = reassembler.counters();
             if (after.recovered > before.recovered) frames.event("rebuilt by error correction");
             if (after.unneeded_recovery > before.unneeded_recovery) frames.event("recovery blocks unneeded");
+            if (after.unneeded_fragments > before.unneeded_fragments) frames.event("fragments after their frame was rebuilt");
             if (after.stale > before.stale) frames.drop("stale");
             if (after.duplicate_fragments > before.duplicate_fragments) frames.drop("duplicate fragment");
             if (after.inconsistent > before.inconsistent) frames.drop("inconsistent fragments");

@@ -86,7 +86,7 @@ std::vector<Reassembler::Partial>::iterator Reassembler::find_or_start(std::uint
 std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameFragment& f, TimeNs now) {
     expire(now);
     if (has_completed_ && !seq_newer(f.frame_id, newest_completed_)) {
-        ++counters_.stale;
+        ++(completed_recently(f.frame_id) ? counters_.unneeded_fragments : counters_.stale);
         return std::nullopt;
     }
     if (f.total_size > limits_.max_frame_bytes) {
@@ -124,7 +124,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameRecovery& r
     expire(now);
     if (has_completed_ && !seq_newer(r.frame_id, newest_completed_)) {
         // Blocks that follow a frame which arrived whole are the usual case on a clean link.
-        ++(r.frame_id == newest_completed_ ? counters_.unneeded_recovery : counters_.stale);
+        ++(completed_recently(r.frame_id) ? counters_.unneeded_recovery : counters_.stale);
         return std::nullopt;
     }
     if (r.total_size > limits_.max_frame_bytes) {
@@ -203,6 +203,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Parti
     last_first_ns_ = p.first_ns;
     newest_completed_ = p.frame_id;
     has_completed_ = true;
+    recent_[recent_count_++ % recent_.size()] = p.frame_id;
     partial_.erase(it);
     // Partial frames older than the one just completed can only be delivered late: drop.
     const auto before = partial_.size();
@@ -222,9 +223,15 @@ void Reassembler::expire(TimeNs now) {
     counters_.timed_out += before - partial_.size();
 }
 
+bool Reassembler::completed_recently(std::uint32_t frame_id) const {
+    const std::size_t n = std::min(recent_count_, recent_.size());
+    return std::find(recent_.begin(), recent_.begin() + std::ptrdiff_t(n), frame_id) != recent_.begin() + std::ptrdiff_t(n);
+}
+
 void Reassembler::reset() {
     partial_.clear();
     has_completed_ = false;
+    recent_count_ = 0;
 }
 
 }  // namespace panoview::net

@@ -272,6 +272,36 @@ TEST(Fec, RecoveryInAnyOrderAndUnneededOnACleanLink) {
     EXPECT_EQ(r2.counters().stale, 0u);
 }
 
+// Jitter reorders datagrams: a frame rebuilt from its recovery blocks before its last data
+// fragments came is no lost frame, and neither those fragments nor the blocks of a frame
+// completed just before another are counted as stale. A frame superseded before it
+// completed is.
+TEST(Fec, FragmentsAfterTheirFrameWasRebuiltAreNotStale) {
+    const Coded a = code(payload(20'000, 1), 10, 0.25), b = code(payload(20'000, 2), 11, 0.25),
+                c = code(payload(20'000, 3), 12, 0.25);
+    Reassembler r;
+    // Frame 10: all but its first two data fragments, then its recovery blocks: rebuilt.
+    std::optional<std::vector<std::uint8_t>> out;
+    for (std::size_t i = 2; i < a.datagrams.size() && !out; ++i) out = feed(r, a.datagrams[i]);
+    ASSERT_TRUE(out);
+    // Frame 11 whole, then frame 10's two late fragments and frame 12's first fragment...
+    for (std::size_t i = 0; i < std::size_t(b.count); ++i) out = feed(r, b.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_FALSE(feed(r, a.datagrams[0]));
+    EXPECT_FALSE(feed(r, a.datagrams[1]));
+    EXPECT_FALSE(feed(r, b.datagrams.back()));  // 11's recovery, after 11 completed
+    EXPECT_EQ(r.counters().unneeded_fragments, 2u);
+    EXPECT_EQ(r.counters().stale, 0u);
+    // ...frame 12 begun, frame 13 completes first: 12 is superseded, its fragments stale.
+    EXPECT_FALSE(feed(r, c.datagrams[0]));
+    const Coded d = code(payload(20'000, 4), 13, 0.25);
+    for (std::size_t i = 0; i < std::size_t(d.count); ++i) out = feed(r, d.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_FALSE(feed(r, c.datagrams[1]));
+    EXPECT_EQ(r.counters().stale, 2u);  // the partial frame, and its fragment after
+    EXPECT_EQ(r.counters().unneeded_fragments, 2u);
+}
+
 // A peer's numbers never make the reassembler allocate for a frame they do not describe,
 // and blocks that contradict the frame's fragments discard it.
 TEST(Fec, ContradictionsDiscardTheFrame) {

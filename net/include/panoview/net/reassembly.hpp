@@ -2,6 +2,7 @@
 // Frames over UDP: split into datagram-sized fragments, reassembled with bounded memory.
 // A lost fragment loses that frame only; a frame older than the newest completed one is
 // stale and dropped rather than delivered late.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -55,6 +56,9 @@ public:
         std::uint64_t recovered = 0;            ///< frames completed with recovery blocks
         std::uint64_t recovered_fragments = 0;  ///< data fragments rebuilt
         std::uint64_t unneeded_recovery = 0;    ///< recovery blocks of a frame already complete
+        /// Data fragments of a frame already complete (rebuilt before they came: jitter
+        /// reorders datagrams), not of a frame lost; `stale` counts those.
+        std::uint64_t unneeded_fragments = 0;
     };
 
     Reassembler() : Reassembler(Limits{}) {}
@@ -95,7 +99,10 @@ private:
     Limits limits_;
     Counters counters_;
     std::vector<Partial> partial_;
+    bool completed_recently(std::uint32_t frame_id) const;
     bool has_completed_ = false;
+    std::array<std::uint32_t, 8> recent_{};  ///< the last frames completed (ring)
+    std::size_t recent_count_ = 0;
     TimeNs last_first_ns_ = 0;
     std::uint32_t newest_completed_ = 0;
 };
