@@ -180,6 +180,7 @@ void run_robot(const RobotOptions& o) {
     cfg.port = port;
     cfg.link = o.link;
     cfg.jpeg_quality = o.jpeg_quality;
+    cfg.min_jpeg_quality = o.min_jpeg_quality;
     cfg.fec_ratio = o.fec;
     cfg.rate_control = o.rate_control;
     cfg.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
@@ -764,7 +765,11 @@ void add_link_commands(CLI::App& app) {
     rc->add_option("--fps", r->fps, "frame rate")->capture_default_str();
     rc->add_option("--encoder-hz", r->encoder_hz, "head state rate")->capture_default_str();
     rc->add_option("--duration", r->duration_s, "seconds to run (0 = until interrupted)")->capture_default_str();
-    rc->add_option("--jpeg-quality", r->jpeg_quality, "JPEG quality 1..100")->capture_default_str();
+    rc->add_option("--jpeg-quality", r->jpeg_quality, "JPEG quality 1..100")->check(CLI::Range(1, 100))->capture_default_str();
+    rc->add_option("--min-jpeg-quality", r->min_jpeg_quality,
+                   "lowest JPEG quality while the link carries under half the frames (= --jpeg-quality: never lowered)")
+        ->check(CLI::Range(1, 100))
+        ->capture_default_str();
     rc->add_option("--fec", r->fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();

@@ -27,6 +27,7 @@ struct RobotOptions {
     double encoder_hz = 100;
     double duration_s = 0;
     int jpeg_quality = 85;
+    int min_jpeg_quality = 50;  ///< lowered to, at most, while the link carries under half the frames
     /// Recovery blocks per frame fragment (docs/network.md): a tenth costs a tenth more
     /// bandwidth and turns 1 % datagram loss from a third of the frames lost to almost none.
     double fec = 0.1;

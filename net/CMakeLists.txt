@@ -11,6 +11,7 @@ add_library(panoview_net STATIC
   src/clock_sync.cpp
   src/link_emulator.cpp
   src/rate_control.cpp
+  src/quality_control.cpp
   src/stats.cpp
   src/robot_endpoint.cpp
   src/operator_endpoint.cpp)

@@ -1,6 +1,6 @@
 # A link slower than the cameras (8 Mbit/s against the demo's ~17): the robot skips frames
 # rather than queueing them, so frames arrive in tens of milliseconds instead of the
-# emulated queue's half second to a second.
+# emulated queue's half second to a second, and lowers its JPEG quality so that more go.
 set(dir "${OUT}/cli_rate")
 file(REMOVE_RECURSE "${dir}")
 execute_process(
@@ -14,6 +14,10 @@ endif()
 string(REGEX MATCH "link rate ([0-9]+)" m "${out}${err}")
 if(NOT m)
   message(FATAL_ERROR "the robot skipped no frames for the link's rate:\n${out}${err}")
+endif()
+# Under half the frames went: smaller ones, so more go (net/quality_control.hpp).
+if(NOT "${out}${err}" MATCHES "JPEG quality lowered to [0-9]+")
+  message(FATAL_ERROR "the robot kept its JPEG quality on a link that carried under half the frames:\n${out}${err}")
 endif()
 # The operator's summary at exit (the last of its statistics lines).
 string(REGEX MATCHALL "capture->decoded p50 [0-9.]+" all "${out}${err}")

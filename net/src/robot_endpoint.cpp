@@ -5,6 +5,7 @@
 #include "endpoint_common.hpp"
 #include "panoview/net/fec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
 #include "panoview/net/reassembly.hpp"
 
@@ -78,6 +79,7 @@ struct RobotEndpoint::Impl {
     // The send rate the operator's reports allow (net/rate_control.hpp).
     std::mutex rate_mu;
     RateController rate;
+    QualityController quality;  // smaller frames rather than fewer (net/quality_control.hpp)
     std::size_t last_frame_bytes = 0;
     NewestWins report_filter;
 
@@ -92,6 +94,12 @@ struct RobotEndpoint::Impl {
     explicit Impl(Config c) : cfg(std::move(c)), sender(io, cfg.link) {
         if (!cfg.clock) cfg.clock = monotonic_now_ns;
         if (cfg.jpeg_quality < 1 || cfg.jpeg_quality > 100) throw Error("robot endpoint", "jpeg quality must be 1..100");
+        if (cfg.min_jpeg_quality < 1 || cfg.min_jpeg_quality > 100)
+            throw Error("robot endpoint", "minimum jpeg quality must be 1..100");
+        QualityController::Config q;
+        q.max_quality = cfg.jpeg_quality;
+        q.min_quality = std::min(cfg.min_jpeg_quality, cfg.jpeg_quality);
+        quality = QualityController(q);
         if (!(cfg.fec_ratio >= 0 && cfg.fec_ratio <= kMaxFecRatio))
             throw Error("robot endpoint", "error-correction ratio must be in [0, 1] (recovery blocks per fragment)");
         const auto addr = detail::resolve_host(cfg.host);
@@ -218,6 +226,7 @@ struct RobotEndpoint::Impl {
             {
                 std::lock_guard<std::mutex> lk(rate_mu);
                 rate.reset();  // a new operator, perhaps over another link
+                quality.reset();
             }
             const auto remote = c->socket.remote_endpoint().address();
             sender.set_peer(udp::endpoint(remote, hello->udp_port));
@@ -333,11 +342,22 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
         I.frames.drop("no operator");
         return;
     }
+    int quality = I.cfg.jpeg_quality;
     if (I.cfg.rate_control) {
         // Over a queueing link a frame sent now would only arrive late: skip it (newest
         // wins), before spending the encoding on it.
         std::lock_guard<std::mutex> rl(I.rate_mu);
-        if (!I.rate.admit(I.cfg.clock(), I.last_frame_bytes)) {
+        const bool admitted = I.rate.admit(I.cfg.clock(), I.last_frame_bytes);
+        const int before = I.quality.quality();
+        I.quality.on_frame(I.cfg.clock(), admitted);
+        quality = I.quality.quality();
+        if (quality < before) {
+            I.frames.event("JPEG quality lowered");
+            I.log.warn("quality", "robot: the link carries too few frames: JPEG quality lowered to {}", quality);
+        } else if (quality > before) {
+            I.frames.event("JPEG quality raised");
+        }
+        if (!admitted) {
             I.frames.drop("link rate");
             return;
         }
@@ -348,7 +368,7 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
         if (!f) continue;
         EncodedEye& e = msg.eyes[i++];
         if (e.encoding == ImageEncoding::Jpeg) {
-            I.codec.encode(*f->image, I.cfg.jpeg_quality, e.data);
+            I.codec.encode(*f->image, quality, e.data);
         } else {
             if (f->image->format != PixelFormat::Bgr8) throw Error("robot send_frame", "raw frames must be BGR8");
             e.data = f->image->pixels;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "panoview/net/protocol.hpp"
+#include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
 
 using namespace panoview;
@@ -177,4 +178,31 @@ TEST(RateControl, TheLimitLiftsWhenTheLinkRecovers) {
     const auto skipped = s.skipped;
     s.run(2, t);
     EXPECT_EQ(s.skipped, skipped);
+}
+
+// Into a link that carries a fifth of the frames the quality steps down, twice as fast as
+// for one that carries under half, to its floor and no further; it holds while most go,
+// and once all go it steps back up to what was asked, and no further. (Each second is
+// judged as the next one's first frame is offered.)
+TEST(QualityControl, FewFramesGoingLowersTheQualityAllGoingRaisesIt) {
+    QualityController q({85, 50, 5, 0.5, 0.9, 1'000'000'000});
+    TimeNs j = 0;  // frames offered, 30 a second
+    auto second = [&](int sent_of_5) {
+        for (int i = 0; i < 30; ++i, ++j) q.on_frame(j * 1'000'000'000 / 30, i % 5 < sent_of_5);
+        return q.quality();
+    };
+    EXPECT_EQ(second(1), 85);  // nothing judged yet
+    EXPECT_EQ(second(1), 75);  // a fifth went: two steps
+    EXPECT_EQ(second(2), 65);
+    EXPECT_EQ(second(1), 60);  // two fifths: one step
+    EXPECT_EQ(second(1), 50);
+    EXPECT_EQ(second(3), 50);  // the floor
+    EXPECT_EQ(second(5), 50);  // three fifths: held
+    EXPECT_EQ(second(5), 55);  // all: up
+    for (int k = 0; k < 10; ++k) second(5);
+    EXPECT_EQ(q.quality(), 85);  // what was asked
+    // A floor above what was asked is what was asked: never lowered.
+    QualityController fixed({60, 70, 5, 0.5, 0.9, 1'000'000'000});
+    for (int i = 0; i < 90; ++i) fixed.on_frame(TimeNs(i) * 33'333'333, false);
+    EXPECT_EQ(fixed.quality(), 60);
 }

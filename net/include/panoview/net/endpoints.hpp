@@ -43,6 +43,9 @@ public:
         LinkConfig link;  ///< robot -> operator
         ImageEncoding encoding = ImageEncoding::Jpeg;
         int jpeg_quality = 85;
+        /// While rate control skips over half the frames, the quality steps down to this
+        /// (at most jpeg_quality; equal to it: never lowered). net/quality_control.hpp.
+        int min_jpeg_quality = 50;
         /// Recovery blocks per frame fragment (net/fec.hpp): 0 none; 0.1 rebuilds any frame
         /// that lost at most a tenth of its datagrams. At most 1.
         double fec_ratio = 0;
