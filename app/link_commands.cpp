@@ -182,6 +182,7 @@ void run_robot(const RobotOptions& o) {
     cfg.jpeg_quality = o.jpeg_quality;
     cfg.min_jpeg_quality = o.min_jpeg_quality;
     cfg.fec_ratio = o.fec;
+    cfg.fec_max_ratio = o.fec_max;
     cfg.rate_control = o.rate_control;
     cfg.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
     cfg.description.robot_name = r.source->name();
@@ -709,6 +710,9 @@ void add_link_commands(CLI::App& app) {
     sc->add_option("--fec", sim->robot.fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
+    sc->add_option("--fec-max", sim->robot.fec_max, "error correction rises with the loss reported, up to this (<= --fec: fixed)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     sc->add_option("--link-bandwidth-mbps", sim->robot.link.bandwidth_mbps, "emulated bandwidth cap, robot -> operator (0 = none)")
         ->capture_default_str();
     sc->add_flag("--rate-control,!--no-rate-control", sim->robot.rate_control,
@@ -771,6 +775,9 @@ void add_link_commands(CLI::App& app) {
         ->check(CLI::Range(1, 100))
         ->capture_default_str();
     rc->add_option("--fec", r->fec, "error correction: recovery datagrams per frame datagram, 0 (none) to 1")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    rc->add_option("--fec-max", r->fec_max, "error correction rises with the loss reported, up to this (<= --fec: fixed)")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
     rc->add_flag("--rate-control,!--no-rate-control", r->rate_control,

@@ -31,6 +31,7 @@ struct RobotOptions {
     /// Recovery blocks per frame fragment (docs/network.md): a tenth costs a tenth more
     /// bandwidth and turns 1 % datagram loss from a third of the frames lost to almost none.
     double fec = 0.1;
+    double fec_max = 0.5;  ///< the ratio follows the loss the operator reports, up to this
     bool rate_control = true;  ///< skip frames when the operator's reports show the link queueing
     bool raw = false;
     bool warm_up = false;

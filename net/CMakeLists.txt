@@ -12,6 +12,7 @@ add_library(panoview_net STATIC
   src/link_emulator.cpp
   src/rate_control.cpp
   src/quality_control.cpp
+  src/fec_control.cpp
   src/stats.cpp
   src/robot_endpoint.cpp
   src/operator_endpoint.cpp)

@@ -100,6 +100,8 @@ struct PayloadWriter {
         w.i64(m.interval_ns);
         w.i64(m.delay_ns);
         w.i64(m.frame_send_ns);
+        w.u32(m.fragments_ended);
+        w.u32(m.fragments_missing);
     }
     void operator()(const HeadState& m) {
         w.i64(m.time_ns);
@@ -287,9 +289,11 @@ DecodeStatus decode(const std::uint8_t* p, std::size_t n, Header& h, Message& m)
             x.interval_ns = r.i64();
             x.delay_ns = r.i64();
             x.frame_send_ns = r.i64();
+            x.fragments_ended = r.u32();
+            x.fragments_missing = r.u32();
             m = x;
             return finish(x.interval_ns > 0 && x.interval_ns <= 10'000'000'000 && (x.delay_ns == ReceiverReport::kNoDelay || (x.delay_ns >= -ReceiverReport::kMaxDelayMagnitude && x.delay_ns <= ReceiverReport::kMaxDelayMagnitude)) &&
-                          x.bytes <= (std::uint64_t(1) << 40));
+                          x.bytes <= (std::uint64_t(1) << 40) && x.fragments_missing <= x.fragments_ended);
         }
         case MsgType::HeadState: {
             HeadState x;

@@ -69,6 +69,7 @@ std::vector<Reassembler::Partial>::iterator Reassembler::find_or_start(std::uint
             ++counters_.stale;  // older than everything we hold: not worth a slot
             return partial_.end();
         }
+        ended(*oldest);
         partial_.erase(oldest);
         ++counters_.evicted;
     }
@@ -204,22 +205,30 @@ std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Parti
     newest_completed_ = p.frame_id;
     has_completed_ = true;
     recent_[recent_count_++ % recent_.size()] = p.frame_id;
+    ended(p);
     partial_.erase(it);
     // Partial frames older than the one just completed can only be delivered late: drop.
     const auto before = partial_.size();
-    partial_.erase(std::remove_if(partial_.begin(), partial_.end(),
-                                  [&](const Partial& q) { return !seq_newer(q.frame_id, newest_completed_); }),
-                   partial_.end());
+    auto superseded = [&](const Partial& q) { return !seq_newer(q.frame_id, newest_completed_); };
+    for (const Partial& q : partial_)
+        if (superseded(q)) ended(q);
+    partial_.erase(std::remove_if(partial_.begin(), partial_.end(), superseded), partial_.end());
     counters_.stale += before - partial_.size();
     ++counters_.completed;
     return whole;
 }
 
+void Reassembler::ended(const Partial& p) {
+    counters_.ended_fragments += p.count;
+    counters_.missing_fragments += std::uint64_t(p.count - p.received);
+}
+
 void Reassembler::expire(TimeNs now) {
     const auto before = partial_.size();
-    partial_.erase(std::remove_if(partial_.begin(), partial_.end(),
-                                  [&](const Partial& p) { return now - p.first_ns > limits_.timeout_ns; }),
-                   partial_.end());
+    auto too_old = [&](const Partial& p) { return now - p.first_ns > limits_.timeout_ns; };
+    for (const Partial& p : partial_)
+        if (too_old(p)) ended(p);
+    partial_.erase(std::remove_if(partial_.begin(), partial_.end(), too_old), partial_.end());
     counters_.timed_out += before - partial_.size();
 }
 

@@ -5,6 +5,7 @@
 #include "endpoint_common.hpp"
 #include "panoview/net/fec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
+#include "panoview/net/fec_control.hpp"
 #include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
 #include "panoview/net/reassembly.hpp"
@@ -80,6 +81,8 @@ struct RobotEndpoint::Impl {
     std::mutex rate_mu;
     RateController rate;
     QualityController quality;  // smaller frames rather than fewer (net/quality_control.hpp)
+    FecController fec;          // recovery blocks for the loss reported (net/fec_control.hpp)
+    double fec_logged = 0;      // the ratio last logged
     std::size_t last_frame_bytes = 0;
     NewestWins report_filter;
 
@@ -102,6 +105,13 @@ struct RobotEndpoint::Impl {
         quality = QualityController(q);
         if (!(cfg.fec_ratio >= 0 && cfg.fec_ratio <= kMaxFecRatio))
             throw Error("robot endpoint", "error-correction ratio must be in [0, 1] (recovery blocks per fragment)");
+        if (!(cfg.fec_max_ratio >= 0 && cfg.fec_max_ratio <= kMaxFecRatio))
+            throw Error("robot endpoint", "error-correction ceiling must be in [0, 1] (recovery blocks per fragment)");
+        FecController::Config fc;
+        fc.min_ratio = cfg.fec_ratio;
+        fc.max_ratio = cfg.fec_ratio > 0 ? std::max(cfg.fec_ratio, cfg.fec_max_ratio) : 0.0;  // 0: none, ever
+        fec = FecController(fc);
+        fec_logged = fec.ratio();
         const auto addr = detail::resolve_host(cfg.host);
         asio::error_code ec;
         const tcp::endpoint tep(addr, cfg.port);
@@ -227,6 +237,8 @@ struct RobotEndpoint::Impl {
                 std::lock_guard<std::mutex> lk(rate_mu);
                 rate.reset();  // a new operator, perhaps over another link
                 quality.reset();
+                fec.reset();
+                fec_logged = fec.ratio();
             }
             const auto remote = c->socket.remote_endpoint().address();
             sender.set_peer(udp::endpoint(remote, hello->udp_port));
@@ -300,8 +312,16 @@ struct RobotEndpoint::Impl {
         } else if (auto* rr = std::get_if<ReceiverReport>(&m)) {
             frames.event("receiver reports");
             if (!report_filter.accept(h.seq)) return;
-            if (!cfg.rate_control) return;
             std::lock_guard<std::mutex> lk(rate_mu);
+            fec.on_report(now, rr->fragments_ended, rr->fragments_missing);
+            if (fec.ratio() > fec_logged + 0.049) {
+                log.warn("fec", "robot: {:.1f} % of frame fragments lost: error correction raised to {:.2f}",
+                         100 * fec.missing(), fec.ratio());
+                fec_logged = fec.ratio();
+            } else if (fec.ratio() < fec_logged) {
+                fec_logged = fec.ratio();
+            }
+            if (!cfg.rate_control) return;
             const std::uint64_t cuts = rate.decreases();
             rate.on_report(now, *rr);
             if (rate.decreases() > cuts)
@@ -380,7 +400,12 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
     Header h;
     h.session = I.session;
     h.seq = ++I.frame_id;
-    fragment_frame(I.frame_buf, h.seq, h, I.datagrams, I.cfg.fec_ratio);
+    double fec_ratio;
+    {
+        std::lock_guard<std::mutex> rl(I.rate_mu);
+        fec_ratio = I.fec.ratio();
+    }
+    fragment_frame(I.frame_buf, h.seq, h, I.datagrams, fec_ratio);
     const std::size_t data_fragments = fragment_count(std::uint32_t(I.frame_buf.size()));
     if (I.datagrams.size() > data_fragments) I.frames.event("recovery blocks sent", I.datagrams.size() - data_fragments);
     std::size_t bytes = 0;

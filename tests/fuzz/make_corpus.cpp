@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     write(dir, "pong.bin", b);
     encode(h, CommandEcho{1000, 2000, 2500}, b);
     write(dir, "command_echo.bin", b);
-    encode(h, ReceiverReport{150'000, 100'000'000, 12'000'000, 5'000'000'000}, b);
+    encode(h, ReceiverReport{150'000, 100'000'000, 12'000'000, 5'000'000'000, 160, 12}, b);
     write(dir, "receiver_report.bin", b);
     FrameMessage f;
     f.send_time_ns = 5;

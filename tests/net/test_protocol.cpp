@@ -275,4 +275,10 @@ TEST(Protocol, ReceiverReportsRoundTripAndAreChecked) {
     encode(h, ReceiverReport{10, 100, -ReceiverReport::kMaxDelayMagnitude - 1}, d);
     EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
     EXPECT_EQ(round_trip(ReceiverReport{10, 100, ReceiverReport::kNoDelay}, h).delay_ns, ReceiverReport::kNoDelay);
+    const ReceiverReport f = round_trip(ReceiverReport{10, 100, -5, 77, 160, 16}, h);
+    EXPECT_EQ(f.frame_send_ns, 77);
+    EXPECT_EQ(f.fragments_ended, 160u);
+    EXPECT_EQ(f.fragments_missing, 16u);
+    encode(h, ReceiverReport{10, 100, 5, 0, 16, 17}, d);  // more missing than ended
+    EXPECT_EQ(decode_bytes(d), DecodeStatus::BadValue);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "panoview/net/fec_control.hpp"
 #include "panoview/net/protocol.hpp"
 #include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
@@ -205,4 +206,27 @@ TEST(QualityControl, FewFramesGoingLowersTheQualityAllGoingRaisesIt) {
     QualityController fixed({60, 70, 5, 0.5, 0.9, 1'000'000'000});
     for (int i = 0; i < 90; ++i) fixed.on_frame(TimeNs(i) * 33'333'333, false);
     EXPECT_EQ(fixed.quality(), 60);
+}
+
+// The recovery ratio follows twice the share of fragments the operator reports lost,
+// between --fec and --fec-max, and falls back as the loss ends; --fec 0 is none, ever.
+TEST(FecControl, TheRatioFollowsTheLossReported) {
+    FecController f({0.1, 0.5, 2.0, 2'000'000'000});
+    TimeNs t = 0;
+    auto seconds = [&](double s, double loss) {
+        for (int i = 0; i < int(s * 10); ++i, t += 100'000'000) f.on_report(t, 160, std::uint32_t(160 * loss + 0.5));
+        return f.ratio();
+    };
+    EXPECT_DOUBLE_EQ(seconds(3, 0.0), 0.1);   // nothing lost: the floor
+    EXPECT_NEAR(seconds(10, 0.1), 0.2, 0.01);  // 10 % (16 of 160): twice it
+    EXPECT_NEAR(seconds(0.5, 0.3), 0.35, 0.08);  // a worse moment: up within half a second
+    EXPECT_DOUBLE_EQ(seconds(10, 0.4), 0.5);  // the ceiling
+    EXPECT_DOUBLE_EQ(seconds(20, 0.0), 0.1);  // over: back to the floor
+    FecController none({0.0, 0.0, 2.0, 2'000'000'000});
+    for (int i = 0; i < 50; ++i) none.on_report(TimeNs(i) * 100'000'000, 160, 80);
+    EXPECT_EQ(none.ratio(), 0.0);
+    // A first report alone is too few fragments to judge by.
+    FecController early;
+    early.on_report(0, 160, 30);
+    EXPECT_DOUBLE_EQ(early.ratio(), 0.1);
 }

@@ -302,6 +302,33 @@ TEST(Fec, FragmentsAfterTheirFrameWasRebuiltAreNotStale) {
     EXPECT_EQ(r.counters().unneeded_fragments, 2u);
 }
 
+// What the operator reports for the robot's recovery ratio: of the data fragments of the
+// frames that ended, those missing when each ended, whether it was rebuilt or given up.
+TEST(Fec, FramesThatEndCountTheirMissingFragments) {
+    Reassembler r;
+    const Coded a = code(payload(20'000, 1), 20, 0.25), b = code(payload(20'000, 2), 21, 0.25),
+                c = code(payload(20'000, 3), 22, 0.25);
+    ASSERT_EQ(a.count, 15);
+    // 20: three data fragments lost, rebuilt.
+    std::optional<std::vector<std::uint8_t>> out;
+    for (std::size_t i = 3; i < a.datagrams.size() && !out; ++i) out = feed(r, a.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(r.counters().ended_fragments, 15u);
+    EXPECT_EQ(r.counters().missing_fragments, 3u);
+    // 21: only five data fragments came; 22 whole supersedes it.
+    for (std::size_t i = 0; i < 5; ++i) feed(r, b.datagrams[i]);
+    for (std::size_t i = 0; i < std::size_t(c.count); ++i) out = feed(r, c.datagrams[i]);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(r.counters().ended_fragments, 45u);
+    EXPECT_EQ(r.counters().missing_fragments, 3u + 10u);
+    // A partial frame that times out ends too.
+    const Coded d = code(payload(20'000, 4), 23, 0.25);
+    feed(r, d.datagrams[0], 0);
+    r.expire(10'000'000'000);
+    EXPECT_EQ(r.counters().ended_fragments, 60u);
+    EXPECT_EQ(r.counters().missing_fragments, 13u + 14u);
+}
+
 // A peer's numbers never make the reassembler allocate for a frame they do not describe,
 // and blocks that contradict the frame's fragments discard it.
 TEST(Fec, ContradictionsDiscardTheFrame) {

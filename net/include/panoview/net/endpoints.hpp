@@ -49,6 +49,10 @@ public:
         /// Recovery blocks per frame fragment (net/fec.hpp): 0 none; 0.1 rebuilds any frame
         /// that lost at most a tenth of its datagrams. At most 1.
         double fec_ratio = 0;
+        /// The operator's reports say what share of fragments the link loses; the ratio
+        /// follows it (twice it), from fec_ratio up to this (net/fec_control.hpp). At most
+        /// fec_ratio: fixed.
+        double fec_max_ratio = 0.5;
         /// Skip frames rather than queue them when the operator's reports show the link
         /// queueing (net/rate_control.hpp).
         bool rate_control = true;

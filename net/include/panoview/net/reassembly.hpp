@@ -59,6 +59,10 @@ public:
         /// Data fragments of a frame already complete (rebuilt before they came: jitter
         /// reorders datagrams), not of a frame lost; `stale` counts those.
         std::uint64_t unneeded_fragments = 0;
+        /// Data fragments of the frames that ended (completed, or given up: evicted, timed
+        /// out, superseded), and of those the ones not there when it ended: lost, or late
+        /// enough that error correction had to stand in. What the robot sizes it by.
+        std::uint64_t ended_fragments = 0, missing_fragments = 0;
     };
 
     Reassembler() : Reassembler(Limits{}) {}
@@ -100,6 +104,7 @@ private:
     Counters counters_;
     std::vector<Partial> partial_;
     bool completed_recently(std::uint32_t frame_id) const;
+    void ended(const Partial& p);
     bool has_completed_ = false;
     std::array<std::uint32_t, 8> recent_{};  ///< the last frames completed (ring)
     std::size_t recent_count_ = 0;
