@@ -2,15 +2,11 @@
 # refresh into a directory (PNG every Nth refresh, one CSV line per refresh).
 set(dir "${OUT}/cli_display")
 file(REMOVE_RECURSE "${dir}")
-execute_process(
-  COMMAND "${PANOVIEW}" robot --source frames --frames "${ASSETS}/demo" --listen 127.0.0.1:${PORT} --duration 6
-          --link-delay-ms 30
-  COMMAND "${PANOVIEW}" operator --connect 127.0.0.1:${PORT} --duration 3 --render "${dir}" --hmd dk2-quarter
-          --atlas-size 2048x1024 --motion horizontal --amplitude 60 --record-every 10 --link-delay-ms 30
-  RESULTS_VARIABLE rcs OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rcs STREQUAL "0;0")
-  message(FATAL_ERROR "exit codes ${rcs}\n${out}${err}")
-endif()
+include("${CMAKE_CURRENT_LIST_DIR}/cli_link_common.cmake")
+link_run(ROBOT --duration 6 --link-delay-ms 30
+         OPERATOR --duration 3 --render "${dir}" --hmd dk2-quarter --atlas-size 2048x1024 --motion horizontal
+                  --amplitude 60 --record-every 10 --link-delay-ms 30)
+set(err "${out}")
 if(NOT "${err}" MATCHES "operator: [1-9][0-9]* display frames \\([0-9.]+ Hz of 30\\), [0-9]+ refreshes missed, [1-9][0-9]* frames spliced, [0-9]+ dropped waiting, [1-9][0-9]* commands sent")
   message(FATAL_ERROR "no display-loop summary in:\n${err}")
 endif()
