@@ -4,8 +4,8 @@
 
 #include "endpoint_common.hpp"
 #include "panoview/net/fec.hpp"
-#include "panoview/net/jpeg_codec.hpp"
 #include "panoview/net/fec_control.hpp"
+#include "panoview/net/jpeg_codec.hpp"
 #include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
 #include "panoview/net/reassembly.hpp"

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "image_compare.hpp"
+#include "panoview/core/error.hpp"
 #include "panoview/net/endpoints.hpp"
 #include "test_frames.hpp"
 
@@ -294,4 +295,23 @@ TEST(Endpoints, AnOperatorThatVanishesAndReturnsIsServedAgain) {
     robot.send_frame(l);
     EXPECT_EQ(collect(op2, 1, 3 * kSecond).size(), 1u);
     EXPECT_GT(op2.stats().channel("frames")->packets_per_s, 0.0);
+}
+
+// Settings out of range are refused at construction, naming what was wrong.
+TEST(Endpoints, ARobotsSettingsOutOfRangeAreClearErrors) {
+    auto refused = [](auto change) {
+        RobotEndpoint::Config c = robot_config();
+        change(c);
+        try {
+            RobotEndpoint r(c);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(refused([](auto& c) { c.jpeg_quality = 0; }).find("jpeg quality"), std::string::npos);
+    EXPECT_NE(refused([](auto& c) { c.min_jpeg_quality = 101; }).find("minimum jpeg quality"), std::string::npos);
+    EXPECT_NE(refused([](auto& c) { c.fec_ratio = -0.1; }).find("error-correction ratio"), std::string::npos);
+    EXPECT_NE(refused([](auto& c) { c.fec_max_ratio = 2; }).find("error-correction ceiling"), std::string::npos);
+    EXPECT_EQ(refused([](auto& c) { c.min_jpeg_quality = 95; }), "");  // above jpeg_quality: held at it
 }
