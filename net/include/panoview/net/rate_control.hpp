@@ -10,10 +10,11 @@
 // the first datagram, so the frame's own serialisation is not counted; the smallest, so
 // jitter is not). The delay above the smallest one seen recently is the queue that frame
 // met. That is old news by the queue's own length, so the controller carries it forward:
-// what the robot sent since that frame is still ahead in the queue, and the link drained it
-// at the rate that arrives while a queue stands (a fluid model of one bottleneck). When the
-// queue so estimated exceeds the target in consecutive reports (a jittery moment lasts
-// one) the rate drops below the link's by enough to drain it within a second, and holds
+// what the robot sent after that frame queued behind it, and the link drained the queue at
+// the rate that arrives while a queue stands (a fluid model of one bottleneck). When the
+// queue so estimated exceeds the target in three reports running (a busy receiver's moment
+// lasts one or two), or far exceeds it in two while more goes than arrives (the start),
+// the rate drops below the link's by enough to drain it within a second, and holds
 // while it drains; once drained the rate returns to just below the link's and probes
 // upwards slowly near the link's rate, fast beyond it (the link has improved), as
 // delay-based congestion control does (e.g. WebRTC's). A token bucket at that rate admits
