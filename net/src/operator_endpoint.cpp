@@ -44,8 +44,7 @@ struct OperatorEndpoint::Impl {
     std::uint64_t report_bytes = 0;
     std::vector<std::pair<TimeNs, TimeNs>> report_delays;  ///< (delay, the frame's send stamp)
     TimeNs report_from = 0;
-    std::uint64_t report_ended = 0;  ///< the reassembler's fragments ended, at the last report
-    std::int64_t report_lost = 0;    ///< the most its missing less late fragments reached
+    std::uint64_t report_ended = 0, report_missing = 0;  ///< the reassembler's counts at the last report
     std::uint32_t report_seq = 0;
     NewestWins state_filter, pong_filter, echo_filter;
     std::atomic<std::uint32_t> command_seq{0}, ping_seq{0};
@@ -192,8 +191,7 @@ struct OperatorEndpoint::Impl {
             for (const auto& c : d->cameras) raw += std::size_t(c.intrinsics.width) * c.intrinsics.height * 3;
             lim.max_frame_bytes = raw + 4096;  // both eyes raw: nothing legitimate is larger
             reassembler = Reassembler(lim);
-            report_ended = 0;
-            report_lost = 0;
+            report_ended = report_missing = 0;
             state_filter.reset();
             pong_filter.reset();
             echo_filter.reset();
@@ -257,17 +255,13 @@ struct OperatorEndpoint::Impl {
                                              ReceiverReport::kMaxDelayMagnitude);
                     rr.frame_send_ns = smallest.second;
                 }
-                // Lost: missing when their frame ended and not come since (error correction
-                // completes a frame before its late fragments, which must not read as loss, or
-                // more correction would complete frames earlier still).
-                // The late ones come a report later at times: what is reported is the rise of
-                // missing minus late past the highest it reached, so each is counted once.
+                // Lost, not late: the reassembler counts a completed frame's missing
+                // fragments once its late ones have had time to come.
+                reassembler.expire(now);
                 const auto& c = reassembler.counters();
-                const std::int64_t lost = std::int64_t(c.missing_fragments) - std::int64_t(c.unneeded_fragments);
                 rr.fragments_ended = std::uint32_t(std::min<std::uint64_t>(c.ended_fragments - report_ended, 0xffffffffu));
                 rr.fragments_missing =
-                    std::uint32_t(std::clamp<std::int64_t>(lost - report_lost, 0, std::int64_t(rr.fragments_ended)));
-                report_lost = std::max(report_lost, lost);
+                    std::uint32_t(std::min<std::uint64_t>(c.missing_fragments - report_missing, rr.fragments_ended));
                 Header h;
                 h.session = s;
                 h.seq = ++report_seq;
@@ -279,6 +273,7 @@ struct OperatorEndpoint::Impl {
             report_bytes = 0;
             report_delays.clear();
             report_ended = reassembler.counters().ended_fragments;
+            report_missing = reassembler.counters().missing_fragments;
             report_from = now;
             report();
         });

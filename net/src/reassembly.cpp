@@ -69,7 +69,7 @@ std::vector<Reassembler::Partial>::iterator Reassembler::find_or_start(std::uint
             ++counters_.stale;  // older than everything we hold: not worth a slot
             return partial_.end();
         }
-        ended(*oldest);
+        ended(oldest->count, std::uint16_t(oldest->count - oldest->received));
         partial_.erase(oldest);
         ++counters_.evicted;
     }
@@ -87,7 +87,18 @@ std::vector<Reassembler::Partial>::iterator Reassembler::find_or_start(std::uint
 std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameFragment& f, TimeNs now) {
     expire(now);
     if (has_completed_ && !seq_newer(f.frame_id, newest_completed_)) {
-        ++(completed_recently(f.frame_id) ? counters_.unneeded_fragments : counters_.stale);
+        if (Completed* c = completed_recently(f.frame_id)) {
+            // Late, not lost (once per fragment: a duplicate is not a second one).
+            if (f.index < c->have.size() && !c->have[f.index]) {
+                c->have[f.index] = true;
+                ++counters_.unneeded_fragments;
+                if (!c->counted && c->missing > 0) --c->missing;
+            } else {
+                ++counters_.duplicate_fragments;
+            }
+        } else {
+            ++counters_.stale;
+        }
         return std::nullopt;
     }
     if (f.total_size > limits_.max_frame_bytes) {
@@ -117,7 +128,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameFragment& f
     p.have[f.index] = true;
     ++p.received;
     if (p.groups) ++p.usable[f.index % p.groups];
-    if (p.received == p.count || recoverable(p)) return complete(it);
+    if (p.received == p.count || recoverable(p)) return complete(it, now);
     return std::nullopt;
 }
 
@@ -174,7 +185,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameRecovery& r
     }
     block.assign(r.data, r.data + r.data_size);
     ++p.usable[r.group];
-    if (recoverable(p)) return complete(it);
+    if (recoverable(p)) return complete(it, now);
     return std::nullopt;
 }
 
@@ -185,7 +196,7 @@ bool Reassembler::recoverable(const Partial& p) const {
     return true;
 }
 
-std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Partial>::iterator it) {
+std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Partial>::iterator it, TimeNs now) {
     Partial& p = *it;
     if (p.received < p.count) {
         for (int g = 0; g < p.groups; ++g) {
@@ -204,37 +215,47 @@ std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Parti
     last_first_ns_ = p.first_ns;
     newest_completed_ = p.frame_id;
     has_completed_ = true;
-    recent_[recent_count_++ % recent_.size()] = p.frame_id;
-    ended(p);
+    Completed& slot = recent_[recent_count_++ % recent_.size()];
+    if (recent_count_ > recent_.size()) count_completed(slot);  // the one it replaces, if not yet
+    slot = {p.frame_id, p.count, std::uint16_t(p.count - p.received), now, false, std::move(p.have)};
     partial_.erase(it);
     // Partial frames older than the one just completed can only be delivered late: drop.
     const auto before = partial_.size();
     auto superseded = [&](const Partial& q) { return !seq_newer(q.frame_id, newest_completed_); };
     for (const Partial& q : partial_)
-        if (superseded(q)) ended(q);
+        if (superseded(q)) ended(q.count, std::uint16_t(q.count - q.received));
     partial_.erase(std::remove_if(partial_.begin(), partial_.end(), superseded), partial_.end());
     counters_.stale += before - partial_.size();
     ++counters_.completed;
     return whole;
 }
 
-void Reassembler::ended(const Partial& p) {
-    counters_.ended_fragments += p.count;
-    counters_.missing_fragments += std::uint64_t(p.count - p.received);
+void Reassembler::ended(std::uint16_t count, std::uint16_t missing) {
+    counters_.ended_fragments += count;
+    counters_.missing_fragments += missing;
+}
+
+void Reassembler::count_completed(Completed& c) {
+    if (c.counted) return;
+    ended(c.count, c.missing);
+    c.counted = true;
 }
 
 void Reassembler::expire(TimeNs now) {
+    for (std::size_t i = 0; i < std::min(recent_count_, recent_.size()); ++i)
+        if (now - recent_[i].at > kLateWindowNs) count_completed(recent_[i]);
     const auto before = partial_.size();
     auto too_old = [&](const Partial& p) { return now - p.first_ns > limits_.timeout_ns; };
     for (const Partial& p : partial_)
-        if (too_old(p)) ended(p);
+        if (too_old(p)) ended(p.count, std::uint16_t(p.count - p.received));
     partial_.erase(std::remove_if(partial_.begin(), partial_.end(), too_old), partial_.end());
     counters_.timed_out += before - partial_.size();
 }
 
-bool Reassembler::completed_recently(std::uint32_t frame_id) const {
-    const std::size_t n = std::min(recent_count_, recent_.size());
-    return std::find(recent_.begin(), recent_.begin() + std::ptrdiff_t(n), frame_id) != recent_.begin() + std::ptrdiff_t(n);
+Reassembler::Completed* Reassembler::completed_recently(std::uint32_t frame_id) {
+    const auto end = recent_.begin() + std::ptrdiff_t(std::min(recent_count_, recent_.size()));
+    const auto it = std::find_if(recent_.begin(), end, [&](const Completed& c) { return c.frame_id == frame_id; });
+    return it == end ? nullptr : &*it;
 }
 
 void Reassembler::reset() {

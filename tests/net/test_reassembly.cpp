@@ -303,30 +303,41 @@ TEST(Fec, FragmentsAfterTheirFrameWasRebuiltAreNotStale) {
 }
 
 // What the operator reports for the robot's recovery ratio: of the data fragments of the
-// frames that ended, those missing when each ended, whether it was rebuilt or given up.
-TEST(Fec, FramesThatEndCountTheirMissingFragments) {
+// frames that ended, those lost. A frame given up counts what it lacked then; a frame
+// rebuilt counts what has not come once its late fragments have had time to (late is not
+// lost), each late fragment once.
+TEST(Fec, FramesThatEndCountTheirLostFragments) {
+    constexpr TimeNs kMs = 1'000'000;
     Reassembler r;
     const Coded a = code(payload(20'000, 1), 20, 0.25), b = code(payload(20'000, 2), 21, 0.25),
                 c = code(payload(20'000, 3), 22, 0.25);
     ASSERT_EQ(a.count, 15);
-    // 20: three data fragments lost, rebuilt.
+    // 20: three data fragments missing, rebuilt; one of them comes late (twice), two never.
     std::optional<std::vector<std::uint8_t>> out;
-    for (std::size_t i = 3; i < a.datagrams.size() && !out; ++i) out = feed(r, a.datagrams[i]);
+    for (std::size_t i = 3; i < a.datagrams.size() && !out; ++i) out = feed(r, a.datagrams[i], 0);
     ASSERT_TRUE(out);
+    EXPECT_FALSE(feed(r, a.datagrams[0], 10 * kMs));
+    EXPECT_FALSE(feed(r, a.datagrams[0], 11 * kMs));
+    EXPECT_EQ(r.counters().unneeded_fragments, 1u);
+    EXPECT_EQ(r.counters().ended_fragments, 0u);  // not yet: more may come
+    r.expire(Reassembler::kLateWindowNs + 1);
     EXPECT_EQ(r.counters().ended_fragments, 15u);
-    EXPECT_EQ(r.counters().missing_fragments, 3u);
-    // 21: only five data fragments came; 22 whole supersedes it.
-    for (std::size_t i = 0; i < 5; ++i) feed(r, b.datagrams[i]);
-    for (std::size_t i = 0; i < std::size_t(c.count); ++i) out = feed(r, c.datagrams[i]);
+    EXPECT_EQ(r.counters().missing_fragments, 2u);
+    EXPECT_FALSE(feed(r, a.datagrams[1], Reassembler::kLateWindowNs + 2));  // later still: counted lost already
+    EXPECT_EQ(r.counters().missing_fragments, 2u);
+    // 21: only five data fragments came; 22 whole supersedes it: 21 counts at once.
+    const TimeNs t = Reassembler::kLateWindowNs + 10 * kMs;
+    for (std::size_t i = 0; i < 5; ++i) feed(r, b.datagrams[i], t);
+    for (std::size_t i = 0; i < std::size_t(c.count); ++i) out = feed(r, c.datagrams[i], t);
     ASSERT_TRUE(out);
-    EXPECT_EQ(r.counters().ended_fragments, 45u);
-    EXPECT_EQ(r.counters().missing_fragments, 3u + 10u);
-    // A partial frame that times out ends too.
+    EXPECT_EQ(r.counters().ended_fragments, 30u);
+    EXPECT_EQ(r.counters().missing_fragments, 2u + 10u);
+    // A partial frame that times out ends too (and 22, whole, long since).
     const Coded d = code(payload(20'000, 4), 23, 0.25);
-    feed(r, d.datagrams[0], 0);
+    feed(r, d.datagrams[0], t);
     r.expire(10'000'000'000);
     EXPECT_EQ(r.counters().ended_fragments, 60u);
-    EXPECT_EQ(r.counters().missing_fragments, 13u + 14u);
+    EXPECT_EQ(r.counters().missing_fragments, 12u + 14u);
 }
 
 // A peer's numbers never make the reassembler allocate for a frame they do not describe,

@@ -1,9 +1,8 @@
 #pragma once
 // The error-correction ratio, kept to the loss the link shows. A fixed tenth rebuilds every
-// frame at 1-2 % datagram loss but loses most at 10 %, and is a tenth of the link wasted
-// where nothing is lost. The operator reports, with each receiver report, the data
-// fragments of the frames that ended and how many of them were missing when the frame
-// ended (lost, or so late that error correction stood in); the robot smooths that share
+// frame at 1-2 % datagram loss but loses most at 10 %. The operator reports, with each
+// receiver report, the data fragments of the frames that ended and how many of them were
+// lost (late ones are not: Reassembler::Counters); the robot smooths that share
 // over a couple of seconds and sends `margin` times it in recovery blocks, within
 // [min_ratio, max_ratio]. Twice the mean covers a group's spread: a group of 54 fragments
 // at 10 % loss loses more than 10 of them (a ratio of 0.19) in about 2 % of frames.

@@ -137,9 +137,9 @@ struct ReceiverReport {
     /// That frame's send stamp (robot clock): what the robot sent after it is still queued
     /// behind it, so the robot can tell the queue now, not as it was when that frame went.
     TimeNs frame_send_ns = 0;
-    /// Data fragments of the frames that ended in the interval, and of them those missing
-    /// when the frame ended (lost, or later than error correction): the loss the robot's
-    /// recovery blocks must cover (net/fec_control.hpp).
+    /// Data fragments of the frames that ended in the interval, and of them those lost
+    /// (Reassembler::Counters: late ones are not): the loss the robot's recovery blocks
+    /// must cover (net/fec_control.hpp).
     std::uint32_t fragments_ended = 0, fragments_missing = 0;
     static constexpr TimeNs kNoDelay = INT64_MIN;
     static constexpr TimeNs kMaxDelayMagnitude = TimeNs(1) << 62;  ///< beyond: refused (differences must not overflow)

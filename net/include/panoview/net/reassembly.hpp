@@ -59,9 +59,11 @@ public:
         /// Data fragments of a frame already complete (rebuilt before they came: jitter
         /// reorders datagrams), not of a frame lost; `stale` counts those.
         std::uint64_t unneeded_fragments = 0;
-        /// Data fragments of the frames that ended (completed, or given up: evicted, timed
-        /// out, superseded), and of those the ones not there when it ended: lost, or late
-        /// enough that error correction had to stand in. What the robot sizes it by.
+        /// Data fragments of the frames that ended, and of those the ones lost: for a frame
+        /// given up (evicted, timed out, superseded), not there when it was; for a frame
+        /// completed, not there kLateWindowNs after (error correction completes frames
+        /// before their late fragments, which are not lost). What the robot sizes its
+        /// recovery blocks by; a completed frame is counted once that window has passed.
         std::uint64_t ended_fragments = 0, missing_fragments = 0;
     };
 
@@ -81,6 +83,8 @@ public:
     /// When the first datagram of the frame completed last arrived: its one-way delay,
     /// without the frame's own serialisation, is what tells a queue on the path.
     TimeNs last_completed_first_ns() const { return last_first_ns_; }
+    /// How long after its completion a frame's late fragments still count as late, not lost.
+    static constexpr TimeNs kLateWindowNs = 250'000'000;
 
 private:
     struct Partial {
@@ -99,14 +103,22 @@ private:
     std::vector<Partial>::iterator find_or_start(std::uint32_t frame_id, std::uint32_t total_size, std::uint16_t count,
                                                  TimeNs now);
     bool recoverable(const Partial& p) const;
-    std::optional<std::vector<std::uint8_t>> complete(std::vector<Partial>::iterator it);
+    std::optional<std::vector<std::uint8_t>> complete(std::vector<Partial>::iterator it, TimeNs now);
     Limits limits_;
     Counters counters_;
     std::vector<Partial> partial_;
-    bool completed_recently(std::uint32_t frame_id) const;
-    void ended(const Partial& p);
+    struct Completed {
+        std::uint32_t frame_id = 0;
+        std::uint16_t count = 0, missing = 0;  ///< data fragments; of them not come yet
+        TimeNs at = 0;
+        bool counted = false;  ///< in ended/missing_fragments already
+        std::vector<bool> have;  ///< data fragments come (the partial frame's, moved)
+    };
+    Completed* completed_recently(std::uint32_t frame_id);
+    void ended(std::uint16_t count, std::uint16_t missing);
+    void count_completed(Completed& c);
     bool has_completed_ = false;
-    std::array<std::uint32_t, 8> recent_{};  ///< the last frames completed (ring)
+    std::array<Completed, 8> recent_{};  ///< the last frames completed (ring)
     std::size_t recent_count_ = 0;
     TimeNs last_first_ns_ = 0;
     std::uint32_t newest_completed_ = 0;
