@@ -65,17 +65,10 @@ struct Robot {
     std::unique_ptr<robot::RobotSource> source;
     robot::RobotConfig config;
     std::optional<robot::WarmUpSweep> sweep() const {
-        if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(source.get())) {
-            auto s = robot::WarmUpSweep::corners(sim->head().guard().safe_limits(), config.warm_up_fraction);
-            s.dwell_ns = config.warm_up_dwell_ns;
-            return s;
-        }
-        if (auto* y = dynamic_cast<robot::YarpRobot*>(source.get())) {  // a real head sweeps too
-            auto s = robot::WarmUpSweep::corners(y->guard().safe_limits(), config.warm_up_fraction);
-            s.dwell_ns = config.warm_up_dwell_ns;
-            return s;
-        }
-        return std::nullopt;
+        if (!source->has_head()) return std::nullopt;
+        auto s = robot::WarmUpSweep::corners(source->commanded_limits(), config.warm_up_fraction);
+        s.dwell_ns = config.warm_up_dwell_ns;
+        return s;
     }
 };
 
@@ -121,6 +114,8 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
         y.hold_eyes = !o.yarp_free_eyes;
         y.joints.head = o.yarp_head_v1 ? robot::IcubHeadVersion::V1 : robot::IcubHeadVersion::V2;
         y.stamp_offset_ns = TimeNs(o.yarp_stamp_offset_ms * 1e6);
+        y.read_only = o.yarp_read_only;
+        y.torso = !o.yarp_no_torso;
         r.config.name = y.robot;
         r.config.cameras = y.cameras;
         r.source = std::make_unique<robot::YarpRobot>(y, start);
@@ -137,33 +132,32 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
 void dump_robot(const RobotOptions& o) {
     Robot r = make_robot(o, 0);
     fs::create_directories(o.dump / "frames");
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
     TimeNs t = 0;
     if (o.warm_up) {
         const auto sweep = r.sweep();
         if (!sweep) throw Error("--warm-up", "this source has no head to sweep");
         frames = robot::run_warm_up(*r.source, *sweep, 0);
-        t = frames.empty() ? 0 : frames.back().eyes[0].stamp.capture_time_ns;
-        spdlog::info("robot: warm-up produced {} stereo frames; {:.1f}% of the reachable field covered", frames.size(),
+        t = frames.empty() ? 0 : frames.back().stamp.capture_time_ns;
+        spdlog::info("robot: warm-up produced {} eye frames; {:.1f}% of the reachable field covered", frames.size(),
                      100 * robot::reachable_coverage(frames, r.config.cameras[0], r.source->limits()));
     }
     for (const TimeNs end = t + TimeNs(o.duration_s * 1e9); t < end; t += 10'000'000) r.source->advance_to(t, frames, states);
     std::vector<io::FrameRecord> recs;
-    for (const auto& f : frames)
-        for (const auto& e : f.eyes) {
-            char name[64];
-            std::snprintf(name, sizeof name, "frames/%s_%05llu.jpg", eye_name(e.stamp.eye), (unsigned long long)e.stamp.sequence);
-            io::FrameRecord rec;
-            rec.stamp = e.stamp;
-            rec.image = o.dump / name;
-            io::write_image(rec.image, *e.image);
-            recs.push_back(rec);
-        }
+    for (const auto& e : frames) {
+        char name[64];
+        std::snprintf(name, sizeof name, "frames/%s_%05llu.jpg", eye_name(e.stamp.eye), (unsigned long long)e.stamp.sequence);
+        io::FrameRecord rec;
+        rec.stamp = e.stamp;
+        rec.image = o.dump / name;
+        io::write_image(rec.image, *e.image);
+        recs.push_back(rec);
+    }
     io::write_frame_index(o.dump / "index.csv", recs);
     io::save_camera_yaml(o.dump / "left.yaml", r.config.cameras[0]);
     io::save_camera_yaml(o.dump / "right.yaml", r.config.cameras[1]);
-    spdlog::info("robot: wrote {} stereo frames to {} (panoview render --frames {})", frames.size(), o.dump.string(),
+    spdlog::info("robot: wrote {} eye frames to {} (panoview render --frames {})", frames.size(), o.dump.string(),
                  o.dump.string());
 }
 
@@ -213,16 +207,37 @@ void run_robot(const RobotOptions& o) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
     std::optional<robot::WarmUpSweep> sweep;
     std::size_t waypoint = 0;
     TimeNs waypoint_until = 0;
-    std::vector<robot::StereoFrame> warm_frames;
+    std::vector<StampedFrame> warm_frames;
     robot::CommandTracker tracker(r.source->commanded_limits());
     TimeNs next_report = start + 2'000'000'000;
+    // Nothing the source or the link throws ends the loop: each error is logged (at most
+    // once per kind every 2 s, with a count of the rest) and the loop goes on.
+    std::map<std::string, std::pair<TimeNs, std::uint64_t>> errors;
+    auto survive = [&](const std::string& where, auto&& step) {
+        try {
+            step();
+        } catch (const std::exception& e) {
+            auto& [last, suppressed] = errors[where];
+            const TimeNs now = monotonic_now_ns();
+            if (last != 0 && now - last < 2'000'000'000) {
+                ++suppressed;
+                return;
+            }
+            spdlog::error("robot {}: {}{}", where, e.what(), suppressed ? fmt::format(" ({} more like it)", suppressed) : "");
+            last = now;
+            suppressed = 0;
+        }
+    };
+    bool ever_connected = false;
+    std::uint64_t produced[2] = {0, 0};
     while (!g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9))) {
         const TimeNs now = monotonic_now_ns();
+        ever_connected = ever_connected || endpoint.operator_connected();
         {
             std::lock_guard<std::mutex> lk(mu);
             if (warm_up_requested && !sweep && (sweep = r.sweep())) {
@@ -250,43 +265,38 @@ void run_robot(const RobotOptions& o) {
         }
         frames.clear();
         states.clear();
-        r.source->advance_to(now, frames, states);
+        survive("source", [&] { r.source->advance_to(now, frames, states); });
         if (o.on_truth)
             if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(r.source.get())) o.on_truth(now, sim->head().actual());
         for (const auto& f : frames) {
-            endpoint.send_frame(f.eyes[0], &f.eyes[1]);
+            ++produced[int(f.stamp.eye)];
+            survive("frame", [&] { endpoint.send_frame(f); });
             if (sweep) warm_frames.push_back(f);
         }
-        for (const auto& s : states) {
-            endpoint.send_head_state(s.time_ns, s.ypr);
-            for (const auto& e : tracker.sample(s.time_ns, s.ypr))
-                endpoint.send_command_echo({e.operator_time_ns, e.applied_ns, e.reached_ns});
-        }
+        for (const auto& s : states)
+            survive("head state", [&] {
+                endpoint.send_head_state(s.time_ns, s.ypr);
+                for (const auto& e : tracker.sample(s.time_ns, s.ypr))
+                    endpoint.send_command_echo({e.operator_time_ns, e.applied_ns, e.reached_ns});
+            });
         if (now >= next_report) {
             std::lock_guard<std::mutex> lk(mu);
-            std::string guard;
-            if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(r.source.get())) {
-                const auto& g = sim->head().guard();
-                const YprDeg a = sim->head().actual();
-                guard = fmt::format("; head at ({:.1f}, {:.1f}, {:.1f}), {} commands clamped", a.yaw, a.pitch, a.roll, g.clamped());
-                for (const auto& [why, n] : g.rejections()) guard += fmt::format(", {} refused ({})", n, why);
-                if (g.watchdog_engaged()) guard += ", watchdog engaged";
-                if (sim->dropped_frames()) guard += fmt::format(", {} exposures skipped (rendering behind)", sim->dropped_frames());
-            }
-            if (auto* y = dynamic_cast<robot::YarpRobot*>(r.source.get())) {
-                const auto c = y->counters();
-                guard = fmt::format("; yarp: {}+{} frames, {} dropped, {} head states ({} dropped), {} commands sent, {} failed, "
-                                    "{} clamped, {} reconnects",
-                                    c.frames[0], c.frames[1], c.frames_dropped, c.states, c.states_dropped, c.commands_sent,
-                                    c.commands_failed, c.joints_clamped, c.reconnects);
-            }
-            spdlog::info("robot: operator {}, {} head commands{}{}", endpoint.operator_connected() ? "connected" : "not connected",
-                         commands, guard, endpoint.stats().format());
+            const std::string st = r.source->status();
+            spdlog::info("robot: operator {}, {} head commands, {}+{} eye frames{}{}",
+                         endpoint.operator_connected() ? "connected" : "not connected", commands, produced[0], produced[1],
+                         st.empty() ? "" : "; " + st, endpoint.stats().format());
             next_report += 2'000'000'000;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     spdlog::info("robot: stopping{}", endpoint.stats().format());
+    // The exit status tells the truth: a run that served nobody, or had nothing to serve.
+    std::string why;
+    if (!ever_connected) why = "no operator connected";
+    if (produced[0] + produced[1] == 0) why += std::string(why.empty() ? "" : " and ") + "the source gave no frame";
+    else if (produced[0] == 0 || produced[1] == 0)
+        spdlog::warn("robot: the {} camera gave no frame in the whole run", produced[0] == 0 ? "left" : "right");
+    if (!why.empty()) throw Error("robot", why + fmt::format(" in {:.0f} s", double(monotonic_now_ns() - start) * 1e-9));
 }
 
 
@@ -485,6 +495,10 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
             in.dropped_waiting = comp.dropped_frames();
             in.latency = &comp.latency();
             in.shader_error = r.shader_error();
+            for (int e = 0; e < 2; ++e) {
+                const auto newest = r.newest(Eye(e));
+                in.eye_age_ms[e] = newest ? ns_to_ms(now - newest->capture_time_ns) : -1;
+            }
             r.set_hud(op::render_status_panel(op::status_lines(in)));
             next_status = now + 250'000'000;
         }
@@ -561,6 +575,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link)
     j["link"] = {{"operator_to_robot_delay_ms", o.link.delay_ms}, {"jitter_ms", o.link.jitter_ms}, {"loss", o.link.loss}};
     if (o.robot_link) j["link"]["robot_to_operator_delay_ms"] = o.robot_link->delay_ms;
     std::ofstream(o.render_dir / "summary.json") << j.dump(2) << '\n';
+    if (r.stats().frames_spliced == 0) throw Error("operator", "connected to " + o.connect + " but no eye frame arrived to display");
 }
 
 void run_operator(const OperatorOptions& o) {
@@ -579,13 +594,15 @@ void run_operator(const OperatorOptions& o) {
     std::vector<io::FrameRecord> dumped;
     if (!o.dump.empty()) fs::create_directories(o.dump / "frames");
     bool wrote_cameras = false, sent_warm_up = false;
-    std::uint64_t received = 0;
+    std::uint64_t received = 0, per_eye[2] = {0, 0};
+    bool ever_connected = false;
     const TimeNs start = monotonic_now_ns(), period = TimeNs(1e9 / o.command_hz);
     TimeNs next_command = start, next_report = start + 2'000'000'000;
     op::ScriptedMotion sweep(op::ScriptedMotion::Kind::Horizontal, o.sweep_yaw_deg, 1.0 / o.sweep_hz, start);
     while (!g_stop && (o.duration_s <= 0 || monotonic_now_ns() - start < TimeNs(o.duration_s * 1e9))) {
         op.wait_for_frames(std::min<TimeNs>(period, 20'000'000));
         const TimeNs now = monotonic_now_ns();
+        ever_connected = ever_connected || op.connected();
         if (op.connected()) {
             if (o.warm_up && !sent_warm_up) {
                 op.send_control(net::ControlCommand::WarmUp);
@@ -604,6 +621,7 @@ void run_operator(const OperatorOptions& o) {
         }
         for (const StampedFrame& f : op.take_frames()) {
             ++received;
+            ++per_eye[int(f.stamp.eye)];
             if (o.dump.empty()) continue;
             char name[64];
             std::snprintf(name, sizeof name, "frames/%s_%06llu.png", eye_name(f.stamp.eye),
@@ -627,7 +645,10 @@ void run_operator(const OperatorOptions& o) {
         spdlog::info("operator: wrote {} frames to {} (panoview render --frames {})", dumped.size(), o.dump.string(),
                      o.dump.string());
     }
-    spdlog::info("operator: stopping after {} frames{}", received, op.stats().format());
+    spdlog::info("operator: stopping after {} frames ({} left, {} right){}", received, per_eye[0], per_eye[1], op.stats().format());
+    // The exit status tells the truth: a run that never reached the robot, or got nothing.
+    if (!ever_connected) throw Error("operator", "never connected to " + o.connect);
+    if (received == 0) throw Error("operator", "connected to " + o.connect + " but received no frame");
 }
 
 }  // namespace
@@ -762,6 +783,9 @@ void add_link_commands(CLI::App& app) {
     rc->add_option("--yarp-rpc", r->yarp.rpc_port, "--source yarp: the head's RPC port under the prefix (3.x: /head/rpc:i)")->capture_default_str();
     rc->add_flag("--yarp-free-eyes", r->yarp_free_eyes, "--source yarp: leave the eye joints where they are (stamps follow them)");
     rc->add_flag("--yarp-head-v1", r->yarp_head_v1, "--source yarp: the iCub head v1's kinematics (default v2)");
+    rc->add_flag("--yarp-read-only", r->yarp_read_only,
+                 "--source yarp: read the cameras and the state, never command the head (no RPC either): the first run on a real robot");
+    rc->add_flag("--yarp-no-torso", r->yarp_no_torso, "--source yarp: do not read /ROBOT/torso/state:o (the torso is taken as still)");
     rc->add_option("--left-camera", r->left_camera, "calibration YAML of the left camera (default: the robot config's)");
     rc->add_option("--right-camera", r->right_camera, "calibration YAML of the right camera");
     rc->add_flag("--warm-up", r->warm_up, "run the warm-up sweep first (the operator can also ask for it)");

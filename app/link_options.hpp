@@ -41,6 +41,7 @@ struct RobotOptions {
     int yarp_wire = 4;
     std::string yarp_carrier = "tcp";
     bool yarp_listen = false, yarp_moves = false, yarp_free_eyes = false, yarp_head_v1 = false;
+    bool yarp_read_only = false, yarp_no_torso = false;
     double yarp_stamp_offset_ms = 0;
     fs::path left_camera, right_camera;
     std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)

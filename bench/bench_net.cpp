@@ -148,7 +148,8 @@ void BM_LoopbackCaptureToDecoded(benchmark::State& st) {
         r.stamp = {Eye::Right, seq, l.stamp.capture_time_ns, {0, 0, 0}};
         r.image = img;
         ++seq;
-        robot.send_frame(l, &r);
+        robot.send_frame(l);
+        robot.send_frame(r);
         std::size_t got = 0;
         while (got < 2) {
             op.wait_for_frames(100'000'000);

@@ -384,9 +384,8 @@ DecodeStatus decode_frame(const std::uint8_t* p, std::size_t n, FrameMessage& f)
         e.data.assign(d, d + size);
     }
     if (r.remaining() != 0) return DecodeStatus::LengthMismatch;
-    if (count == 2 && (f.eyes[0].stamp.eye == f.eyes[1].stamp.eye ||
-                       f.eyes[0].stamp.capture_time_ns != f.eyes[1].stamp.capture_time_ns))
-        return DecodeStatus::BadValue;  // a stereo pair is two eyes of one instant
+    // Two eyes in one message are two eyes, each with its own stamp (its own capture time).
+    if (count == 2 && f.eyes[0].stamp.eye == f.eyes[1].stamp.eye) return DecodeStatus::BadValue;
     return DecodeStatus::Ok;
 }
 

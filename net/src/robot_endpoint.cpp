@@ -340,24 +340,20 @@ std::uint16_t RobotEndpoint::port() const { return impl_->cfg.description.udp_po
 bool RobotEndpoint::operator_connected() const { return impl_->connected; }
 std::uint32_t RobotEndpoint::session() const { return impl_->session; }
 
-void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
+void RobotEndpoint::send_frame(const StampedFrame& f) {
     Impl& I = *impl_;
+    if (!f.image || f.image->empty()) throw Error("robot send_frame", "frame has no image");
+    if (!f.stamp.head.is_finite()) throw Error("robot send_frame", "head orientation is not finite");
+    if (f.stamp.capture_time_ns < 0) throw Error("robot send_frame", "capture time is negative");
+    if (f.image->width > kMaxImageSide || f.image->height > kMaxImageSide)
+        throw Error("robot send_frame", "image larger than 8192 pixels per side");
     FrameMessage msg;
-    for (const StampedFrame* f : {&a, b}) {
-        if (!f) continue;
-        if (!f->image || f->image->empty()) throw Error("robot send_frame", "frame has no image");
-        if (!f->stamp.head.is_finite()) throw Error("robot send_frame", "head orientation is not finite");
-        if (f->image->width > kMaxImageSide || f->image->height > kMaxImageSide)
-            throw Error("robot send_frame", "image larger than 8192 pixels per side");
-        EncodedEye e;
-        e.stamp = f->stamp;
-        e.width = std::uint16_t(f->image->width);
-        e.height = std::uint16_t(f->image->height);
-        e.encoding = I.cfg.encoding;
-        msg.eyes.push_back(std::move(e));
-    }
-    if (b && (a.stamp.eye == b->stamp.eye || a.stamp.capture_time_ns != b->stamp.capture_time_ns))
-        throw Error("robot send_frame", "a stereo pair must be two eyes of one instant");
+    msg.eyes.resize(1);
+    EncodedEye& e = msg.eyes[0];
+    e.stamp = f.stamp;
+    e.width = std::uint16_t(f.image->width);
+    e.height = std::uint16_t(f.image->height);
+    e.encoding = I.cfg.encoding;
     if (!I.connected) {
         I.frames.drop("no operator");
         return;
@@ -383,19 +379,14 @@ void RobotEndpoint::send_frame(const StampedFrame& a, const StampedFrame* b) {
         }
     }
     std::lock_guard<std::mutex> lk(I.codec_mu);
-    int i = 0;
-    for (const StampedFrame* f : {&a, b}) {
-        if (!f) continue;
-        EncodedEye& e = msg.eyes[i++];
-        if (e.encoding == ImageEncoding::Jpeg) {
-            I.codec.encode(*f->image, quality, e.data);
-        } else {
-            if (f->image->format != PixelFormat::Bgr8) throw Error("robot send_frame", "raw frames must be BGR8");
-            e.data = f->image->pixels;
-        }
+    if (e.encoding == ImageEncoding::Jpeg) {
+        I.codec.encode(*f.image, quality, e.data);
+    } else {
+        if (f.image->format != PixelFormat::Bgr8) throw Error("robot send_frame", "raw frames must be BGR8");
+        e.data = f.image->pixels;
     }
     msg.send_time_ns = I.cfg.clock();
-    for (const auto& e : msg.eyes) I.frames.latency("capture->send", msg.send_time_ns - e.stamp.capture_time_ns);
+    I.frames.latency("capture->send", msg.send_time_ns - e.stamp.capture_time_ns);
     encode_frame(msg, I.frame_buf);
     Header h;
     h.session = I.session;

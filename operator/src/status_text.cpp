@@ -24,6 +24,11 @@ std::vector<std::string> status_lines(const StatusInputs& in) {
         fmt::format("frame age L {} R {} ms | clock {:+.1f} ms", ms("content age left"), ms("content age right"),
                     in.clock_offset_ms),
         fmt::format("dropped: {} on the link, {} waiting", in.dropped_link, in.dropped_waiting)};
+    for (int e = 0; e < 2; ++e) {
+        const char* eye = e == 0 ? "left" : "right";
+        if (in.eye_age_ms[e] < 0) lines.push_back(fmt::format("! {} eye: no frame yet", eye));
+        else if (in.eye_age_ms[e] > 1000) lines.push_back(fmt::format("! {} eye: no frame for {:.1f} s", eye, in.eye_age_ms[e] / 1000));
+    }
     if (!in.shader_error.empty()) lines.push_back("! " + in.shader_error.substr(0, 60));
     return lines;
 }

@@ -2,4 +2,4 @@
 add_library(panoview_sim STATIC src/scene_renderer.cpp src/simulated_robot.cpp)
 add_library(panoview::sim ALIAS panoview_sim)
 target_include_directories(panoview_sim PUBLIC include)
-target_link_libraries(panoview_sim PUBLIC panoview::robot panoview::gl)
+target_link_libraries(panoview_sim PUBLIC panoview::robot panoview::gl PRIVATE spdlog::spdlog)

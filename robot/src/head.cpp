@@ -86,6 +86,20 @@ bool SafetyGuard::command(const YprDeg& t, TimeNs now) {
     return true;
 }
 
+void SafetyGuard::hold_at(const YprDeg& measured) {
+    if (!measured.is_finite()) return;
+    const HeadLimits s = safe_limits();
+    YprDeg m = measured;
+    for (int i = 0; i < 3; ++i) {
+        double lo, hi;
+        lohi(s, i, lo, hi);
+        axis(setpoint_, i) = std::clamp(axis(m, i), lo, hi);
+        axis(velocity_, i) = 0;
+    }
+    // Without a live command, the target is where the head stands (nothing to move to).
+    if (!have_command_ || watchdog_) target_ = setpoint_;
+}
+
 void SafetyGuard::step(TimeNs now, double dt) {
     if (!(dt > 0)) return;
     YprDeg goal = target_;

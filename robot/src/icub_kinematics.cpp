@@ -14,7 +14,7 @@ struct Dh {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double h = kPi / 2;
 
-// Torso yaw/roll/pitch, neck pitch/roll/yaw, eyes tilt, eye pan (the published values).
+// Torso pitch/roll/yaw, neck pitch/roll/yaw, eyes tilt, eye pan (the published values).
 std::array<Dh, 8> links(Eye eye, IcubHeadVersion v) {
     const double pan_d = eye == Eye::Left ? -0.034 : 0.034;
     if (v == IcubHeadVersion::V1)
@@ -49,10 +49,11 @@ Eigen::Matrix4d dh(const Dh& l, double theta) {
 
 }  // namespace
 
-IcubEyePose icub_eye_pose(const std::array<double, 6>& q_deg, Eye eye, IcubHeadVersion v) {
+IcubEyePose icub_eye_pose(const std::array<double, 6>& q_deg, Eye eye, IcubHeadVersion v, const TorsoJoints& torso) {
     const double d2r = kPi / 180;
     const double pan = eye == Eye::Left ? q_deg[4] + q_deg[5] / 2 : q_deg[4] - q_deg[5] / 2;
-    const std::array<double, 8> theta{0, 0, 0, q_deg[0] * d2r, q_deg[1] * d2r, q_deg[2] * d2r, q_deg[3] * d2r, pan * d2r};
+    // The chain's torso links run pitch, roll, yaw; the torso part reports yaw, roll, pitch.
+    const std::array<double, 8> theta{torso[2] * d2r, torso[1] * d2r, torso[0] * d2r, q_deg[0] * d2r, q_deg[1] * d2r, q_deg[2] * d2r, q_deg[3] * d2r, pan * d2r};
     // The base transform of the published chain (the torso's first frame in the root frame).
     Eigen::Matrix4d T = Eigen::Matrix4d::Zero();
     T(0, 1) = -1;
@@ -64,8 +65,8 @@ IcubEyePose icub_eye_pose(const std::array<double, 6>& q_deg, Eye eye, IcubHeadV
     return {T.block<3, 3>(0, 0), T.block<3, 1>(0, 3)};
 }
 
-YprDeg icub_eye_ypr(const std::array<double, 6>& q, Eye eye, IcubHeadVersion v) {
-    const IcubEyePose p = icub_eye_pose(q, eye, v);
+YprDeg icub_eye_ypr(const std::array<double, 6>& q, Eye eye, IcubHeadVersion v, const TorsoJoints& torso) {
+    const IcubEyePose p = icub_eye_pose(q, eye, v, torso);
     // Root (x back, y right, z up) to panoview's head frame (x forward, y left, z up), and
     // the camera frame's axes (x right, y down, z forward) to the eye's own forward/left/up.
     Mat3 R_rep_root;

@@ -51,12 +51,12 @@ YprDeg icub_neck_orientation(const std::vector<double>& j, const IcubJointMap& m
                                      m.yaw_sign * joint(j, m.neck_yaw));
 }
 
-YprDeg icub_eye_orientation(const std::vector<double>& j, Eye eye, const IcubJointMap& m) {
+YprDeg icub_eye_orientation(const std::vector<double>& j, Eye eye, const IcubJointMap& m, const TorsoJoints& torso) {
     check_joints(j, m);
     return icub_eye_ypr({m.pitch_sign * joint(j, m.neck_pitch), m.roll_sign * joint(j, m.neck_roll),
                          m.yaw_sign * joint(j, m.neck_yaw), m.pitch_sign * joint(j, m.eyes_tilt),
                          joint(j, m.eyes_version), joint(j, m.eyes_vergence)},
-                        eye, m.head);
+                        eye, m.head, torso);
 }
 
 std::string ImportReport::summary() const {
@@ -183,7 +183,7 @@ ImportReport import_video(const VideoImportOptions& o) {
     wo.meta_json = fmt::format(R"({{"imported_from": "video", "left": "{}", "right": "{}", "orientation": "{}"}})",
                                o.video.left, o.video.right, o.video.orientation_csv.string());
     io::RecordingWriter w(wo);
-    std::vector<StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     std::vector<EncoderSample> states;
     const TimeNs step = TimeNs(1e9 / o.video.fps);
     for (TimeNs t = 0; !src.finished() && t < TimeNs(24) * 3600 * 1'000'000'000; t += step) {
@@ -191,12 +191,11 @@ ImportReport import_video(const VideoImportOptions& o) {
         states.clear();
         src.advance_to(t, frames, states);
         for (const auto& s : states) w.head_state(s.time_ns, s.ypr);
-        for (const auto& f : frames)
-            for (const auto& e : f.eyes) {
-                ++rep.images[int(e.stamp.eye)];
-                ++rep.matched[int(e.stamp.eye)];
-                w.frame(e, -1);
-            }
+        for (const auto& e : frames) {
+            ++rep.images[int(e.stamp.eye)];
+            ++rep.matched[int(e.stamp.eye)];
+            w.frame(e, -1);
+        }
     }
     rep.head_samples = 0;
     w.flush();

@@ -1,5 +1,7 @@
 #include "panoview/robot/replay_source.hpp"
 
+#include <algorithm>
+
 #include "panoview/core/error.hpp"
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/io/frame_index.hpp"
@@ -12,8 +14,6 @@ ReplaySource::ReplaySource(const std::filesystem::path& dir, double fps, double 
     if (!(fps > 0 && fps <= 240)) throw Error("replay", "frame rate must be in (0, 240]");
     if (!(encoder_hz > 0 && encoder_hz <= 1000)) throw Error("replay", "encoder rate must be in (0, 1000]");
     cameras_ = {io::load_camera_yaml(dir / "left.yaml"), io::load_camera_yaml(dir / "right.yaml")};
-    std::map<TimeNs, StereoFrame> by_time;
-    std::map<TimeNs, int> eyes_seen;
     for (const auto& rec : io::read_frame_index(dir / "index.csv")) {
         StampedFrame f;
         f.stamp = rec.stamp;
@@ -22,27 +22,41 @@ ReplaySource::ReplaySource(const std::filesystem::path& dir, double fps, double 
         } catch (const Error& e) {
             throw Error((dir / "index.csv").string() + ":" + std::to_string(rec.line), e.what());
         }
-        by_time[rec.stamp.capture_time_ns].eyes[int(rec.stamp.eye)] = f;
-        eyes_seen[rec.stamp.capture_time_ns] |= 1 << int(rec.stamp.eye);
+        eyes_[int(rec.stamp.eye)].push_back(std::move(f));
     }
-    for (auto& [t, f] : by_time)
-        if (eyes_seen[t] == 3) pairs_.push_back(std::move(f));  // stereo instants only
-    if (pairs_.empty()) throw Error("replay " + dir.string(), "no stereo instant (both eyes at one time) in the index");
-    head_ = pairs_.front().eyes[0].stamp.head;
+    for (auto& v : eyes_)
+        std::stable_sort(v.begin(), v.end(),
+                         [](const StampedFrame& a, const StampedFrame& b) { return a.stamp.capture_time_ns < b.stamp.capture_time_ns; });
+    if (eyes_[0].empty() && eyes_[1].empty()) throw Error("replay " + dir.string(), "the index lists no frame");
+    // The k-th frames of the two eyes make the k-th tick; each keeps its lead over the
+    // earlier of the two (clamped to a period: a lone eye's gap is not a camera offset).
+    const TimeNs period = TimeNs(1e9 / fps_);
+    const std::size_t n = std::max(eyes_[0].size(), eyes_[1].size());
+    for (std::size_t k = 0; k < n; ++k) {
+        const bool both = k < eyes_[0].size() && k < eyes_[1].size();
+        const TimeNs t0 = both ? std::min(eyes_[0][k].stamp.capture_time_ns, eyes_[1][k].stamp.capture_time_ns) : 0;
+        for (int e = 0; e < 2; ++e)
+            if (k < eyes_[e].size())
+                offset_ns_[e].push_back(both ? std::min(period - 1, eyes_[e][k].stamp.capture_time_ns - t0) : 0);
+    }
+    head_ = (eyes_[0].empty() ? eyes_[1] : eyes_[0]).front().stamp.head;
 }
 
-void ReplaySource::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) {
+void ReplaySource::advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) {
     const TimeNs period = TimeNs(1e9 / fps_), speriod = TimeNs(1e9 / encoder_hz_);
     while (next_frame_ <= now || next_state_ <= now) {
         if (next_frame_ <= next_state_) {
-            StereoFrame f = pairs_[next_++ % pairs_.size()];
-            for (auto& e : f.eyes) {
-                e.stamp.capture_time_ns = next_frame_;
-                e.stamp.sequence = sequence_;
+            for (int e = 0; e < 2; ++e) {
+                if (eyes_[e].empty()) continue;
+                const std::size_t k = next_ % eyes_[e].size();
+                StampedFrame f = eyes_[e][k];
+                f.stamp.capture_time_ns = next_frame_ + offset_ns_[e][k];
+                f.stamp.sequence = sequence_;
+                head_ = f.stamp.head;
+                frames.push_back(std::move(f));
             }
-            head_ = f.eyes[0].stamp.head;
+            ++next_;
             ++sequence_;
-            frames.push_back(std::move(f));
             next_frame_ += period;
         } else {
             states.push_back({next_state_, head_});

@@ -119,7 +119,7 @@ YprDeg VideoSource::orientation_at(TimeNs t) const {
     return track_.empty() ? cfg_.fixed : track_.at(t);
 }
 
-void VideoSource::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) {
+void VideoSource::advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) {
     const TimeNs period = TimeNs(1e9 / cfg_.fps);
     while (!finished_ && next_ <= now) {
         cv::Mat l, r;
@@ -134,20 +134,20 @@ void VideoSource::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::
         }
         const TimeNs t = cfg_.live ? monotonic_now_ns() : next_;
         const YprDeg o = orientation_at(TimeNs(sequence_) * period);
-        StereoFrame f;
+        std::array<StampedFrame, 2> f;
         const int w = cfg_.side_by_side ? l.cols / 2 : l.cols;
-        f.eyes[0].image = std::make_shared<Image>(to_image(l, 0, w));
-        f.eyes[1].image = std::make_shared<Image>(cfg_.side_by_side ? to_image(l, w, w) : to_image(r, 0, r.cols));
+        f[0].image = std::make_shared<Image>(to_image(l, 0, w));
+        f[1].image = std::make_shared<Image>(cfg_.side_by_side ? to_image(l, w, w) : to_image(r, 0, r.cols));
         for (int e = 0; e < 2; ++e) {
-            f.eyes[e].stamp = {Eye(e), sequence_, t, o};
+            f[e].stamp = {Eye(e), sequence_, t, o};
             const auto& K = cfg_.cameras[e].intrinsics;
-            if (f.eyes[e].image->width != K.width || f.eyes[e].image->height != K.height)
-                throw Error("video source", "frames are " + std::to_string(f.eyes[e].image->width) + "x" +
-                                                std::to_string(f.eyes[e].image->height) + " but the camera calibration says " +
+            if (f[e].image->width != K.width || f[e].image->height != K.height)
+                throw Error("video source", "frames are " + std::to_string(f[e].image->width) + "x" +
+                                                std::to_string(f[e].image->height) + " but the camera calibration says " +
                                                 std::to_string(K.width) + "x" + std::to_string(K.height));
         }
         states.push_back({t, o});
-        frames.push_back(std::move(f));
+        for (auto& e : f) frames.push_back(std::move(e));
         ++sequence_;
         next_ += period;
     }

@@ -13,8 +13,8 @@ WarmUpSweep WarmUpSweep::corners(const HeadLimits& s, double f) {
     return w;
 }
 
-std::vector<StereoFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start, TimeNs settle) {
-    std::vector<StereoFrame> frames;
+std::vector<StampedFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start, TimeNs settle) {
+    std::vector<StampedFrame> frames;
     std::vector<EncoderSample> states;
     TimeNs t = start;
     for (const YprDeg& w : sweep.waypoints) {
@@ -54,9 +54,10 @@ void CoverageTracker::add(const YprDeg& head) {
     }
 }
 
-double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& L) {
+double reachable_coverage(const std::vector<StampedFrame>& frames, const CameraModel& cam, const HeadLimits& L) {
     CoverageTracker t(cam, L);
-    for (const auto& f : frames) t.add(f.eyes[0].stamp.head);
+    for (const auto& f : frames)
+        if (f.stamp.eye == Eye::Left) t.add(f.stamp.head);
     return t.fraction();
 }
 

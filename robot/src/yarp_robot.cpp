@@ -15,6 +15,7 @@ namespace panoview::robot {
 namespace {
 
 constexpr TimeNs kWaitNs = 200'000'000, kHoldNs = 20'000'000;
+constexpr auto kRpcRetry = std::chrono::milliseconds(2000);
 
 TimeNs wall_now_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -49,60 +50,110 @@ std::shared_ptr<Image> to_bgr(const yarp::YarpImage& y) {
     return img;
 }
 
+// Joints at time t, linear between the samples around it (the nearest end outside them).
+template <class H>
+std::vector<double> joints_at(const H& history, TimeNs t, TimeNs* gap) {
+    const auto b = std::lower_bound(history.begin(), history.end(), t, [](const auto& j, TimeNs x) { return j.t < x; });
+    if (b == history.begin() || b == history.end()) {
+        const auto& j = b == history.begin() ? history.front() : history.back();
+        if (gap) *gap = std::abs(j.t - t);
+        return j.q;
+    }
+    const auto& a = *(b - 1);
+    if (gap) *gap = std::min(t - a.t, b->t - t);
+    const double f = double(t - a.t) / double(b->t - a.t);
+    std::vector<double> q(a.q.size());
+    for (std::size_t k = 0; k < q.size(); ++k) q[k] = a.q[k] + f * (b->q[k] - a.q[k]);
+    return q;
+}
+
+std::string modes_text(const std::vector<std::uint32_t>& m) {
+    std::string s;
+    for (std::uint32_t x : m) s += (s.empty() ? "[" : " [") + yarp::vocab_text(x) + "]";
+    return s;
+}
+
 }  // namespace
+
+void YarpRobotConfig::validate(const std::string& where) const {
+    guard.validate(where);
+    if (!(command_hz > 0 && command_hz <= 1000)) throw Error(where, "command rate must be in (0, 1000] Hz");
+    if (joint_count < joints.joints_needed() || joint_count > 64)
+        throw Error(where, "the head has " + std::to_string(joint_count) + " joints, the joint map needs " +
+                               std::to_string(joints.joints_needed()));
+    if (!(max_lead_deg > 0 && max_lead_deg <= 30)) throw Error(where, "the command's lead over the joints must be in (0, 30] degrees");
+    if (!(eye_velocity_deg_s > 0 && eye_velocity_deg_s <= 200)) throw Error(where, "eye velocity must be in (0, 200] deg/s");
+    if (state_stale_ns <= 0) throw Error(where, "the stale-state time must be positive");
+}
 
 YarpRobot::YarpRobot(const YarpRobotConfig& cfg, TimeNs start_ns) : cfg_(cfg), guard_(cfg.guard) {
     (void)start_ns;
-    cfg_.guard.validate("yarp robot");
-    if (!(cfg_.command_hz > 0 && cfg_.command_hz <= 1000)) throw Error("yarp robot", "command rate must be in (0, 1000] Hz");
-    if (cfg_.joint_count < cfg_.joints.joints_needed())
-        throw Error("yarp robot", "the head has " + std::to_string(cfg_.joint_count) + " joints, the joint map needs " +
-                                      std::to_string(cfg_.joints.joints_needed()));
+    cfg_.validate("yarp robot");
     // Envelopes carry wall-clock seconds; everything here runs on the monotonic clock.
     wall_to_mono_ns_ = monotonic_now_ns() - wall_now_ns();
     const yarp::NameServer ns = name_server(cfg_.name_server);
-    spdlog::info("yarp: name server {}, wire {}, carrier {}, {} mode, commands as {} at {} Hz", ns.address(),
-                 yarp::wire_version_name(cfg_.wire), cfg_.carrier == yarp::Carrier::Tcp ? "tcp" : "fast_tcp",
+    spdlog::info("yarp: name server {}, wire {}, carrier {}, {} mode, {}", ns.address(), yarp::wire_version_name(cfg_.wire),
+                 cfg_.carrier == yarp::Carrier::Tcp ? "tcp" : "fast_tcp",
                  cfg_.read_mode == yarp::PortReader::Mode::Reverse ? "reverse-connection" : "listening",
-                 cfg_.position_direct ? "position direct [ipod][dpos]" : "position moves [ipos][poss]", cfg_.command_hz);
-    auto reader = [&](const std::string& remote, const std::string& local, std::deque<Received>& inbox,
-                      const std::string& kind) {
+                 cfg_.read_only ? std::string("read-only: the head is never commanded")
+                                : fmt::format("commands as {} at {} Hz",
+                                              cfg_.position_direct ? "position direct [ipod][dpos]" : "position moves [ipos][poss]",
+                                              cfg_.command_hz));
+    auto reader = [&](const std::string& remote, const std::string& local, std::deque<Received>* inbox, const std::string& kind) {
         yarp::PortReader::Options o;
         o.remote = remote;
         o.local = local;
         o.mode = cfg_.read_mode;
         o.carrier = cfg_.carrier;
+        const bool torso = kind == "torso state";
         return std::make_unique<yarp::PortReader>(
             ns, o,
-            [this, &inbox](yarp::Message&& m) {
+            [this, inbox](yarp::Message&& m) {
                 std::lock_guard<std::mutex> lk(mu_);
-                inbox.push_back({m.envelope, std::move(m.payload)});
-                while (inbox.size() > 64) {
-                    inbox.pop_front();  // the caller is behind: newest wins
+                if (!inbox) {  // stateExt:o: only the newest matters
+                    state_ext_newest_ = std::move(m.payload);
+                    return;
+                }
+                inbox->push_back({m.envelope, std::move(m.payload), monotonic_now_ns()});
+                while (inbox->size() > 64) {
+                    inbox->pop_front();  // the caller is behind: newest wins
                     ++n_.frames_dropped;
                 }
             },
-            [this, kind](bool problem, const std::string& e) {
+            [this, kind, torso, remote](bool problem, const std::string& e) {
+                if (torso && problem && e.find("is not registered") != std::string::npos) {
+                    // A robot without a torso part (or one not running): said once.
+                    if (!torso_absent_logged_.exchange(true))
+                        spdlog::info("yarp: no {} ({}): the torso is taken as still", remote, e.substr(0, e.find(';')));
+                    return;
+                }
                 if (problem) log(kind, e);
                 else spdlog::info("yarp {}: {}", kind, e);
             });
     };
-    cams_[0] = reader(cfg_.robot + "/cam/left", cfg_.local + "/cam/left:i", inbox_cam_[0], "left camera");
-    cams_[1] = reader(cfg_.robot + "/cam/right", cfg_.local + "/cam/right:i", inbox_cam_[1], "right camera");
-    state_ = reader(cfg_.robot + "/head/state:o", cfg_.local + "/head/state:i", inbox_state_, "head state");
-    yarp::PortWriter::Options w;
-    w.remote = cfg_.robot + "/head/command:i";
-    w.local = cfg_.local + "/head/command:o";
-    w.carrier = yarp::Carrier::Tcp;  // commands want their acks
-    cmd_ = std::make_unique<yarp::PortWriter>(ns, w);
-    rpc_port_ = std::make_unique<yarp::PortWriter>(ns, yarp::PortWriter::Options{cfg_.robot + cfg_.rpc_port, cfg_.local + "/head/rpc:o",
-                                                                                  yarp::Carrier::Tcp, yarp::Ms(1000), yarp::Ms(5000)});
+    cams_[0] = reader(cfg_.robot + "/cam/left", cfg_.local + "/cam/left:i", &inbox_cam_[0], "left camera");
+    cams_[1] = reader(cfg_.robot + "/cam/right", cfg_.local + "/cam/right:i", &inbox_cam_[1], "right camera");
+    state_ = reader(cfg_.robot + "/head/state:o", cfg_.local + "/head/state:i", &inbox_state_, "head state");
+    if (cfg_.torso) torso_ = reader(cfg_.robot + "/torso/state:o", cfg_.local + "/torso/state:i", &inbox_torso_, "torso state");
+    if (cfg_.read_only) return;  // nothing that writes
+    if (cfg_.position_direct)
+        state_ext_ = reader(cfg_.robot + "/head/stateExt:o", cfg_.local + "/head/stateExt:i", nullptr, "head extended state");
+    writer_ = std::thread([this] { writer_loop(); });
 }
 
 YarpRobot::~YarpRobot() {
+    {
+        std::lock_guard<std::mutex> lk(io_mu_);
+        io_stop_ = true;
+        pending_.reset();
+    }
+    io_cv_.notify_all();
+    if (writer_.joinable()) writer_.join();  // restores the control modes on its way out
     // The readers' threads call back into this object: stop them before anything else goes.
     for (auto& c : cams_) c.reset();
     state_.reset();
+    state_ext_.reset();
+    torso_.reset();
 }
 
 void YarpRobot::log(const std::string& kind, const std::string& text) {
@@ -121,30 +172,204 @@ void YarpRobot::log(const std::string& kind, const std::string& text) {
 
 bool YarpRobot::command(const YprDeg& target, TimeNs now) {
     // Streaming starts with the first command the guard accepts: a refused first command
-    // must not send the head to the guard's initial setpoint.
+    // must not move the head.
     const bool ok = guard_.command(target, now);
     have_command_ = have_command_ || ok;
     return ok;
 }
 
-std::optional<std::vector<double>> YarpRobot::joints_at(TimeNs t, TimeNs* gap) const {
-    if (history_.empty()) return std::nullopt;
-    const auto b = std::lower_bound(history_.begin(), history_.end(), t, [](const Joints& j, TimeNs x) { return j.t < x; });
-    if (b == history_.begin() || b == history_.end()) {
-        const Joints& j = b == history_.begin() ? history_.front() : history_.back();
-        *gap = std::abs(j.t - t);
-        return j.q;
+// ---- The writer thread: RPCs and commands, never on the caller's loop ----------------
+
+void YarpRobot::writer_loop() {
+    const yarp::NameServer ns = name_server(cfg_.name_server);
+    yarp::PortWriter::Options w;
+    w.remote = cfg_.robot + "/head/command:i";
+    w.local = cfg_.local + "/head/command:o";
+    w.carrier = yarp::Carrier::Tcp;  // commands want their acks
+    yarp::PortWriter cmd(ns, w);
+    yarp::PortWriter rpc(ns, yarp::PortWriter::Options{cfg_.robot + cfg_.rpc_port, cfg_.local + "/head/rpc:o", yarp::Carrier::Tcp,
+                                                       yarp::Ms(1000), yarp::Ms(5000)});
+    const TimeNs started = monotonic_now_ns();
+    auto next_rpc = std::chrono::steady_clock::now();
+    std::uint64_t cmd_connections = 0;
+    auto set_modes = [&](const std::vector<std::uint32_t>& modes, const char* why) {
+        ++rpc_sent_;
+        const auto reply = rpc.call(yarp::encode_set_control_modes(modes, cfg_.wire), cfg_.wire);
+        if (!yarp::reply_is_ok(reply)) {
+            ++rpc_refused_;
+            std::string got;
+            for (const auto& v : reply)
+                if (auto* c = std::get_if<yarp::Vocab>(&v.v)) got += "[" + yarp::vocab_text(c->code) + "]";
+            throw Error(cfg_.robot + cfg_.rpc_port, fmt::format("refused {} ({}): it answered {}", why, modes_text(modes),
+                                                                got.empty() ? std::string("something other than [ok]") : got));
+        }
+    };
+    std::unique_lock<std::mutex> lk(io_mu_);
+    while (!io_stop_) {
+        io_cv_.wait_for(lk, std::chrono::milliseconds(20), [&] {
+            return io_stop_ || pending_ || (want_mode_ && !mode_ok_ && std::chrono::steady_clock::now() >= next_rpc);
+        });
+        if (io_stop_) break;
+        if (mode_stale_) {
+            mode_stale_ = false;
+            if (mode_ok_) spdlog::info("yarp: the head's ports were reached anew: its control mode is set again before streaming");
+            mode_ok_ = !cfg_.position_direct;
+        }
+        if (!cfg_.position_direct) mode_ok_ = true;
+        // Position direct needs the joints in that mode (setControlModeAll [posd]); its
+        // reply is checked, and nothing streams until it is [ok].
+        if (want_mode_ && !mode_ok_ && std::chrono::steady_clock::now() >= next_rpc) {
+            std::optional<std::vector<std::uint8_t>> ext;
+            {
+                std::lock_guard<std::mutex> ml(mu_);
+                ext = state_ext_newest_;
+            }
+            if (!previous_modes_ && ext) {
+                try {
+                    previous_modes_ = yarp::decode_state_ext_control_modes(*ext, cfg_.wire);
+                    if (previous_modes_) {
+                        previous_modes_->resize(std::size_t(cfg_.joint_count), yarp::vocab("pos"));
+                        spdlog::info("yarp: the head's joints were in {} (restored at exit)", modes_text(*previous_modes_));
+                    }
+                } catch (const std::exception& e) {
+                    log("head extended state", e.what());
+                }
+            }
+            if (!previous_modes_ && monotonic_now_ns() - started < cfg_.modes_wait_ns) {  // give stateExt:o a moment
+                next_rpc = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+                continue;
+            }
+            if (!previous_modes_) {
+                previous_modes_ = std::vector<std::uint32_t>(std::size_t(cfg_.joint_count), yarp::vocab("pos"));
+                log("head extended state", "no control modes from stateExt:o: position mode [pos] is restored at exit");
+            }
+            lk.unlock();
+            try {
+                set_modes(std::vector<std::uint32_t>(std::size_t(cfg_.joint_count), yarp::vocab("posd")), "position-direct mode");
+                mode_ok_ = true;
+                modes_changed_ = true;
+                cmd_connections = cmd.connections();
+                spdlog::info("yarp: head joints in position-direct mode ({} answered [ok])", cfg_.robot + cfg_.rpc_port);
+            } catch (const std::exception& e) {
+                log("rpc", std::string(e.what()) + "; not streaming, trying again in 2 s");
+                next_rpc = std::chrono::steady_clock::now() + kRpcRetry;
+            }
+            lk.lock();
+            continue;
+        }
+        if (!pending_) continue;
+        const std::vector<double> q = std::move(*pending_);
+        pending_.reset();
+        if (!mode_ok_) continue;  // dropped: the newest will come
+        lk.unlock();
+        std::string why;
+        const bool ok = cfg_.position_direct ? cmd.write(yarp::encode_position_direct(q, cfg_.wire), &why)
+                                             : cmd.write(yarp::encode_position_move(q, cfg_.wire), &why);
+        if (ok) {
+            ++sent_;
+        } else {
+            ++failed_;
+            log("command", why);
+        }
+        // A new connection to command:i is a restarted head: its modes start over.
+        if (cfg_.position_direct && ok && cmd_connections != 0 && cmd.connections() != cmd_connections) {
+            cmd_connections = cmd.connections();
+            mode_ok_ = false;
+            spdlog::info("yarp: {} was reached anew: setting its control mode again", w.remote);
+        }
+        lk.lock();
     }
-    const Joints& a = *(b - 1);
-    *gap = std::min(t - a.t, b->t - t);
-    const double f = double(t - a.t) / double(b->t - a.t);
-    std::vector<double> q(a.q.size());
-    for (std::size_t k = 0; k < q.size(); ++k) q[k] = a.q[k] + f * (b->q[k] - a.q[k]);
-    return q;
+    lk.unlock();
+    // At exit (SIGINT and SIGTERM end the loop the same way): the joints get back the modes
+    // they had before panoview set them.
+    if (modes_changed_ && previous_modes_) {
+        try {
+            set_modes(*previous_modes_, "the previous control modes");
+            spdlog::info("yarp: head joints back in {}", modes_text(*previous_modes_));
+        } catch (const std::exception& e) {
+            spdlog::error("yarp: could not restore the head's control modes {}: {}", modes_text(*previous_modes_), e.what());
+        }
+    }
 }
 
-void YarpRobot::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) {
-    std::deque<Received> cam[2], st;
+// ---- The loop: states, frames, the guard --------------------------------------------
+
+void YarpRobot::take_states(std::deque<Received>& in, std::deque<Joints>& history, int needed, const char* kind,
+                            std::vector<EncoderSample>* states) {
+    for (auto& r : in) {
+        try {
+            if (!r.env) throw Error(kind, "has no envelope (time stamp); is it a state:o port?");
+            std::vector<double> q = yarp::decode_joint_vector(r.payload, cfg_.wire);
+            if (int(q.size()) < needed)
+                throw Error(kind, "has " + std::to_string(q.size()) + " joints, " + std::to_string(needed) + " needed");
+            for (double x : q)
+                if (!std::isfinite(x) || std::abs(x) > 360) throw Error(kind, "a joint reads " + std::to_string(x) + " degrees");
+            const TimeNs t = wall_to_monotonic(r.env->time_ns);
+            if (!history.empty() && t <= history.back().t)
+                throw Error(kind, fmt::format("time stamp does not increase ({:.6f} s after the last)", double(t - history.back().t) * 1e-9));
+            history.push_back({t, q});
+            while (history.size() > 2 && history.front().t < t - 10'000'000'000) history.pop_front();
+            if (states) {
+                states->push_back({t, icub_neck_orientation(q, cfg_.joints)});
+                ++n_.states;
+                last_state_arrival_ = std::max(last_state_arrival_, r.arrived_ns);
+            } else {
+                ++n_.torso_states;
+                if (!torso_seen_logged_.exchange(true))
+                    spdlog::info("yarp: {}/torso/state:o: the torso's joints compose every eye's stamp", cfg_.robot);
+            }
+        } catch (const std::exception& e) {
+            ++n_.states_dropped;
+            log(kind, e.what());
+        }
+    }
+}
+
+void YarpRobot::stamp_frames(int e, std::deque<Received>& in, std::vector<StampedFrame>& frames) {
+    const std::string cam = std::string(eye_name(Eye(e))) + " camera";
+    for (auto& r : in) {
+        try {
+            if (!r.env) throw Error(cam, "frame has no envelope (time stamp)");
+            const yarp::YarpImage y = yarp::decode_image(r.payload, 8192, cfg_.wire);
+            const auto& K = cfg_.cameras[std::size_t(e)].intrinsics;
+            if (y.width != K.width || y.height != K.height)
+                throw Error(cam, fmt::format("sends {}x{} but is calibrated for {}x{}", y.width, y.height, K.width, K.height));
+            const TimeNs t = wall_to_monotonic(r.env->time_ns) + cfg_.stamp_offset_ns;
+            // Stamped from encoder samples on both sides of it: a frame newer than the
+            // newest sample waits for the next one (up to kWaitNs), one older than the
+            // history is dropped; only within kHoldNs of an end is the end value held.
+            if (history_.empty() || t > history_.back().t) {
+                if (monotonic_now_ns() - t < kWaitNs) {
+                    waiting_[e].push_back(std::move(r));
+                    continue;
+                }
+                if (history_.empty() || t - history_.back().t > kHoldNs)
+                    throw Error(cam, "no head state after the frame's time: cannot stamp it");
+            }
+            if (t < history_.front().t - kHoldNs) throw Error(cam, "frame older than the head-state history: cannot stamp it");
+            const std::vector<double> q = joints_at(history_, t, nullptr);
+            TorsoJoints torso{0, 0, 0};
+            if (!torso_history_.empty()) {
+                const std::vector<double> tq = joints_at(torso_history_, t, nullptr);
+                for (std::size_t k = 0; k < 3; ++k) torso[k] = tq[k];
+            }
+            StampedFrame f;
+            f.stamp.eye = Eye(e);
+            f.stamp.sequence = seq_[e]++;
+            f.stamp.capture_time_ns = t;
+            f.stamp.head = icub_eye_orientation(q, Eye(e), cfg_.joints, torso);
+            f.image = to_bgr(y);
+            frames.push_back(std::move(f));
+            ++n_.frames[e];
+        } catch (const std::exception& ex) {
+            ++n_.frames_dropped;
+            log(cam, ex.what());
+        }
+    }
+}
+
+void YarpRobot::advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) {
+    std::deque<Received> cam[2], st, torso;
     {
         std::lock_guard<std::mutex> lk(mu_);
         for (int e = 0; e < 2; ++e) {
@@ -153,137 +378,104 @@ void YarpRobot::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::ve
             inbox_cam_[e].clear();
         }
         st.swap(inbox_state_);
+        torso.swap(inbox_torso_);
     }
-    // Head state first, so the frames that arrived with it can be stamped.
-    for (auto& r : st) {
-        try {
-            if (!r.env) throw Error("head state", "has no envelope (time stamp); is it /head/state:o?");
-            std::vector<double> q = yarp::decode_joint_vector(r.payload, cfg_.wire);
-            if (int(q.size()) < cfg_.joints.joints_needed())
-                throw Error("head state", "has " + std::to_string(q.size()) + " joints, " +
-                                              std::to_string(cfg_.joints.joints_needed()) + " needed");
-            const TimeNs t = wall_to_monotonic(r.env->time_ns);
-            if (!history_.empty() && t <= history_.back().t) throw Error("head state", "time stamp does not increase");
-            history_.push_back({t, q});
-            while (history_.size() > 2 && history_.front().t < t - 10'000'000'000) history_.pop_front();
-            states.push_back({t, icub_neck_orientation(q, cfg_.joints)});
-            ++n_.states;
-            if (cfg_.hold_eyes && !eyes_checked_ && history_.size() > 20) {
-                eyes_checked_ = true;
-                const double worst = std::max({std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_tilt))]),
-                                               std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_version))]),
-                                               std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_vergence))])});
-                if (worst > 1.0)
-                    log("eyes", fmt::format("the eyes are not at zero ({:.1f} deg off) although commanded there; stamps "
-                                            "compose their measured joints",
-                                            worst));
-                else
-                    spdlog::info("yarp: eyes held at zero (within {:.2f} deg)", worst);
-            }
-        } catch (const std::exception& e) {
-            ++n_.states_dropped;
-            log("head state", e.what());
-        }
+    // Head and torso state first, so the frames that arrived with them can be stamped.
+    take_states(st, history_, cfg_.joints.joints_needed(), "head state", &states);
+    take_states(torso, torso_history_, 3, "torso state", nullptr);
+    if (cfg_.hold_eyes && !eyes_checked_ && history_.size() > 20 && streaming_) {
+        eyes_checked_ = true;
+        const auto& q = history_.back().q;
+        const double worst = std::max({std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_tilt))]),
+                                       std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_version))]),
+                                       std::abs(q[std::size_t(std::max(0, cfg_.joints.eyes_vergence))])});
+        if (worst > 1.0)
+            log("eyes", fmt::format("the eyes are not at zero ({:.1f} deg off) although commanded there; stamps compose their "
+                                    "measured joints",
+                                    worst));
+        else
+            spdlog::info("yarp: eyes held at zero (within {:.2f} deg)", worst);
     }
-    // Camera frames, each stamped with its own eye's orientation at its own time.
-    std::vector<StampedFrame> got[2];
-    for (int e = 0; e < 2; ++e)
-        for (auto& r : cam[e]) {
-            try {
-                if (!r.env) throw Error(eye_name(Eye(e)), "frame has no envelope (time stamp)");
-                const yarp::YarpImage y = yarp::decode_image(r.payload);
-                const auto& K = cfg_.cameras[e].intrinsics;
-                if (y.width != K.width || y.height != K.height)
-                    throw Error(std::string(eye_name(Eye(e))) + " camera", fmt::format("sends {}x{} but is calibrated for {}x{}",
-                                                                                       y.width, y.height, K.width, K.height));
-                const TimeNs t = wall_to_monotonic(r.env->time_ns) + cfg_.stamp_offset_ns;
-                // Stamped from encoder samples on both sides of it: a frame newer than the
-                // newest sample waits for the next one (up to kWaitNs), one older than the
-                // history is dropped; only within kHoldNs of an end is the end value held.
-                if (history_.empty() || t > history_.back().t) {
-                    if (monotonic_now_ns() - t < kWaitNs) {
-                        waiting_[e].push_back(std::move(r));
-                        continue;
-                    }
-                    if (history_.empty() || t - history_.back().t > kHoldNs)
-                        throw Error(eye_name(Eye(e)), "no head state after the frame's time: cannot stamp it");
-                }
-                if (t < history_.front().t - kHoldNs)
-                    throw Error(eye_name(Eye(e)), "frame older than the head-state history: cannot stamp it");
-                TimeNs gap = 0;
-                const auto q = joints_at(t, &gap);
-                StampedFrame f;
-                f.stamp.eye = Eye(e);
-                f.stamp.sequence = seq_[e]++;
-                f.stamp.capture_time_ns = t;
-                f.stamp.head = icub_eye_orientation(*q, Eye(e), cfg_.joints);
-                f.image = to_bgr(y);
-                got[e].push_back(std::move(f));
-                ++n_.frames[e];
-            } catch (const std::exception& ex) {
-                ++n_.frames_dropped;
-                log(std::string(eye_name(Eye(e))) + " camera", ex.what());
-            }
-        }
-    // Pair the eyes by time (each keeps its own stamp); an unpaired eye waits a while.
-    for (int e = 0; e < 2; ++e)
-        for (auto& f : got[e]) pending_[e].push_back(std::move(f));
-    const TimeNs half_period = TimeNs(0.5e9 / cfg_.fps);
-    while (!pending_[0].empty() && !pending_[1].empty()) {
-        StampedFrame& l = pending_[0].front();
-        StampedFrame& r = pending_[1].front();
-        const TimeNs d = l.stamp.capture_time_ns - r.stamp.capture_time_ns;
-        if (std::abs(d) <= half_period) {
-            frames.push_back({{std::move(l), std::move(r)}});
-            pending_[0].pop_front();
-            pending_[1].pop_front();
-        } else {
-            // The older one has no partner: drop it (its partner was lost).
-            pending_[d < 0 ? 0 : 1].pop_front();
-            ++n_.frames_dropped;
-        }
-    }
-    for (auto& q : pending_)
-        while (q.size() > 8) {
-            q.pop_front();
-            ++n_.frames_dropped;
-        }
+    // Each camera's frames, each stamped with its own eye's orientation at its own time.
+    for (int e = 0; e < 2; ++e) stamp_frames(e, cam[e], frames);
+    if (!cfg_.read_only) stream(now);
+}
 
-    // Commands: the guard's setpoint, streamed while there is something to follow.
+void YarpRobot::stream(TimeNs now) {
     const double dt = last_step_ < 0 ? 0 : double(now - last_step_) * 1e-9;
     last_step_ = now;
+    const bool fresh = last_state_arrival_ >= 0 && now - last_state_arrival_ < cfg_.state_stale_ns;
+    n_.stale = !fresh;
+    // The head's state port was reached anew: the head may have restarted (its modes reset,
+    // its joints anywhere). Streaming stops and starts again from what it measures.
+    const std::uint64_t rc = state_->reconnects();
+    const bool head_restarted = rc != state_reconnects_seen_;
+    state_reconnects_seen_ = rc;
+    std::optional<YprDeg> measured;
+    if (!history_.empty()) measured = icub_neck_orientation(history_.back().q, cfg_.joints);
+    const bool wanted = have_command_ && fresh;
+    {
+        std::lock_guard<std::mutex> lk(io_mu_);
+        want_mode_ = wanted;
+        if (head_restarted) mode_stale_ = true;
+    }
+    if (wanted) io_cv_.notify_one();
+    auto stop = [&](const std::string& why) {
+        if (streaming_) {
+            spdlog::info("yarp: streaming to the head stops: {}", why);
+            ++n_.resyncs;
+        }
+        streaming_ = false;
+        last_sent_.reset();
+    };
+    if (head_restarted && streaming_) stop("the head's state port was reconnected");
+    // Nothing streams: the setpoint is where the head stands, so whatever comes next starts
+    // from there, not from where the guard last was (no step at first contact, after the
+    // watchdog, a reconnect, a restart, or anything else moving the head meanwhile).
+    if (!streaming_ && measured) guard_.hold_at(*measured);
     guard_.step(now, std::min(dt, 0.1));
-    if (!have_command_ || now < next_command_) return;
+    n_.streaming = streaming_;
+    if (!have_command_) return;
+    if (!fresh) return stop("state:o is stale (no head state for over " +
+                            std::to_string(cfg_.state_stale_ns / 1'000'000) + " ms)");
+    if (!mode_ok_) return stop("the head's control mode is not set");
+    if (now < next_command_) return;
     next_command_ = now + TimeNs(1e9 / cfg_.command_hz);
     const YprDeg sp = guard_.setpoint();
     const bool moving = !last_sent_ || std::abs(sp.yaw - last_sent_->yaw) > 1e-6 || std::abs(sp.pitch - last_sent_->pitch) > 1e-6 ||
                         std::abs(sp.roll - last_sent_->roll) > 1e-6;
-    if (guard_.watchdog_engaged() && !moving) return;  // the operator stopped: the head holds
-    if (cfg_.position_direct && !rpc_done_) {
-        // Position direct needs the joints in that mode (setControlModeAllRPC [posd]).
-        try {
-            const auto reply = rpc_port_->call(yarp::encode_set_control_mode_all(yarp::vocab("posd"), cfg_.joint_count, cfg_.wire), cfg_.wire);
-            rpc_done_ = true;
-            const bool ok = !reply.empty() && std::holds_alternative<yarp::Vocab>(reply[0].v) &&
-                            std::get<yarp::Vocab>(reply[0].v).code == yarp::vocab("ok");
-            if (ok) spdlog::info("yarp: head joints in position-direct mode");
-            else log("rpc", "setControlModeAllRPC [posd] was not acknowledged with [ok]");
-        } catch (const std::exception& e) {
-            log("rpc", std::string(e.what()) + " (position-direct mode not set; retrying)");
-            return;
-        }
-    }
-    std::vector<double> q(std::size_t(cfg_.joint_count), 0.0);
-    const auto& m = cfg_.joints;
+    // After the watchdog only a new operator command starts streaming again.
+    if (guard_.watchdog_engaged() && (!streaming_ || !moving)) return stop("the operator's commands stopped (watchdog): the head holds");
     // The guard's setpoint is inside the limits by construction; checked again here,
     // because nothing outside them may ever reach the robot.
     if (!guard_.safe_limits().contains(sp)) {
         log("command", "setpoint outside the limits: not sent");
         return;
     }
-    if (!cfg_.hold_eyes && !history_.empty())  // leave the eyes where they are
-        for (int j : {m.eyes_tilt, m.eyes_version, m.eyes_vergence})
-            if (j >= 0 && std::size_t(j) < history_.back().q.size()) q[std::size_t(j)] = history_.back().q[std::size_t(j)];
+    const auto& m = cfg_.joints;
+    const std::vector<double>& now_q = history_.back().q;
+    if (!streaming_) {
+        spdlog::info("yarp: streaming to the head from where it stands (neck yaw {:.1f}, pitch {:.1f}, roll {:.1f})",
+                     measured->yaw, measured->pitch, measured->roll);
+        for (int k = 0; k < 3; ++k) {
+            const int j = k == 0 ? m.eyes_tilt : k == 1 ? m.eyes_version : m.eyes_vergence;
+            eyes_sp_[std::size_t(k)] = j >= 0 ? now_q[std::size_t(j)] : 0.0;
+        }
+        streaming_ = true;
+        n_.streaming = true;
+    }
+    std::vector<double> q(std::size_t(cfg_.joint_count), 0.0);
+    for (std::size_t j = 0; j < q.size() && j < now_q.size(); ++j) q[j] = now_q[j];  // joints not driven stay put
+    // The eyes: to 0 at a bounded speed (from where they were), or left where they are.
+    const double eye_step = cfg_.eye_velocity_deg_s / cfg_.command_hz;
+    for (int k = 0; k < 3; ++k) {
+        const int j = k == 0 ? m.eyes_tilt : k == 1 ? m.eyes_version : m.eyes_vergence;
+        if (j < 0 || std::size_t(j) >= q.size()) continue;
+        double& e = eyes_sp_[std::size_t(k)];
+        if (cfg_.hold_eyes) e -= std::clamp(e, -eye_step, eye_step);
+        else e = now_q[std::size_t(j)];
+        q[std::size_t(j)] = e;
+    }
     // The neck's joints for that orientation (it turns pitch first, yaw last), clamped
     // into the joint limits: the limits are the joints', and nothing beyond them is sent.
     auto nj = icub_neck_joints_from_ypr(sp);
@@ -294,21 +486,43 @@ void YarpRobot::advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::ve
     q[std::size_t(m.neck_pitch)] = jp / m.pitch_sign;
     q[std::size_t(m.neck_roll)] = jr / m.roll_sign;
     q[std::size_t(m.neck_yaw)] = jy / m.yaw_sign;
-    std::string why;
-    const auto payload = cfg_.position_direct ? yarp::encode_position_direct(q, cfg_.wire) : yarp::encode_position_move(q, cfg_.wire);
-    if (cmd_->write(payload, &why)) {
-        ++n_.commands_sent;
-        last_sent_ = sp;
-    } else {
-        ++n_.commands_failed;
-        log("command", why);
+    // Never a step away from where the head stands: each joint within max_lead of its
+    // measured position (a head that cannot follow, or was held, is led, not jumped).
+    bool led = false;
+    for (std::size_t j = 0; j < q.size() && j < now_q.size(); ++j) {
+        const double c = std::clamp(q[j], now_q[j] - cfg_.max_lead_deg, now_q[j] + cfg_.max_lead_deg);
+        led |= c != q[j];
+        q[j] = c;
     }
+    if (led) ++n_.lead_clamped;
+    {
+        std::lock_guard<std::mutex> lk(io_mu_);
+        pending_ = std::move(q);  // newest wins
+    }
+    io_cv_.notify_one();
+    last_sent_ = sp;
 }
 
 YarpRobot::Counters YarpRobot::counters() const {
     Counters c = n_;
     c.reconnects = cams_[0]->reconnects() + cams_[1]->reconnects() + state_->reconnects();
+    c.commands_sent = sent_;
+    c.commands_failed = failed_;
+    c.rpc_sent = rpc_sent_;
+    c.rpc_refused = rpc_refused_;
+    c.mode_ok = mode_ok_;
     return c;
+}
+
+std::string YarpRobot::status() const {
+    const Counters c = counters();
+    std::string s = fmt::format("yarp: {}+{} frames, {} dropped, {} head states ({} dropped){}", c.frames[0], c.frames[1],
+                                c.frames_dropped, c.states, c.states_dropped,
+                                c.torso_states ? fmt::format(", {} torso states", c.torso_states) : std::string());
+    if (cfg_.read_only) return s + ", read-only (nothing commanded), " + std::to_string(c.reconnects) + " reconnects";
+    return s + fmt::format(", {} commands sent, {} failed, {} clamped to the limits, {} led, {}{}, {} reconnects", c.commands_sent,
+                           c.commands_failed, c.joints_clamped, c.lead_clamped, c.streaming ? "streaming" : "not streaming",
+                           c.stale ? " (state:o stale)" : "", c.reconnects);
 }
 
 }  // namespace panoview::robot

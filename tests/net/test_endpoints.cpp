@@ -81,10 +81,12 @@ TEST(Endpoints, FramesAndStampsArriveIntactInCaptureOrder) {
     std::vector<StampedFrame> sent;
     const TimeNs t0 = monotonic_now_ns();
     for (int i = 0; i < 8; ++i) {
-        const YprDeg head{double(i) * 5 - 20, -double(i), 0.5 * i};
+        // Unsynchronised cameras: the right eye 11 ms after the left, turned a little more.
+        const YprDeg head{double(i) * 5 - 20, -double(i), 0.5 * i}, head_r{head.yaw + 0.25, head.pitch, head.roll};
         StampedFrame l = make_frame(Eye::Left, i, t0 + i * 33'000'000, head, 100 + i);
-        StampedFrame r = make_frame(Eye::Right, i, t0 + i * 33'000'000, head, 200 + i);
-        robot.send_frame(l, &r);
+        StampedFrame r = make_frame(Eye::Right, i, t0 + i * 33'000'000 + 11'000'000, head_r, 200 + i);
+        robot.send_frame(l);
+        robot.send_frame(r);
         sent.push_back(l);
         sent.push_back(r);
         std::this_thread::sleep_for(std::chrono::milliseconds(15));

@@ -193,11 +193,21 @@ TEST(Protocol, BadFrameMessagesAreRefused) {
 
     e.width = 640;
     EncodedEye r = e;
-    r.stamp.capture_time_ns = 101;  // a "stereo pair" of two instants
-    r.stamp.eye = Eye::Right;
-    f.eyes = {e, r};
+    f.eyes = {e, r};  // two left eyes in one message
     encode_frame(f, buf);
     EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::BadValue);
+
+    // Two eyes of two instants are two frames, each with its own stamp (unsynchronised
+    // cameras): accepted, and each keeps its own time and orientation.
+    r.stamp.capture_time_ns = 101;
+    r.stamp.eye = Eye::Right;
+    r.stamp.head = {3, -2, 1};
+    f.eyes = {e, r};
+    encode_frame(f, buf);
+    ASSERT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Ok);
+    EXPECT_EQ(g.eyes[0].stamp.capture_time_ns, 100);
+    EXPECT_EQ(g.eyes[1].stamp.capture_time_ns, 101);
+    EXPECT_EQ(g.eyes[1].stamp.head.yaw, 3);
 
     // A length field larger than the message: refused without allocating it.
     f.eyes = {e};

@@ -69,10 +69,10 @@ TEST_F(Compositor, FramesFlowCommandsStayInsideTheLimitsAndModesSwitch) {
     auto enough = [&] { return frames > 20 && spliced > 10 && comp.commands_sent() > 10u; };
     while (monotonic_now_ns() < end || (!enough() && monotonic_now_ns() < deadline)) {
         const TimeNs now = monotonic_now_ns();
-        std::vector<robot::StereoFrame> out;
+        std::vector<StampedFrame> out;
         std::vector<robot::EncoderSample> states;
         src.advance_to(now, out, states);
-        for (const auto& f : out) robot.send_frame(f.eyes[0], &f.eyes[1]);
+        for (const auto& f : out) robot.send_frame(f);
         const op::DisplayFrame d = comp.frame(now);
         spliced += d.spliced;
         ++frames;
@@ -144,10 +144,10 @@ TEST_F(Compositor, LatencyIsMeasuredAtEveryStage) {
     while (monotonic_now_ns() - start < 3000 * kMs) {
         const TimeNs now = monotonic_now_ns();
         comp.set_mode(now - start < 1500 * kMs ? renderer::ViewMode::Panoramic : renderer::ViewMode::Direct);
-        std::vector<robot::StereoFrame> out;
+        std::vector<StampedFrame> out;
         std::vector<robot::EncoderSample> states;
         src.advance_to(now, out, states);
-        for (const auto& f : out) robot.send_frame(f.eyes[0], &f.eyes[1]);
+        for (const auto& f : out) robot.send_frame(f);
         comp.frame(now);
         comp.presented();
         std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -243,15 +243,19 @@ TEST(Coverage, GrowsWithNewPosesAndMatchesTheBatchFigure) {
     EXPECT_LT(one, 0.5);
     t.add({0, 0, 0});
     EXPECT_EQ(t.fraction(), one);
-    std::vector<StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     CoverageTracker all(cam, L, 0.5);
     for (const YprDeg h : {YprDeg{0, 0, 0}, YprDeg{L.yaw_max, L.pitch_max, 0}, YprDeg{L.yaw_min, L.pitch_min, 0},
                            YprDeg{L.yaw_min, L.pitch_max, 0}, YprDeg{L.yaw_max, L.pitch_min, 0}}) {
         const double before = all.fraction();
         all.add(h);
         EXPECT_GT(all.fraction(), before);
-        StereoFrame f;
-        f.eyes[0].stamp.head = h;
+        StampedFrame f;
+        f.stamp.eye = Eye::Left;
+        f.stamp.head = h;
+        frames.push_back(f);
+        f.stamp.eye = Eye::Right;  // the right eye's frames do not count
+        f.stamp.head = {0, 0, 0};
         frames.push_back(f);
     }
     EXPECT_DOUBLE_EQ(reachable_coverage(frames, cam, L), all.fraction());

@@ -90,13 +90,15 @@ TEST_F(Sim, StampsAreMonotonicAndSharedByBothEyes) {
     auto cfg = sim_config(true);
     cfg.encoders.rate_hz = 100;
     sim::SimulatedRobot robot(cfg, marker_scene({3, 0, 0}, 0.2), PANOVIEW_TEST_SHADER_DIR, 0);
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> eye_frames;
     std::vector<robot::EncoderSample> states;
     for (TimeNs t = 0; t <= 1000 * kMs; t += 10 * kMs) {
         robot.command({30.0 * t / 1e9, -10.0 * t / 1e9, 0}, t);
-        robot.advance_to(t, frames, states);
+        robot.advance_to(t, eye_frames, states);
     }
-    ASSERT_EQ(frames.size(), 31u);  // 30 fps over 1 s, both ends included
+    ASSERT_EQ(eye_frames.size(), 62u);  // 30 fps over 1 s, both ends included, two eyes
+    const auto frames = test::pairs_by_sequence(eye_frames);
+    ASSERT_EQ(frames.size(), 31u);
     for (size_t i = 0; i < frames.size(); ++i) {
         const auto& f = frames[i];
         EXPECT_EQ(f.eyes[0].stamp.capture_time_ns, f.eyes[1].stamp.capture_time_ns);
@@ -118,16 +120,16 @@ TEST_F(Sim, EncoderOffsetShowsUpInTheStamps) {
     auto cfg = sim_config(false);
     cfg.encoders.stamp_offset_ns = 50 * kMs;  // encoders stamped 50 ms late
     sim::SimulatedRobot robot(cfg, marker_scene({3, 0, 0}, 0.2), PANOVIEW_TEST_SHADER_DIR, 0);
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> eye_frames;
     std::vector<robot::EncoderSample> states;
     for (TimeNs t = 0; t <= 1500 * kMs; t += 10 * kMs) {
         robot.command({40, 0, 0}, t);
-        robot.advance_to(t, frames, states);
+        robot.advance_to(t, eye_frames, states);
     }
     // While the head moves, the stamped yaw lags the true one.
     double max_err = 0;
-    for (const auto& f : frames)
-        max_err = std::max(max_err, robot.head().actual_at(f.eyes[0].stamp.capture_time_ns).yaw - f.eyes[0].stamp.head.yaw);
+    for (const auto& f : eye_frames)
+        max_err = std::max(max_err, robot.head().actual_at(f.stamp.capture_time_ns).yaw - f.stamp.head.yaw);
     EXPECT_GT(max_err, 2.0);
 }
 
@@ -194,9 +196,10 @@ TEST_F(Sim, VideoSourceStampsFramesWithTheOrientationTrack) {
     v.cameras = {test::icub_camera(0, false), test::icub_camera(1, false)};
     v.fps = 10;
     robot::VideoSource src(v, 0);
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> eye_frames;
     std::vector<robot::EncoderSample> states;
-    src.advance_to(2'000'000'000, frames, states);
+    src.advance_to(2'000'000'000, eye_frames, states);
+    const auto frames = test::pairs_by_sequence(eye_frames);
     ASSERT_EQ(frames.size(), 5u);
     EXPECT_TRUE(src.finished());
     for (size_t i = 0; i < frames.size(); ++i) {
@@ -220,7 +223,7 @@ TEST_F(Sim, WarmUpFramesAgreeWhereTheyOverlapInTheAtlas) {
     sim::SimulatedRobot robot(cfg, walls, PANOVIEW_TEST_SHADER_DIR, 0);
     auto sweep = robot::WarmUpSweep::corners(robot.head().guard().safe_limits());
     sweep.waypoints = {{0, 0, 0}, {20, 8, 0}, {-20, -8, 0}};
-    const auto frames = robot::run_warm_up(robot, sweep, 0);
+    const auto frames = test::pairs_by_sequence(robot::run_warm_up(robot, sweep, 0));
     ASSERT_GT(frames.size(), 20u);
     // The proxy sphere at the walls' mean distance: what remains is parallax within the room.
     auto r1 = std::make_unique<renderer::PanoramaRenderer>(config(2048, 1024, 4.0), cfg.cameras, pinhole_of(cfg.cameras[0].intrinsics));
@@ -278,9 +281,10 @@ TEST_F(Sim, VideoSourceTakesALiveOrientationStream) {
     v.cameras = {test::icub_camera(0, false), test::icub_camera(1, false)};
     robot::VideoSource src(v, 0);
     for (int i = 0; i < 100 && src.rejected_orientation_lines() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> eye_frames;
     std::vector<robot::EncoderSample> states;
-    src.advance_to(1'000'000'000, frames, states);
+    src.advance_to(1'000'000'000, eye_frames, states);
+    const auto frames = test::pairs_by_sequence(eye_frames);
     ASSERT_EQ(frames.size(), 3u);
     EXPECT_DOUBLE_EQ(frames[2].eyes[0].stamp.head.yaw, 12.5);
     EXPECT_EQ(src.rejected_orientation_lines(), 2u);

@@ -63,4 +63,22 @@ std::optional<Vec2> centroid(const Image& img, int c, int threshold, int x0, int
     return Vec2(sx / sw, sy / sw);
 }
 
+std::vector<EyePair> pairs_by_sequence(const std::vector<StampedFrame>& frames) {
+    std::vector<EyePair> out;
+    std::vector<std::array<const StampedFrame*, 2>> seen;
+    std::vector<std::uint64_t> seqs;
+    for (const auto& f : frames) {
+        std::size_t i = 0;
+        while (i < seqs.size() && seqs[i] != f.stamp.sequence) ++i;
+        if (i == seqs.size()) {
+            seqs.push_back(f.stamp.sequence);
+            seen.push_back({nullptr, nullptr});
+        }
+        seen[i][int(f.stamp.eye)] = &f;
+    }
+    for (const auto& s : seen)
+        if (s[0] && s[1]) out.push_back({{*s[0], *s[1]}});
+    return out;
+}
+
 }  // namespace panoview::test

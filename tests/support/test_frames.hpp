@@ -1,9 +1,12 @@
 #pragma once
 // Synthetic inputs with known content for analytic tests.
+#include <array>
 #include <optional>
+#include <vector>
 
 #include "panoview/core/camera_model.hpp"
 #include "panoview/core/image.hpp"
+#include "panoview/core/stamped_frame.hpp"
 
 namespace panoview::test {
 
@@ -21,5 +24,12 @@ Image marker_frame(int w, int h, const Vec2& centre, double sigma, std::uint8_t 
 /// in OpenCV pixel coordinates (pixel centres at integers). nullopt if nothing is above.
 std::optional<Vec2> centroid(const Image& img, int c, int threshold, int x0 = 0, int y0 = 0, int x1 = -1,
                              int y1 = -1);
+
+/// Both eyes' frames of one sequence number, for tests of sources whose cameras are
+/// synchronised (the simulator, a video pair). Frames without a partner are left out.
+struct EyePair {
+    std::array<StampedFrame, 2> eyes;
+};
+std::vector<EyePair> pairs_by_sequence(const std::vector<StampedFrame>& frames);
 
 }  // namespace panoview::test

@@ -354,9 +354,10 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
     cam.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
     cfg.cameras = {cam, cam};
     cfg.fps = 20;
+    cfg.modes_wait_ns = 0;  // this fake head has no stateExt:o to tell its modes
     robot::YarpRobot robot(cfg, monotonic_now_ns());
 
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
     auto run_for = [&](Ms d, const std::function<void(TimeNs)>& each = {}) {
         const auto end = std::chrono::steady_clock::now() + d;
@@ -379,20 +380,19 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
     // load the cameras' first frames can precede it) hold its value, within 20 ms, by
     // design: only the frames between two samples are exact.
     std::size_t checked = 0;
-    for (const auto& f : frames)
-        for (const auto& e : f.eyes) {
-            if (e.stamp.capture_time_ns < states.front().time_ns || e.stamp.capture_time_ns > states.back().time_ns) {
-                EXPECT_GT(e.stamp.capture_time_ns, states.front().time_ns - 20'000'000);
-                continue;
-            }
-            ++checked;
-            const TimeNs wall = e.stamp.capture_time_ns - robot.wall_to_monotonic(0);
-            const YprDeg want = robot::icub_eye_ypr({2.0, 0, ramp.yaw(wall), 0, 0, 0}, e.stamp.eye);
-            EXPECT_NEAR(e.stamp.head.yaw, want.yaw, 1e-6);
-            EXPECT_NEAR(e.stamp.head.pitch, want.pitch, 1e-6);
-            EXPECT_EQ(e.image->width, 32);
-            EXPECT_EQ(e.image->row(3)[2], 255);  // the red line, now BGR
+    for (const auto& e : frames) {
+        if (e.stamp.capture_time_ns < states.front().time_ns || e.stamp.capture_time_ns > states.back().time_ns) {
+            EXPECT_GT(e.stamp.capture_time_ns, states.front().time_ns - 20'000'000);
+            continue;
         }
+        ++checked;
+        const TimeNs wall = e.stamp.capture_time_ns - robot.wall_to_monotonic(0);
+        const YprDeg want = robot::icub_eye_ypr({2.0, 0, ramp.yaw(wall), 0, 0, 0}, e.stamp.eye);
+        EXPECT_NEAR(e.stamp.head.yaw, want.yaw, 1e-6);
+        EXPECT_NEAR(e.stamp.head.pitch, want.pitch, 1e-6);
+        EXPECT_EQ(e.image->width, 32);
+        EXPECT_EQ(e.image->row(3)[2], 255);  // the red line, now BGR
+    }
     EXPECT_GT(checked, 8u);
     EXPECT_NEAR(states.back().ypr.yaw,
                 robot::icub_neck_ypr_from_joints(2.0, 0, ramp.yaw(states.back().time_ns - robot.wall_to_monotonic(0))).yaw, 1e-6);
@@ -462,7 +462,7 @@ TEST(YarpLoopback, NameServerDownOrGarbageIsSurvived) {
     cam.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
     cfg.cameras = {cam, cam};
     robot::YarpRobot robot(cfg, monotonic_now_ns());
-    std::vector<robot::StereoFrame> frames;
+    std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
     for (int i = 0; i < 40; ++i) {
         robot.command({10, 0, 0}, monotonic_now_ns());

@@ -318,6 +318,7 @@ void PortWriter::ensure_connected() {
         if (!parse_yarp_int(reply)) throw Error("yarp " + o_.remote, "answered the connection header with something else");
         stream_ = std::move(s);
         backoff_ = Ms(0);
+        ++connections_;
     } catch (const Error&) {
         backoff_ = std::min(o_.backoff_max, backoff_.count() ? backoff_ * 2 : Ms(200));
         retry_at_ = Clock::now() + backoff_;

@@ -6,6 +6,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -405,7 +406,7 @@ int depth_of(std::uint32_t code) {
 }
 }  // namespace
 
-YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max_side) {
+YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max_side, WireVersion v) {
     const char* where = "yarp image";
     if (payload.size() < 60) throw Error(where, "payload of " + std::to_string(payload.size()) + " bytes is shorter than the 60-byte header");
     In in{payload.data(), 60, 0, where};
@@ -417,7 +418,8 @@ YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max
     YarpImage img;
     img.pixel_code = std::uint32_t(h[5]);
     img.depth = h[8];
-    img.quantum = h[10];
+    // 3.x: the low 16 bits are the quantum, the high ones the "top is low" flag.
+    img.quantum = v == WireVersion::Yarp3 ? (h[10] & 0xFFFF) : h[10];
     img.width = h[11];
     img.height = h[12];
     const std::int32_t size = h[9], blob = h[14];
@@ -440,14 +442,15 @@ YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max
     return img;
 }
 
-std::vector<std::uint8_t> encode_image(const YarpImage& img) {
+std::vector<std::uint8_t> encode_image(const YarpImage& img, WireVersion v) {
     const std::size_t row = std::size_t(img.width) * std::size_t(img.depth);
     const std::size_t padded = (row + std::size_t(img.quantum) - 1) / std::size_t(img.quantum) * std::size_t(img.quantum);
     const std::int32_t size = std::int32_t(padded * std::size_t(img.height));
     std::vector<std::uint8_t> b;
     Out o{b};
     for (std::int32_t v : {tag::kList, 4, tag::kVocab32, std::int32_t(vocab("mat")), tag::kVocab32,
-                           std::int32_t(img.pixel_code), tag::kList + tag::kInt32, 5, img.depth, size, img.quantum,
+                           std::int32_t(img.pixel_code), tag::kList + tag::kInt32, 5, img.depth, size,
+                           v == WireVersion::Yarp3 ? (1 << 16) | img.quantum : img.quantum,
                            img.width, img.height, tag::kBlob, size})
         o.i32(v);
     for (int y = 0; y < img.height; ++y) {
@@ -522,11 +525,17 @@ std::vector<std::uint8_t> encode_position_move(const std::vector<double>& j, Wir
     return command_bottle("ipos", "poss", j, v);
 }
 
-std::vector<std::uint8_t> encode_set_control_mode_all(std::uint32_t mode, int joints, WireVersion v) {
+std::vector<std::uint8_t> encode_set_control_modes(const std::vector<std::uint32_t>& m, WireVersion v) {
+    if (v == WireVersion::Yarp3) {
+        // The control board's vocab protocol: [set] [icmd] [cmds] ([mode] ...).
+        List modes;
+        for (std::uint32_t x : m) modes.push_back(Value{Vocab{x}});
+        return encode_bottle({Value{Vocab{vocab("set")}}, Value{Vocab{vocab("icmd")}}, Value{Vocab{vocab("cmds")}}, Value{modes}}, v);
+    }
     // Thrift-generated RPC: the method name as a string without NUL, then the modes as
     // a list of int32 (the vocab's code).
     List modes;
-    for (int i = 0; i < joints; ++i) modes.push_back(Value{std::int32_t(mode)});
+    for (std::uint32_t x : m) modes.push_back(Value{std::int32_t(x)});
     std::vector<std::uint8_t> b;
     Out o{b};
     o.i32(tag::kList);
@@ -538,6 +547,32 @@ std::vector<std::uint8_t> encode_set_control_mode_all(std::uint32_t mode, int jo
     const auto list = encode_bottle(modes, v);
     b.insert(b.end(), list.begin(), list.end());
     return b;
+}
+
+std::vector<std::uint8_t> encode_set_control_mode_all(std::uint32_t mode, int joints, WireVersion v) {
+    return encode_set_control_modes(std::vector<std::uint32_t>(std::size_t(std::max(0, joints)), mode), v);
+}
+
+bool reply_is_ok(const List& reply) {
+    return !reply.empty() && std::holds_alternative<Vocab>(reply[0].v) && std::get<Vocab>(reply[0].v).code == vocab("ok");
+}
+
+std::optional<std::vector<std::uint32_t>> decode_state_ext_control_modes(const std::vector<std::uint8_t>& payload,
+                                                                         WireVersion v) {
+    const char* where = "yarp stateExt:o";
+    const List l = decode_bottle(payload.data(), payload.size(), v);
+    // JointStateData: 22 fields in 3.x, 24 in 4.0; controlMode is the 19th, a VectorOfInt
+    // (a list of int32), and controlMode_isValid the 20th.
+    if (l.size() < 20 || !l[18].is_list()) throw Error(where, "is not a JointStateData (no control-mode list as its 19th field)");
+    const auto valid = l[19].number();
+    if (valid && *valid == 0) return std::nullopt;
+    std::vector<std::uint32_t> modes;
+    for (const Value& x : l[18].list()) {
+        if (auto* i = std::get_if<std::int32_t>(&x.v)) modes.push_back(std::uint32_t(*i));
+        else if (auto* c = std::get_if<Vocab>(&x.v)) modes.push_back(c->code);
+        else throw Error(where, "a control mode that is not an int32");
+    }
+    return modes;
 }
 
 std::vector<double> decode_joint_vector(const std::vector<std::uint8_t>& payload, WireVersion v) {

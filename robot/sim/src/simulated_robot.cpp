@@ -1,5 +1,7 @@
 #include "panoview/sim/simulated_robot.hpp"
 
+#include <fmt/format.h>
+
 #include "panoview/core/error.hpp"
 
 namespace panoview::sim {
@@ -20,7 +22,7 @@ YprDeg SimulatedRobot::encoder_reading_at(TimeNs t) const {
                           [](const robot::EncoderSample& s) { return s.ypr; });
 }
 
-void SimulatedRobot::advance_to(TimeNs now, std::vector<robot::StereoFrame>& frames,
+void SimulatedRobot::advance_to(TimeNs now, std::vector<StampedFrame>& frames,
                                 std::vector<robot::EncoderSample>& states) {
     const TimeNs period = TimeNs(1e9 / cfg_.fps);
     // A camera whose consumer fell behind drops frames rather than queueing them: when
@@ -40,13 +42,14 @@ void SimulatedRobot::advance_to(TimeNs now, std::vector<robot::StereoFrame>& fra
         }
         while (recent_samples_.size() > 256) recent_samples_.pop_front();
         const YprDeg actual = head_.actual_at(t);
-        robot::StereoFrame f;
+        // The simulated cameras are synchronised: both eyes share the exposure time.
         for (int e = 0; e < 2; ++e) {
-            f.eyes[e].stamp = {Eye(e), sequence_, t, encoder_reading_at(t)};
-            f.eyes[e].image = std::make_shared<Image>(renderer_.render(e, actual));
+            StampedFrame f;
+            f.stamp = {Eye(e), sequence_, t, encoder_reading_at(t)};
+            f.image = std::make_shared<Image>(renderer_.render(e, actual));
+            frames.push_back(std::move(f));
         }
         ++sequence_;
-        frames.push_back(std::move(f));
         next_exposure_ += period;
     }
     head_.advance_to(std::max(now, head_.now_ns()));
@@ -54,6 +57,16 @@ void SimulatedRobot::advance_to(TimeNs now, std::vector<robot::StereoFrame>& fra
         states.push_back(s);
         recent_samples_.push_back(s);
     }
+}
+
+std::string SimulatedRobot::status() const {
+    const auto& g = head_.guard();
+    const YprDeg a = head_.actual();
+    std::string s = fmt::format("head at ({:.1f}, {:.1f}, {:.1f}), {} commands clamped", a.yaw, a.pitch, a.roll, g.clamped());
+    for (const auto& [why, n] : g.rejections()) s += fmt::format(", {} refused ({})", n, why);
+    if (g.watchdog_engaged()) s += ", watchdog engaged";
+    if (dropped_) s += fmt::format(", {} exposures skipped (rendering behind)", dropped_);
+    return s;
 }
 
 }  // namespace panoview::sim

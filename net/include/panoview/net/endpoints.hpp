@@ -65,10 +65,10 @@ public:
     bool operator_connected() const;
     std::uint32_t session() const;
 
-    /// One eye, or both eyes of one instant. Encodes (JPEG) on the caller's thread.
+    /// One eye frame, with its own stamp. Encodes (JPEG) on the caller's thread.
     /// Throws panoview::Error for a frame that cannot be sent (no image, bad pose).
     /// Without a connected operator the frame is counted as dropped ("no operator").
-    void send_frame(const StampedFrame& a, const StampedFrame* b = nullptr);
+    void send_frame(const StampedFrame& f);
     void send_head_state(TimeNs time_ns, const YprDeg& ypr);
     /// A head command's echo (robot::CommandTracker makes them), for the operator's Δt1.
     void send_command_echo(const CommandEcho& e);

@@ -181,7 +181,8 @@ struct EncodedEye {
     std::vector<std::uint8_t> data;
 };
 
-/// One instant: one or both eyes (which share a stamp when both are present).
+/// One eye frame, or two (one of each eye), each with its own stamp: capture times and
+/// orientations may differ (unsynchronised cameras). panoview's robot sends one per message.
 struct FrameMessage {
     TimeNs send_time_ns = 0;  ///< robot clock, just before fragmenting
     std::vector<EncodedEye> eyes;

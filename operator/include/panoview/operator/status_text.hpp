@@ -18,6 +18,9 @@ struct StatusInputs {
     std::uint64_t dropped_link = 0, dropped_waiting = 0;
     const LatencyLog* latency = nullptr;
     std::string shader_error;       ///< shown in red when not empty
+    /// Age of each eye's newest frame (ms, operator clock); -1: none yet. An eye whose
+    /// newest frame is over a second old is named as missing.
+    double eye_age_ms[2] = {0, 0};
 };
 /// Mode, rate and prediction; Δt1/Δt2/Δt3 and the perceived latency; frame age; drops; errors.
 std::vector<std::string> status_lines(const StatusInputs& in);

@@ -35,6 +35,11 @@ public:
     bool command(const YprDeg& target, TimeNs now);
     /// Advance the setpoint by dt towards the (clamped) target.
     void step(TimeNs now, double dt_s);
+    /// The head stands at `measured` (its encoders), and nothing is streaming to it: the
+    /// setpoint moves there (clamped into the safe limits), at rest, so that the next
+    /// command starts from where the head is rather than from where the guard last was.
+    /// A non-finite reading is ignored.
+    void hold_at(const YprDeg& measured);
     const YprDeg& setpoint() const { return setpoint_; }
     const YprDeg& target() const { return target_; }
     bool watchdog_engaged() const { return watchdog_; }

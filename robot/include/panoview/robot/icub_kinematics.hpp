@@ -3,8 +3,9 @@
 // links with the parameters published in the iCub software's kinematics library
 // (robotology/icub-main, iKin, class iCubEye, types "left"/"right" = head v1, and
 // "left_v2"/"right_v2"; documented on the iCub wiki as ICubForwardKinematics). The chain
-// is torso (yaw, roll, pitch; held at 0 here), neck pitch, roll, yaw, eyes tilt, and the
-// eye's own pan (left: version + vergence/2, right: version - vergence/2). docs/icub.md.
+// is torso (pitch, roll, yaw: the reverse of the torso part's joint order), neck pitch,
+// roll, yaw, eyes tilt, and the eye's own pan (left: version + vergence/2, right: version
+// - vergence/2). docs/icub.md.
 #include <array>
 
 #include "panoview/core/hmd_profile.hpp"
@@ -19,12 +20,17 @@ struct IcubEyePose {
     Vec3 t_root_eye_m;   ///< the camera centre in the root frame (x back, y right, z up)
 };
 
+/// The torso part's joints in degrees, in its own order (/ROBOT/torso/state:o): yaw, roll,
+/// pitch. Zero: upright and facing forward.
+using TorsoJoints = std::array<double, 3>;
 /// Head joints in degrees: neck pitch, roll, yaw, eyes tilt, version, vergence.
-IcubEyePose icub_eye_pose(const std::array<double, 6>& head_deg, Eye eye, IcubHeadVersion v = IcubHeadVersion::V2);
+IcubEyePose icub_eye_pose(const std::array<double, 6>& head_deg, Eye eye, IcubHeadVersion v = IcubHeadVersion::V2,
+                          const TorsoJoints& torso_deg = {0, 0, 0});
 
 /// The eye camera's orientation in panoview's convention (REP-103 yaw, pitch, roll of its
 /// viewing direction, relative to the robot's root frame turned to face forward).
-YprDeg icub_eye_ypr(const std::array<double, 6>& head_deg, Eye eye, IcubHeadVersion v = IcubHeadVersion::V2);
+YprDeg icub_eye_ypr(const std::array<double, 6>& head_deg, Eye eye, IcubHeadVersion v = IcubHeadVersion::V2,
+                    const TorsoJoints& torso_deg = {0, 0, 0});
 
 /// The neck applies pitch first, then roll, then yaw (the chain's order), while
 /// panoview's orientations are yaw-pitch-roll: the neck joints (pitch, roll, yaw, degrees)

@@ -32,8 +32,10 @@ YprDeg icub_neck_orientation(const std::vector<double>& joints_deg, const IcubJo
 /// One eye camera's orientation through the iCub's published head kinematics
 /// (icub_kinematics.hpp): neck, eyes' tilt, and that eye's pan (version +/- half the
 /// vergence). The eye centre's small shift with the joints is left to the camera model's
-/// fixed extrinsics (docs/icub.md).
-YprDeg icub_eye_orientation(const std::vector<double>& joints_deg, Eye eye, const IcubJointMap& m = {});
+/// fixed extrinsics (docs/icub.md). `torso_deg`: the torso's joints (its own order: yaw,
+/// roll, pitch), which move the whole head; zero where the torso is still.
+YprDeg icub_eye_orientation(const std::vector<double>& joints_deg, Eye eye, const IcubJointMap& m = {},
+                            const TorsoJoints& torso_deg = {0, 0, 0});
 
 struct ImportReport {
     std::array<std::uint64_t, 2> images{0, 0}, matched{0, 0};

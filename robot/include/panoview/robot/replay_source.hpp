@@ -1,9 +1,11 @@
 #pragma once
 // A frame directory (the format `panoview render` reads) played back as a robot: each
-// stereo instant in turn at the frame rate, restamped as captured now. It has no head,
-// so commands are accepted and ignored (counted).
+// eye's frames in turn, the k-th of either eye at the k-th tick of the frame rate (plus
+// that eye's own offset from the other's k-th frame, so unsynchronised cameras stay so),
+// restamped as captured now. An eye with fewer frames cycles its own; an eye with none
+// sends nothing. It has no head, so commands are accepted and ignored (counted).
 #include <filesystem>
-#include <map>
+#include <array>
 
 #include "panoview/robot/source.hpp"
 
@@ -21,14 +23,15 @@ public:
         ++ignored_commands_;
         return true;
     }
-    void advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) override;
+    void advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) override;
     std::uint64_t ignored_commands() const { return ignored_commands_; }
 
 private:
     std::filesystem::path dir_;
     double fps_, encoder_hz_;
     std::array<CameraModel, 2> cameras_;
-    std::vector<StereoFrame> pairs_;
+    std::array<std::vector<StampedFrame>, 2> eyes_;  ///< each in capture order
+    std::array<std::vector<TimeNs>, 2> offset_ns_;  ///< after the k-th tick
     std::size_t next_ = 0;
     TimeNs next_frame_, next_state_;
     std::uint64_t sequence_ = 0, ignored_commands_ = 0;

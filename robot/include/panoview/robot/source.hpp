@@ -1,7 +1,10 @@
 #pragma once
-// A robot as the operator side sees it: stereo cameras with stamped frames, head state,
-// head commands. The simulated iCub, a replayed frame directory and a real camera rig all
-// implement it, so they are interchangeable (and a real YARP robot will, issue #8).
+// A robot as the operator side sees it: two eye cameras with stamped frames, head state,
+// head commands. The simulated iCub, a replayed frame directory, a camera rig and a real
+// iCub over YARP all implement it, so they are interchangeable.
+//
+// Each eye frame is its own unit, with its own capture time and its own eye's orientation:
+// a real robot's two cameras are not synchronised, so nothing here pairs them.
 #include <array>
 #include <filesystem>
 #include <string>
@@ -13,11 +16,6 @@
 #include "panoview/robot/head.hpp"
 
 namespace panoview::robot {
-
-/// Both eyes of one instant, sharing one stamp (capture time and head orientation).
-struct StereoFrame {
-    std::array<StampedFrame, 2> eyes;
-};
 
 /// A robot's description as a data file (assets/robots/*.json, docs/robot.md).
 struct RobotConfig {
@@ -42,12 +40,17 @@ public:
     virtual HeadLimits limits() const = 0;
     /// Where a command's target ends up after the guard's clamping (limits less margins).
     virtual HeadLimits commanded_limits() const { return limits(); }
+    /// Whether commands move a head (a recording or a camera rig has none to sweep).
+    virtual bool has_head() const { return false; }
+    /// One line on how it is doing, for the robot's periodic report (empty: nothing to say).
+    virtual std::string status() const { return {}; }
     virtual double frame_rate_hz() const = 0;
     virtual double encoder_rate_hz() const = 0;
     /// A head command (through the safety guard where there is a head). False if refused.
     virtual bool command(const YprDeg& target, TimeNs now) = 0;
-    /// Run up to `now`: frames captured and encoder samples taken meanwhile are appended.
-    virtual void advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) = 0;
+    /// Run up to `now`: eye frames captured and encoder samples taken meanwhile are
+    /// appended (each eye's frames in capture order; the two eyes interleave freely).
+    virtual void advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) = 0;
 };
 
 /// The paper's warm-up: centre, then four points near the corners of the joint range,
@@ -58,8 +61,8 @@ struct WarmUpSweep {
     static WarmUpSweep corners(const HeadLimits& safe, double fraction = 0.9);
 };
 
-/// Runs a sweep on a source in simulated time; returns the frames it produced.
-std::vector<StereoFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start_ns,
+/// Runs a sweep on a source in simulated time; returns the eye frames it produced.
+std::vector<StampedFrame> run_warm_up(RobotSource& src, const WarmUpSweep& sweep, TimeNs start_ns,
                                      TimeNs settle_ns = 1'200'000'000);
 
 /// The reachable field (every direction some head pose within `limits` lets an eye see),
@@ -79,7 +82,8 @@ private:
     std::size_t seen_ = 0;
 };
 
-/// Fraction of the reachable field covered by the given frames: 0.5 deg grid, eye 0.
-double reachable_coverage(const std::vector<StereoFrame>& frames, const CameraModel& cam, const HeadLimits& limits);
+/// Fraction of the reachable field covered by the given frames: 0.5 deg grid, the left
+/// eye's frames.
+double reachable_coverage(const std::vector<StampedFrame>& frames, const CameraModel& cam, const HeadLimits& limits);
 
 }  // namespace panoview::robot

@@ -41,7 +41,7 @@ public:
     double frame_rate_hz() const override { return cfg_.fps; }
     double encoder_rate_hz() const override { return cfg_.fps; }
     bool command(const YprDeg&, TimeNs) override { return true; }
-    void advance_to(TimeNs now, std::vector<StereoFrame>& frames, std::vector<EncoderSample>& states) override;
+    void advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) override;
     bool finished() const { return finished_; }
     /// Orientation of the rig `t` ns after the first frame (from the CSV or fixed).
     YprDeg orientation_at(TimeNs t) const;

@@ -131,6 +131,9 @@ public:
     /// RPC ('d'): the reply bottle. Throws yarp::Error.
     List call(const std::vector<std::uint8_t>& request, WireVersion v);
     bool connected() const { return stream_.has_value(); }
+    /// Connections made so far: a change means the port was reached anew (a restarted
+    /// device, whose state, such as its joints' control modes, starts over).
+    std::uint64_t connections() const { return connections_; }
 
 private:
     void ensure_connected();
@@ -140,6 +143,7 @@ private:
     std::chrono::steady_clock::time_point retry_at_{};
     Ms backoff_{0};
     std::size_t unacked_ = 0;
+    std::uint64_t connections_ = 0;
 };
 
 }  // namespace panoview::yarp

@@ -131,7 +131,9 @@ std::optional<Envelope> parse_envelope(const std::string& text);
 // ---- Images -------------------------------------------------------------------------
 
 /// A yarp::sig::Image as sent: a 60-byte header (a bottle (mat CODE (depth size quantum w
-/// h) blob)) and the pixels, rows padded to `quantum`.
+/// h) blob)) and the pixels, rows padded to `quantum`. YARP 3.5 to 3.12 send the quantum
+/// as a 16-bit field with a 16-bit "top is low" flag above it (1 << 16 | 8 for a quantum
+/// of 8); YARP 4.0 sends a plain 32-bit quantum.
 struct YarpImage {
     std::uint32_t pixel_code = vocab("rgb");
     int width = 0, height = 0, depth = 3, quantum = 8;
@@ -140,8 +142,10 @@ struct YarpImage {
 constexpr std::uint32_t kPixelRgb = vocab("rgb"), kPixelBgr = vocab("bgr"), kPixelMono = vocab("mono"),
                         kPixelRgba = vocab("rgba");
 /// Throws yarp::Error for a header that is not an image or sizes that do not add up.
-YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max_side = 8192);
-std::vector<std::uint8_t> encode_image(const YarpImage& img);
+YarpImage decode_image(const std::vector<std::uint8_t>& payload, std::size_t max_side = 8192,
+                       WireVersion v = WireVersion::Yarp4);
+/// As YARP of that version writes it (3.x: the flag set above the quantum).
+std::vector<std::uint8_t> encode_image(const YarpImage& img, WireVersion v = WireVersion::Yarp4);
 
 // ---- Name server (plain text) -------------------------------------------------------
 
@@ -163,8 +167,18 @@ std::optional<Contact> read_yarp_conf();
 /// A streaming command to .../command:i: the bottle (head vocabs) (values).
 std::vector<std::uint8_t> encode_position_direct(const std::vector<double>& joints_deg, WireVersion v);  ///< [ipod][dpos]
 std::vector<std::uint8_t> encode_position_move(const std::vector<double>& joints_deg, WireVersion v);    ///< [ipos][poss]
-/// RPC: setControlModeAllRPC with one mode for every joint (e.g. vocab("posd")).
+/// RPC: one control mode per joint (e.g. vocab("posd")) for all joints. YARP 4.0: the
+/// thrift call setControlModeAllRPC(list) on /ROBOT/head/nws/rpc:i; YARP 3.x: the vocab
+/// command [set] [icmd] [cmds] (modes...) on /ROBOT/head/rpc:i. Both answer [ok] on success.
+std::vector<std::uint8_t> encode_set_control_modes(const std::vector<std::uint32_t>& modes, WireVersion v);
 std::vector<std::uint8_t> encode_set_control_mode_all(std::uint32_t mode, int joints, WireVersion v);
+/// True when an RPC reply is [ok] (4.0's ReturnValue and 3.x's answer alike).
+bool reply_is_ok(const List& reply);
+/// The joints' control modes (vocabs) in a stateExt:o message (the JointStateData struct,
+/// its controlMode field); nullopt when the message marks them invalid. Throws when the
+/// payload is not that struct.
+std::optional<std::vector<std::uint32_t>> decode_state_ext_control_modes(const std::vector<std::uint8_t>& payload,
+                                                                         WireVersion v);
 /// A state:o payload: the joint values (a list of doubles). Throws when it is not one.
 std::vector<double> decode_joint_vector(const std::vector<std::uint8_t>& payload, WireVersion v);
 

@@ -23,8 +23,10 @@ public:
     double frame_rate_hz() const override { return cfg_.fps; }
     double encoder_rate_hz() const override { return cfg_.encoders.rate_hz; }
     bool command(const YprDeg& target, TimeNs now) override;
-    void advance_to(TimeNs now, std::vector<robot::StereoFrame>& frames,
+    void advance_to(TimeNs now, std::vector<StampedFrame>& frames,
                     std::vector<robot::EncoderSample>& states) override;
+    bool has_head() const override { return true; }
+    std::string status() const override;
     const robot::SimulatedHead& head() const { return head_; }
     /// Exposures skipped because rendering fell behind real time.
     std::uint64_t dropped_frames() const { return dropped_; }
