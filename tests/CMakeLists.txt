@@ -17,7 +17,8 @@ target_compile_definitions(panoview_test_support PUBLIC
   PANOVIEW_TEST_ASSET_DIR="${PANOVIEW_ASSET_DIR}"
   PANOVIEW_TEST_GOLDEN_DIR="${PANOVIEW_GOLDEN_DIR}"
   PANOVIEW_TEST_OUTPUT_DIR="${PANOVIEW_TEST_OUTPUT_DIR}"
-  PANOVIEW_TEST_SHARED_DIR="${PANOVIEW_SHARED_DIR}")
+  PANOVIEW_TEST_SHARED_DIR="${PANOVIEW_SHARED_DIR}"
+  PANOVIEW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 function(panoview_test name)
   cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
@@ -124,13 +125,34 @@ if(PANOVIEW_XVFB_RUN)
 endif()
 add_test(NAME cli.record_replay_export_import
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
-          -DSHARED=${PANOVIEW_SHARED_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_record_replay.cmake)
+          -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_record_replay.cmake)
 set_tests_properties(cli.record_replay_export_import PROPERTIES LABELS "gl;net")
-# A YARP robot whose name server is not there: it keeps trying, says so, and exits cleanly.
+# A YARP robot whose name server is not there: it keeps trying and says so; having served
+# nothing, it exits non-zero and says why.
 add_test(NAME cli.yarp_name_server_down
   COMMAND panoview robot --source yarp --yarp-name-server 127.0.0.1:1 --listen 127.0.0.1:47814 --duration 2)
-set_tests_properties(cli.yarp_name_server_down PROPERTIES LABELS net RESOURCE_LOCK port47814
-  PASS_REGULAR_EXPRESSION "yarp name server 127.0.0.1:1: .*retrying in")
+set_tests_properties(cli.yarp_name_server_down PROPERTIES LABELS net RESOURCE_LOCK port47814 WILL_FAIL TRUE)
+add_test(NAME cli.yarp_name_server_down_says_so
+  COMMAND panoview robot --source yarp --yarp-name-server 127.0.0.1:1 --listen 127.0.0.1:47815 --duration 2)
+set_tests_properties(cli.yarp_name_server_down_says_so PROPERTIES LABELS net RESOURCE_LOCK port47815
+  PASS_REGULAR_EXPRESSION "yarp name server 127.0.0.1:1: .*retrying in.*robot: no operator connected and the source gave no frame in 2 s")
+# panoview's robot side against a real YARP world: YARP's own name server, fake cameras and
+# fake head (../shared/peers, built by scripts/peers.sh). Without one each test says it was
+# skipped and how to supply it (tests/interop/yarp_interop.sh). One world at a time.
+foreach(case frames reach first_contact watchdog restarts read_only)
+  add_test(NAME interop.yarp4.${case}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/yarp_interop.sh $<TARGET_FILE:panoview> ${PANOVIEW_TEST_OUTPUT_DIR} ${case})
+  set_tests_properties(interop.yarp4.${case} PROPERTIES LABELS "interop;net" SKIP_RETURN_CODE 77 RESOURCE_LOCK yarp_world
+    TIMEOUT 240)
+endforeach()
+# The same against YARP 3.x, where one is installed (PANOVIEW_YARP3_PREFIX).
+foreach(case frames reach first_contact)
+  add_test(NAME interop.yarp3.${case}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/yarp_interop.sh $<TARGET_FILE:panoview> ${PANOVIEW_TEST_OUTPUT_DIR} ${case}
+            --wire 3)
+  set_tests_properties(interop.yarp3.${case} PROPERTIES LABELS "interop;net" SKIP_RETURN_CODE 77 RESOURCE_LOCK yarp_world
+    TIMEOUT 240)
+endforeach()
 add_test(NAME cli.eval_panoramic_beats_direct
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)

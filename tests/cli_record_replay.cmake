@@ -58,12 +58,12 @@ foreach(f atlas_left.png atlas_right.png atlas_left.json atlas_left_age.png pano
   endif()
 endforeach()
 
-if(EXISTS "${SHARED}/yarp-captures/datadumper/cam_left")
-  run("import yarp" "${PANOVIEW}" import yarp --left "${SHARED}/yarp-captures/datadumper/cam_left"
-      --head "${SHARED}/yarp-captures/datadumper/head_state" --max-gap-ms 15000 --out "${dir}/imported")
-  if(NOT log MATCHES "import: 3 of 3 left")
-    message(FATAL_ERROR "the yarpdatadumper sample did not import:\n${log}")
-  endif()
-  run("replay of the import" "${PANOVIEW}" replay "${dir}/imported" --fast --hmd dk2-quarter --atlas-size 512x256
-      --record-every 0)
+# Real yarpdatadumper output, part of the repository's test data.
+set(dumps "${DATA}/yarp-captures/yarp4/datadumper")
+run("import yarp" "${PANOVIEW}" import yarp --left "${dumps}/cam_left"
+    --head "${dumps}/head_state" --max-gap-ms 15000 --out "${dir}/imported")
+if(NOT log MATCHES "import: 3 of 3 left")
+  message(FATAL_ERROR "the yarpdatadumper sample did not import:\n${log}")
 endif()
+run("replay of the import" "${PANOVIEW}" replay "${dir}/imported" --fast --hmd dk2-quarter --atlas-size 512x256
+    --record-every 0)

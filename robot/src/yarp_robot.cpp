@@ -243,8 +243,17 @@ void YarpRobot::writer_loop() {
                 previous_modes_ = std::vector<std::uint32_t>(std::size_t(cfg_.joint_count), yarp::vocab("pos"));
                 log("head extended state", "no control modes from stateExt:o: position mode [pos] is restored at exit");
             }
+            const std::vector<double> prime = measured_q_;
             lk.unlock();
             try {
+                // The position-direct reference first, at the measured joints: a board that
+                // keeps an old reference (YARP's fakeMotionControl starts it at 0) would
+                // otherwise jump there the moment the mode changes. Outside that mode the
+                // reference is ignored.
+                if (prime.empty()) throw Error("yarp robot", "no measured joints to start position direct from");
+                std::string why;
+                if (!cmd.write(yarp::encode_position_direct(prime, cfg_.wire), &why))
+                    throw Error(w.remote, "could not write the starting reference: " + why);
                 set_modes(std::vector<std::uint32_t>(std::size_t(cfg_.joint_count), yarp::vocab("posd")), "position-direct mode");
                 mode_ok_ = true;
                 modes_changed_ = true;
@@ -305,8 +314,14 @@ void YarpRobot::take_states(std::deque<Received>& in, std::deque<Joints>& histor
             for (double x : q)
                 if (!std::isfinite(x) || std::abs(x) > 360) throw Error(kind, "a joint reads " + std::to_string(x) + " degrees");
             const TimeNs t = wall_to_monotonic(r.env->time_ns);
-            if (!history.empty() && t <= history.back().t)
-                throw Error(kind, fmt::format("time stamp does not increase ({:.6f} s after the last)", double(t - history.back().t) * 1e-9));
+            // The control board publishes every period, its encoders' stamp with it: a
+            // period with no new reading repeats the last sample, which adds nothing.
+            if (!history.empty() && t == history.back().t) {
+                ++n_.states_repeated;
+                continue;
+            }
+            if (!history.empty() && t < history.back().t)
+                throw Error(kind, fmt::format("time stamp goes back by {:.6f} s", double(history.back().t - t) * 1e-9));
             history.push_back({t, q});
             while (history.size() > 2 && history.front().t < t - 10'000'000'000) history.pop_front();
             if (states) {
@@ -417,6 +432,7 @@ void YarpRobot::stream(TimeNs now) {
     {
         std::lock_guard<std::mutex> lk(io_mu_);
         want_mode_ = wanted;
+        if (!history_.empty()) measured_q_ = history_.back().q;
         if (head_restarted) mode_stale_ = true;
     }
     if (wanted) io_cv_.notify_one();
@@ -516,8 +532,8 @@ YarpRobot::Counters YarpRobot::counters() const {
 
 std::string YarpRobot::status() const {
     const Counters c = counters();
-    std::string s = fmt::format("yarp: {}+{} frames, {} dropped, {} head states ({} dropped){}", c.frames[0], c.frames[1],
-                                c.frames_dropped, c.states, c.states_dropped,
+    std::string s = fmt::format("yarp: {}+{} frames, {} dropped, {} head states ({} dropped, {} repeated){}", c.frames[0],
+                                c.frames[1], c.frames_dropped, c.states, c.states_dropped, c.states_repeated,
                                 c.torso_states ? fmt::format(", {} torso states", c.torso_states) : std::string());
     if (cfg_.read_only) return s + ", read-only (nothing commanded), " + std::to_string(c.reconnects) + " reconnects";
     return s + fmt::format(", {} commands sent, {} failed, {} clamped to the limits, {} led, {}{}, {} reconnects", c.commands_sent,

@@ -123,11 +123,11 @@ TEST(Import, YarpDumpsBecomeARecordingWithInterpolatedOrientations) {
     EXPECT_EQ(r.head_states.size(), 3u);
 }
 
-// The real dumps in shared/yarp-captures: the camera and the head were dumped ten seconds
-// apart there, so the import needs a wide enough match window to pair them.
+// The real dumps (tests/data/yarp-captures/yarp4/datadumper): the camera and the head were
+// dumped ten seconds apart there, so the import needs a wide enough match window to pair them.
 TEST(Import, TheRealYarpdatadumperSample) {
-    const fs::path real = fs::path(PANOVIEW_TEST_SHARED_DIR) / "yarp-captures/datadumper";
-    if (!fs::exists(real)) GTEST_SKIP() << real << " is not here";
+    const fs::path real = fs::path(PANOVIEW_TEST_DATA_DIR) / "yarp-captures/yarp4/datadumper";
+    ASSERT_TRUE(fs::exists(real)) << real << " is part of the repository";
     robot::YarpImportOptions o;
     o.left = real / "cam_left";
     o.head = real / "head_state";

@@ -1,5 +1,6 @@
 #pragma once
-// The real YARP 4.0 byte captures in ../shared/yarp-captures: NAME.bin is one TCP
+// The real YARP byte captures in tests/data/yarp-captures/yarp4 (YARP 4.0) and yarp3
+// (YARP 3.12), copied into the repository so that every clone runs them: NAME.bin is one TCP
 // connection, both directions concatenated; NAME.txt's RANGE lines say which bytes went
 // which way. Split here into the client's and the server's streams, in order.
 #include <filesystem>
@@ -17,11 +18,14 @@ struct Capture {
     bool loaded = false;
 };
 
-inline std::filesystem::path capture_dir() { return std::filesystem::path(PANOVIEW_TEST_SHARED_DIR) / "yarp-captures"; }
+inline std::filesystem::path capture_dir(const std::string& version = "yarp4") {
+    return std::filesystem::path(PANOVIEW_TEST_DATA_DIR) / "yarp-captures" / version;
+}
 
-inline Capture load_capture(const std::string& name) {
+/// Empty (loaded false) only when the file is not there: callers fail on that.
+inline Capture load_capture(const std::string& name, const std::string& version = "yarp4") {
     Capture c;
-    const auto dir = capture_dir();
+    const auto dir = capture_dir(version);
     std::ifstream bin(dir / (name + ".bin"), std::ios::binary), txt(dir / (name + ".txt"));
     if (!bin || !txt) return c;
     const std::vector<std::uint8_t> all{std::istreambuf_iterator<char>(bin), std::istreambuf_iterator<char>()};

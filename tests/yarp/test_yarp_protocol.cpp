@@ -13,9 +13,13 @@ using test::load_capture;
 
 namespace {
 
-#define LOAD_OR_SKIP(var, name)                                                    \
+// The captures are part of the repository: a missing one is a failure, not a skip.
+#define LOAD_CAPTURE(var, name)                                                    \
     const test::Capture var = load_capture(name);                                  \
-    if (!var.loaded) GTEST_SKIP() << "capture " << name << " not found in " << test::capture_dir()
+    ASSERT_TRUE(var.loaded) << "capture " << name << " not found in " << test::capture_dir()
+#define LOAD_CAPTURE3(var, name)                                                   \
+    const test::Capture var = load_capture(name, "yarp3");                         \
+    ASSERT_TRUE(var.loaded) << "capture " << name << " not found in " << test::capture_dir("yarp3")
 
 std::vector<std::uint8_t> sub(const std::vector<std::uint8_t>& v, std::size_t a, std::size_t n) {
     return {v.begin() + std::ptrdiff_t(a), v.begin() + std::ptrdiff_t(a + n)};
@@ -49,7 +53,7 @@ std::vector<int> lit_rows(const YarpImage& img) {
 
 TEST(YarpNameServer, CapturesDecodeAndRequestsEncodeToTheSameBytes) {
     {
-        LOAD_OR_SKIP(c, "ns_query");
+        LOAD_CAPTURE(c, "ns_query");
         EXPECT_EQ(c.client, text(ns_query_text("/icub/cam/left")));
         const auto contact = parse_ns_reply(std::string(c.server.begin(), c.server.end()));
         ASSERT_TRUE(contact);
@@ -59,21 +63,21 @@ TEST(YarpNameServer, CapturesDecodeAndRequestsEncodeToTheSameBytes) {
         EXPECT_EQ(contact->carrier, "tcp");
     }
     {
-        LOAD_OR_SKIP(c, "ns_register");
+        LOAD_CAPTURE(c, "ns_register");
         EXPECT_EQ(c.client, text(ns_register_text("/panoview/test", "127.0.0.1", 33543)));
         EXPECT_EQ(parse_ns_reply(std::string(c.server.begin(), c.server.end()))->port, 33543);
     }
     {
-        LOAD_OR_SKIP(c, "ns_query_registered");
+        LOAD_CAPTURE(c, "ns_query_registered");
         EXPECT_EQ(parse_ns_reply(std::string(c.server.begin(), c.server.end()))->name, "/panoview/test");
     }
     {
-        LOAD_OR_SKIP(c, "ns_unregister");
+        LOAD_CAPTURE(c, "ns_unregister");
         EXPECT_EQ(c.client, text(ns_unregister_text("/panoview/test")));
         EXPECT_FALSE(parse_ns_reply(std::string(c.server.begin(), c.server.end())));
     }
     {
-        LOAD_OR_SKIP(c, "ns_query_unknown");
+        LOAD_CAPTURE(c, "ns_query_unknown");
         EXPECT_FALSE(parse_ns_reply(std::string(c.server.begin(), c.server.end())));  // not registered
     }
     EXPECT_THROW(parse_ns_reply("HTTP/1.1 400 Bad Request\r\n"), Error);  // not a name server
@@ -83,7 +87,7 @@ TEST(YarpNameServer, CapturesDecodeAndRequestsEncodeToTheSameBytes) {
 // /icub/cam/left over tcp with a reverse connection: our header, YARP's port, the '~r'
 // request and its ack, three images with envelopes, each acknowledged by us.
 TEST(YarpCarrier, CameraStreamOverTcpDecodesAndReencodesExactly) {
-    LOAD_OR_SKIP(c, "cam_left_tcp_reverse");
+    LOAD_CAPTURE(c, "cam_left_tcp_reverse");
     const auto header = encode_connection_header(Carrier::Tcp, "/panoview/camreader");
     EXPECT_EQ(sub(c.client, 0, header.size()), header);
     EXPECT_EQ(parse_carrier(c.client.data()), Carrier::Tcp);
@@ -121,7 +125,7 @@ TEST(YarpCarrier, CameraStreamOverTcpDecodesAndReencodesExactly) {
 
 TEST(YarpCarrier, FastTcpAndYarpsOwnPushConnection) {
     {
-        LOAD_OR_SKIP(c, "cam_left_fast_tcp_reverse");
+        LOAD_CAPTURE(c, "cam_left_fast_tcp_reverse");
         EXPECT_EQ(parse_carrier(c.client.data()), Carrier::FastTcp);
         EXPECT_EQ(sub(c.client, 0, 8), sub(encode_connection_header(Carrier::FastTcp, "x"), 0, 8));
         MessageReader r;
@@ -132,7 +136,7 @@ TEST(YarpCarrier, FastTcpAndYarpsOwnPushConnection) {
         EXPECT_EQ(decode_image(msgs[2].payload).width, 32);
     }
     {
-        LOAD_OR_SKIP(c, "cam_left_tcp_push_yarp_connect");
+        LOAD_CAPTURE(c, "cam_left_tcp_push_yarp_connect");
         // Here YARP is the client: its own header, name and messages.
         EXPECT_EQ(sub(c.client, 0, 27), encode_connection_header(Carrier::Tcp, "/icub/cam/left"));
         MessageReader r;
@@ -147,7 +151,7 @@ TEST(YarpCarrier, FastTcpAndYarpsOwnPushConnection) {
 // and its bare-bottle reply.
 TEST(YarpControlBoard, StateCommandsAndRpcMatchTheCaptures) {
     {
-        LOAD_OR_SKIP(c, "head_state_tcp_reverse");
+        LOAD_CAPTURE(c, "head_state_tcp_reverse");
         MessageReader r;
         const auto msgs = read_all(c.server, 8, r);
         ASSERT_EQ(msgs.size(), 3u);
@@ -175,7 +179,7 @@ TEST(YarpControlBoard, StateCommandsAndRpcMatchTheCaptures) {
     };
     for (const Cmd& k : {Cmd{"head_cmd_ipod_dpos", "head_state_after_dpos", {1.5, 12.75, 33.0, 0.5, 89.875, 45.25}, true},
                          Cmd{"head_cmd_ipos_poss", "head_state_after_poss", {10, 20.5, 30.25, 40.125, 50.0625, 60.03125}, false}}) {
-        LOAD_OR_SKIP(c, k.capture);
+        LOAD_CAPTURE(c, k.capture);
         const auto header = encode_connection_header(Carrier::Tcp, "/panoview/headcmd");
         EXPECT_EQ(sub(c.client, 0, header.size()), header) << k.capture;
         const auto payload = k.direct ? encode_position_direct(k.values, WireVersion::Yarp4)
@@ -189,19 +193,14 @@ TEST(YarpControlBoard, StateCommandsAndRpcMatchTheCaptures) {
         EXPECT_EQ(std::get<Vocab>(l[0].list()[0].v).code, vocab(k.direct ? "ipod" : "ipos"));
         EXPECT_EQ(*l[1].list()[5].number(), k.values[5]);
         // The state afterwards shows exactly those values.
-        LOAD_OR_SKIP(s, k.after);
+        LOAD_CAPTURE(s, k.after);
         MessageReader r;
         const auto msgs = read_all(s.server, 8, r);
         ASSERT_FALSE(msgs.empty());
         EXPECT_EQ(decode_joint_vector(msgs.back().payload, WireVersion::Yarp4), k.values);
     }
-    // 3.x numbering: the same command with FLOAT64 = 10 (list tag 266).
-    const auto v3 = encode_position_direct({1, 2}, WireVersion::Yarp3);
-    EXPECT_EQ(v3[24], 0x0A);
-    EXPECT_EQ(v3[25], 0x01);
-    EXPECT_EQ(decode_bottle(v3.data(), v3.size(), WireVersion::Yarp3)[1].list()[1], Value{2.0});
     {
-        LOAD_OR_SKIP(c, "head_rpc_setControlModeAll_posd");
+        LOAD_CAPTURE(c, "head_rpc_setControlModeAll_posd");
         const auto header = encode_connection_header(Carrier::Tcp, "/panoview/headrpc");
         const auto msg = encode_message(PortCommand{'d', ""}, {encode_set_control_mode_all(vocab("posd"), 6, WireVersion::Yarp4)});
         EXPECT_EQ(c.client, cat(header, msg));
@@ -253,4 +252,121 @@ TEST(YarpProtocol, BadInputIsRefusedWithAReason) {
     const List back = decode_bottle(mixed.data(), mixed.size(), WireVersion::Yarp4);
     EXPECT_EQ(std::get<std::string>(back[1].v), "hi");
     EXPECT_EQ(*back[2].list()[0].number(), 1.5);
+}
+
+// ---- YARP 3.12.3: real bytes of a 3.x world (tests/data/yarp-captures/yarp3) -------------
+
+// 3.x images carry the quantum in 16 bits with a "top is low" flag above it: 4.0's reading
+// takes 65544 for the quantum, 3.x's the 8 it is. Encoding 3.x's way gives YARP's bytes.
+TEST(Yarp3, ImagesDecodeWithTheirQuantumAndEncodeToTheCapturedBytes) {
+    LOAD_CAPTURE3(c, "cam_left_tcp_reverse");
+    MessageReader r;
+    const auto msgs = read_all(c.server, 8, r);
+    ASSERT_EQ(msgs.size(), 3u);
+    for (const auto& m : msgs) {
+        ASSERT_TRUE(m.envelope);
+        const YarpImage img = decode_image(m.payload, 8192, WireVersion::Yarp3);
+        EXPECT_EQ(img.width, 32);
+        EXPECT_EQ(img.height, 24);
+        EXPECT_EQ(img.quantum, 8);
+        EXPECT_EQ(lit_rows(img).size(), 1u);  // the fake grabber's line
+        EXPECT_EQ(encode_image(img, WireVersion::Yarp3), m.payload);
+        try {
+            decode_image(m.payload, 8192, WireVersion::Yarp4);
+            ADD_FAILURE() << "a 3.x image read as 4.0";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("row quantum 65544 is absurd"), std::string::npos) << e.what();
+        }
+    }
+}
+
+// 3.x state: doubles tagged 10; commands name the method alone ([poss], [dpos]); the
+// control-mode RPC is [set] [icmd] [cmds] (...) and answers [ok]; stateExt:o tells the
+// joints' modes before and after it.
+TEST(Yarp3, StateCommandsRpcAndControlModesMatchTheCaptures) {
+    {
+        LOAD_CAPTURE3(c, "head_state_tcp_reverse");
+        MessageReader r;
+        const auto msgs = read_all(c.server, 8, r);
+        ASSERT_EQ(msgs.size(), 3u);
+        EXPECT_EQ(decode_joint_vector(msgs[0].payload, WireVersion::Yarp3), std::vector<double>(6, 0.0));
+        ASSERT_TRUE(msgs[0].envelope && msgs[1].envelope);
+        EXPECT_GE(msgs[1].envelope->time_ns, msgs[0].envelope->time_ns);
+    }
+    struct Cmd {
+        const char* capture;
+        const char* after;
+        std::vector<double> values;
+        bool direct;
+    };
+    for (const Cmd& k : {Cmd{"head_cmd_poss", "head_state_after_poss", {10, 20.5, 30.25, 40.125, 50.0625, 60.03125}, false},
+                         Cmd{"head_cmd_dpos", "head_state_after_dpos", {1.5, 12.75, 33.0, 0.5, 89.875, 45.25}, true}}) {
+        LOAD_CAPTURE3(c, k.capture);
+        const auto header = encode_connection_header(Carrier::Tcp, "/panoview/capture");
+        ASSERT_EQ(sub(c.client, 0, header.size()), header) << k.capture;
+        const auto payload = k.direct ? encode_position_direct(k.values, WireVersion::Yarp3)
+                                      : encode_position_move(k.values, WireVersion::Yarp3);
+        EXPECT_EQ(sub(c.client, header.size(), c.client.size() - header.size()), encode_message(PortCommand{'D', ""}, {payload}))
+            << k.capture;
+        const List l = decode_bottle(payload.data(), payload.size(), WireVersion::Yarp3);
+        ASSERT_EQ(l[0].list().size(), 1u);  // the method alone
+        EXPECT_EQ(std::get<Vocab>(l[0].list()[0].v).code, vocab(k.direct ? "dpos" : "poss"));
+        // The 3.x head took it: its state afterwards shows exactly those values.
+        LOAD_CAPTURE3(s, k.after);
+        MessageReader r;
+        const auto msgs = read_all(s.server, 8, r);
+        ASSERT_FALSE(msgs.empty());
+        EXPECT_EQ(decode_joint_vector(msgs.back().payload, WireVersion::Yarp3), k.values) << k.after;
+    }
+    {
+        LOAD_CAPTURE3(c, "head_rpc_set_icmd_cmds_posd");
+        const auto header = encode_connection_header(Carrier::Tcp, "/panoview/capture");
+        const auto msg = encode_message(PortCommand{'d', ""}, {encode_set_control_mode_all(vocab("posd"), 6, WireVersion::Yarp3)});
+        EXPECT_EQ(c.client, cat(header, msg));
+        std::size_t used = 0;
+        const List reply = decode_bottle_prefix(c.server.data() + 8, c.server.size() - 8, WireVersion::Yarp3, used);
+        EXPECT_TRUE(reply_is_ok(reply));
+        EXPECT_EQ(sub(c.server, 8 + used, 8), encode_yarp_int(0));  // then the ack
+    }
+    for (const auto& [capture, mode] : {std::pair{"head_stateExt_tcp_reverse", "pos"}, std::pair{"head_stateExt_after_posd", "posd"}}) {
+        LOAD_CAPTURE3(c, capture);
+        MessageReader r;
+        const auto msgs = read_all(c.server, 8, r);
+        ASSERT_EQ(msgs.size(), 1u);
+        const auto modes = decode_state_ext_control_modes(msgs[0].payload, WireVersion::Yarp3);
+        ASSERT_TRUE(modes) << capture;
+        EXPECT_EQ(*modes, std::vector<std::uint32_t>(6, vocab(mode))) << capture;
+    }
+    EXPECT_FALSE(reply_is_ok({Value{Vocab{vocab("fail")}}}));
+    EXPECT_FALSE(reply_is_ok({}));
+}
+
+// YARP 4.0's stateExt:o (a JointStateData of 24 fields) tells the joints' control modes.
+TEST(YarpControlBoard, StateExtTellsTheControlModes) {
+    LOAD_CAPTURE(c, "head_stateExt_tcp_reverse");
+    MessageReader r;
+    const auto msgs = read_all(c.server, 8, r);
+    ASSERT_EQ(msgs.size(), 1u);
+    const auto modes = decode_state_ext_control_modes(msgs[0].payload, WireVersion::Yarp4);
+    ASSERT_TRUE(modes);
+    EXPECT_EQ(*modes, std::vector<std::uint32_t>(6, vocab("pos")));
+    EXPECT_THROW(decode_state_ext_control_modes(encode_bottle({Value{1.0}}, WireVersion::Yarp4), WireVersion::Yarp4), Error);
+}
+
+// A real iCub's two cameras are separate devices: their envelopes carry their own times
+// (recorded at once from two fakeFrameGrabbers of one YARP 4.0 world).
+TEST(YarpImages, TwoCamerasCarryTheirOwnEnvelopeTimes) {
+    LOAD_CAPTURE(l, "cam_left_unsynchronised");
+    LOAD_CAPTURE(rt, "cam_right_unsynchronised");
+    MessageReader a, b;
+    const auto left = read_all(l.server, 8, a), right = read_all(rt.server, 8, b);
+    ASSERT_EQ(left.size(), 3u);
+    ASSERT_EQ(right.size(), 3u);
+    int apart = 0;
+    for (const auto& m : left) {
+        std::int64_t nearest = INT64_MAX;
+        for (const auto& n : right) nearest = std::min(nearest, std::abs(m.envelope->time_ns - n.envelope->time_ns));
+        apart += nearest > 1'000'000;  // more than a millisecond from every right frame
+    }
+    EXPECT_EQ(apart, 3);
 }

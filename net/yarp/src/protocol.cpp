@@ -511,10 +511,15 @@ std::optional<Contact> read_yarp_conf() {
 // ---- Control board ------------------------------------------------------------------
 
 namespace {
+// YARP 4.0's command head names the interface and the method ([ipod] [dpos]); YARP 3.x's
+// control board reads the method alone ([dpos]) and refuses the 4.0 form ("Unrecognized
+// message while receiving on command port (ipod)", seen against a real 3.12).
 std::vector<std::uint8_t> command_bottle(const char* a, const char* b, const std::vector<double>& j, WireVersion v) {
     List values;
     for (double x : j) values.push_back(Value{x});
-    return encode_bottle({Value{List{Value{Vocab{vocab(a)}}, Value{Vocab{vocab(b)}}}}, Value{values}}, v);
+    List head{Value{Vocab{vocab(b)}}};
+    if (v == WireVersion::Yarp4) head.insert(head.begin(), Value{Vocab{vocab(a)}});
+    return encode_bottle({Value{head}, Value{values}}, v);
 }
 }  // namespace
 
@@ -564,8 +569,10 @@ std::optional<std::vector<std::uint32_t>> decode_state_ext_control_modes(const s
     // JointStateData: 22 fields in 3.x, 24 in 4.0; controlMode is the 19th, a VectorOfInt
     // (a list of int32), and controlMode_isValid the 20th.
     if (l.size() < 20 || !l[18].is_list()) throw Error(where, "is not a JointStateData (no control-mode list as its 19th field)");
-    const auto valid = l[19].number();
-    if (valid && *valid == 0) return std::nullopt;
+    // Thrift writes a bool as the vocab [ok] (true) or another ([fail]); 3.x as an int.
+    const Value& valid = l[19];
+    if (const auto* c = std::get_if<Vocab>(&valid.v); c && c->code != vocab("ok")) return std::nullopt;
+    if (const auto n = valid.number(); n && *n == 0) return std::nullopt;
     std::vector<std::uint32_t> modes;
     for (const Value& x : l[18].list()) {
         if (auto* i = std::get_if<std::int32_t>(&x.v)) modes.push_back(std::uint32_t(*i));

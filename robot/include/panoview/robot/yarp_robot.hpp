@@ -81,7 +81,7 @@ public:
     void advance_to(TimeNs now, std::vector<StampedFrame>& frames, std::vector<EncoderSample>& states) override;
 
     struct Counters {
-        std::uint64_t frames[2] = {0, 0}, frames_dropped = 0, states = 0, states_dropped = 0;
+        std::uint64_t frames[2] = {0, 0}, frames_dropped = 0, states = 0, states_dropped = 0, states_repeated = 0;
         std::uint64_t commands_sent = 0, commands_failed = 0, reconnects = 0, joints_clamped = 0, lead_clamped = 0;
         std::uint64_t rpc_sent = 0, rpc_refused = 0, resyncs = 0, torso_states = 0;
         bool streaming = false, stale = true, mode_ok = false;
@@ -135,6 +135,7 @@ private:
     bool io_stop_ = false;
     std::optional<std::vector<double>> pending_;
     bool want_mode_ = false;         ///< the loop wants to stream: set the joints' mode
+    std::vector<double> measured_q_;  ///< the newest measured joints (the mode switch starts there)
     bool mode_stale_ = false;        ///< the head restarted or reconnected: set it again
     std::atomic<bool> mode_ok_{false};
     std::atomic<std::uint64_t> sent_{0}, failed_{0}, rpc_sent_{0}, rpc_refused_{0};

@@ -164,9 +164,10 @@ std::optional<Contact> read_yarp_conf();
 
 // ---- Control board ------------------------------------------------------------------
 
-/// A streaming command to .../command:i: the bottle (head vocabs) (values).
-std::vector<std::uint8_t> encode_position_direct(const std::vector<double>& joints_deg, WireVersion v);  ///< [ipod][dpos]
-std::vector<std::uint8_t> encode_position_move(const std::vector<double>& joints_deg, WireVersion v);    ///< [ipos][poss]
+/// A streaming command to .../command:i: the bottle (head vocabs) (values). The head is
+/// [ipod] [dpos] / [ipos] [poss] in YARP 4.0, and the method alone, [dpos] / [poss], in 3.x.
+std::vector<std::uint8_t> encode_position_direct(const std::vector<double>& joints_deg, WireVersion v);
+std::vector<std::uint8_t> encode_position_move(const std::vector<double>& joints_deg, WireVersion v);
 /// RPC: one control mode per joint (e.g. vocab("posd")) for all joints. YARP 4.0: the
 /// thrift call setControlModeAllRPC(list) on /ROBOT/head/nws/rpc:i; YARP 3.x: the vocab
 /// command [set] [icmd] [cmds] (modes...) on /ROBOT/head/rpc:i. Both answer [ok] on success.

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds the real third-party peers the interop tests run against, once per machine, from
+# ../shared/peers (beside the checkout) into a cache outside the build tree:
+#   YARP 4.0 (yarpserver, fake cameras, fake head)  -> ${PANOVIEW_YARP_PREFIX:-/opt/panoview-peers/yarp}
+# The peer's script does nothing when its stamp matches (a second run costs a second).
+# Without ../shared this says so and does nothing: the interop tests then skip, saying how
+# to supply the peer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+peers=$(cd .. && pwd)/shared/peers
+if [ ! -f "$peers/build-yarp.sh" ]; then
+  echo "peers: no $peers/build-yarp.sh: the YARP interop tests will be skipped (set PANOVIEW_YARP_PREFIX to an installed YARP 4.0)"
+  exit 0
+fi
+prefix=${PANOVIEW_YARP_PREFIX:-/opt/panoview-peers/yarp}
+echo "peers: YARP 4.0 into $prefix (about 15-17 min on two cores the first time)"
+bash "$peers/build-yarp.sh" "$prefix"
