@@ -42,7 +42,7 @@ panoview_test(test_sim LABEL gl
   SOURCES robot/test_sim.cpp
   LIBS panoview::sim panoview::renderer panoview::io)
 panoview_test(test_operator LABEL gl
-  SOURCES operator/test_compositor.cpp
+  SOURCES operator/test_compositor.cpp operator/test_status_text.cpp
   LIBS panoview::operator panoview::robot)
 # YARP's protocol against real captures (pure: no sockets here).
 panoview_test(test_yarp LABEL pure
@@ -139,7 +139,7 @@ set_tests_properties(cli.yarp_name_server_down_says_so PROPERTIES LABELS net RES
 # panoview's robot side against a real YARP world: YARP's own name server, fake cameras and
 # fake head (../shared/peers, built by scripts/peers.sh). Without one each test says it was
 # skipped and how to supply it (tests/interop/yarp_interop.sh). One world at a time.
-foreach(case frames reach first_contact watchdog restarts read_only)
+foreach(case frames reach first_contact watchdog restarts read_only torso)
   add_test(NAME interop.yarp4.${case}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/yarp_interop.sh $<TARGET_FILE:panoview> ${PANOVIEW_TEST_OUTPUT_DIR} ${case})
   set_tests_properties(interop.yarp4.${case} PROPERTIES LABELS "interop;net" SKIP_RETURN_CODE 77 RESOURCE_LOCK yarp_world

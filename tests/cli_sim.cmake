@@ -4,7 +4,7 @@ set(dir "${OUT}/cli_sim")
 file(REMOVE_RECURSE "${dir}")
 execute_process(COMMAND "${PANOVIEW}" robot --dump "${dir}/dump" --warm-up --duration 0.2
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0 OR NOT "${err}" MATCHES "warm-up produced [0-9]+ stereo frames; [0-9.]+% of the reachable field covered")
+if(NOT rc EQUAL 0 OR NOT "${err}" MATCHES "warm-up produced [0-9]+ eye frames; [0-9.]+% of the reachable field covered")
   message(FATAL_ERROR "robot --dump failed (${rc}):\n${out}${err}")
 endif()
 execute_process(COMMAND "${PANOVIEW}" render --frames "${dir}/dump" --atlas-size 1024x512 --out "${dir}/render/hmd.png"

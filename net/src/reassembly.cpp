@@ -86,7 +86,7 @@ std::vector<Reassembler::Partial>::iterator Reassembler::find_or_start(std::uint
 
 std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameFragment& f, TimeNs now) {
     expire(now);
-    if (has_completed_ && !seq_newer(f.frame_id, newest_completed_)) {
+    if (superseded(f.frame_id)) {
         if (Completed* c = completed_recently(f.frame_id)) {
             // Late, not lost (once per fragment: a duplicate is not a second one).
             if (f.index < c->have.size() && !c->have[f.index]) {
@@ -134,7 +134,7 @@ std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameFragment& f
 
 std::optional<std::vector<std::uint8_t>> Reassembler::add(const FrameRecovery& r, TimeNs now) {
     expire(now);
-    if (has_completed_ && !seq_newer(r.frame_id, newest_completed_)) {
+    if (superseded(r.frame_id)) {
         // Blocks that follow a frame which arrived whole are the usual case on a clean link.
         ++(completed_recently(r.frame_id) ? counters_.unneeded_recovery : counters_.stale);
         return std::nullopt;
@@ -213,18 +213,19 @@ std::optional<std::vector<std::uint8_t>> Reassembler::complete(std::vector<Parti
     std::vector<std::uint8_t> whole = std::move(p.data);
     whole.resize(p.total_size);
     last_first_ns_ = p.first_ns;
-    newest_completed_ = p.frame_id;
-    has_completed_ = true;
+    newest_completed_[p.frame_id & 1] = p.frame_id;
+    has_completed_[p.frame_id & 1] = true;
     Completed& slot = recent_[recent_count_++ % recent_.size()];
     if (recent_count_ > recent_.size()) count_completed(slot);  // the one it replaces, if not yet
     slot = {p.frame_id, p.count, std::uint16_t(p.count - p.received), now, false, std::move(p.have)};
     partial_.erase(it);
-    // Partial frames older than the one just completed can only be delivered late: drop.
+    // Partial frames of its stream older than the one just completed can only be delivered
+    // late: drop.
     const auto before = partial_.size();
-    auto superseded = [&](const Partial& q) { return !seq_newer(q.frame_id, newest_completed_); };
+    auto old = [&](const Partial& q) { return superseded(q.frame_id); };
     for (const Partial& q : partial_)
-        if (superseded(q)) ended(q.count, std::uint16_t(q.count - q.received));
-    partial_.erase(std::remove_if(partial_.begin(), partial_.end(), superseded), partial_.end());
+        if (old(q)) ended(q.count, std::uint16_t(q.count - q.received));
+    partial_.erase(std::remove_if(partial_.begin(), partial_.end(), old), partial_.end());
     counters_.stale += before - partial_.size();
     ++counters_.completed;
     return whole;
@@ -260,7 +261,7 @@ Reassembler::Completed* Reassembler::completed_recently(std::uint32_t frame_id) 
 
 void Reassembler::reset() {
     partial_.clear();
-    has_completed_ = false;
+    has_completed_[0] = has_completed_[1] = false;
     recent_count_ = 0;
 }
 

@@ -72,7 +72,9 @@ struct RobotEndpoint::Impl {
     udp::endpoint rx_from;
     NewestWins command_filter, ping_filter;
 
-    std::atomic<std::uint32_t> frame_id{0}, state_seq{0}, pong_seq{0}, echo_seq{0};
+    std::atomic<std::uint32_t> state_seq{0}, pong_seq{0}, echo_seq{0};
+    /// Each eye's frames are a stream of their own: ids 2n + eye (net/reassembly.hpp).
+    std::atomic<std::uint32_t> eye_frames[2] = {0, 0};
     std::mutex codec_mu;
     JpegCodec codec;
     std::vector<std::uint8_t> frame_buf;
@@ -390,7 +392,7 @@ void RobotEndpoint::send_frame(const StampedFrame& f) {
     encode_frame(msg, I.frame_buf);
     Header h;
     h.session = I.session;
-    h.seq = ++I.frame_id;
+    h.seq = (++I.eye_frames[int(f.stamp.eye) & 1] << 1) | std::uint32_t(int(f.stamp.eye) & 1);
     double fec_ratio;
     {
         std::lock_guard<std::mutex> rl(I.rate_mu);

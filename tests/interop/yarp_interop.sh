@@ -66,7 +66,9 @@ cleanup() {
 }
 trap cleanup EXIT
 
-HP=$(bash "$WORLD" start "$PREFIX" "$STATE" --robot /icub 2> "$DIR/world.log" | tail -n 1) || fail "the YARP world did not start"
+WORLD_ARGS=(--robot /icub)
+[ "$CASE" = torso ] && WORLD_ARGS+=(--torso)
+HP=$(bash "$WORLD" start "$PREFIX" "$STATE" "${WORLD_ARGS[@]}" 2> "$DIR/world.log" | tail -n 1) || fail "the YARP world did not start"
 [ -n "$HP" ] || fail "the YARP world printed no name server"
 . "$STATE/env.sh"
 echo "$WHICH world up, name server $HP"
@@ -127,6 +129,7 @@ frames)
   same=$(awk -F, 'NR > 1 { t[$3] = t[$3] "" $1 } END { s = 0; for (k in t) if (t[k] ~ /left/ && t[k] ~ /right/) s++; print s }' "$csv")
   echo "capture times shared by both eyes: $same"
   [ "$same" -lt $(( (nl + nr) / 4 )) ] || fail "the eyes carry one capture time ($same shared): their own stamps were lost"
+  grep -q "the torso is taken as still" "$DIR/robot.log" || fail "without a torso part the log did not say the torso is taken as still"
   grep -q "stamp it" "$DIR/robot.log" && echo "(frames dropped at start, before the head state: $(grep -c 'stamp it' "$DIR/robot.log") log lines)"
   ;;
 reach)
@@ -231,6 +234,22 @@ restarts)
   [ "$late_l" -ge 30 ] || fail "left frames did not come back after the restarts ($late_l in the last 6 s)"
   [ "$late_r" -ge 30 ] || fail "right frames did not come back after the restarts ($late_r in the last 6 s)"
   grep -q "retrying" "$DIR/robot.log" || fail "the robot never noticed a port going away"
+  ;;
+torso)
+  # A torso part (/icub/torso, 3 joints: yaw, roll, pitch), bent forward 15 degrees by YARP's
+  # own yarp write: every eye frame's stamp composes it (the view looks 15 degrees down with
+  # the neck and eyes at zero).
+  echo "$POSS (0.0 0.0 15.0)" | timeout -s INT -k 2 5 yarp write /panoview_test/t /icub/torso/command:i > "$DIR/write.log" 2>&1
+  robot --duration 10
+  "$PANOVIEW" operator --connect "127.0.0.1:$PORT" --duration 5 --dump "$DIR/dump" --sweep-yaw 0 > "$DIR/operator.log" 2>&1 \
+    || fail "the operator failed (exit $?)"
+  kill -TERM "$RPID"; wait_robot
+  grep -q "torso's joints compose" "$DIR/robot.log" || fail "the robot did not read the torso"
+  read -r n lo hi <<< "$(awk -F, 'NR > 1 && $1 == "left" { n++; p = $4; if (n == 1 || p < lo) lo = p; if (n == 1 || p > hi) hi = p } END { print n + 0, lo, hi }' "$DIR/dump/index.csv")"
+  echo "$n left frames, stamped pitch from $lo to $hi"
+  [ "$n" -ge 30 ] || fail "only $n left frames"
+  near "$lo" -15 0.2 || fail "a frame stamped pitch $lo: the torso's 15 degrees are not in the stamps"
+  near "$hi" -15 0.2 || fail "a frame stamped pitch $hi: the torso's 15 degrees are not in the stamps"
   ;;
 read_only)
   # --yarp-read-only: cameras and state are read; nothing is ever sent to the head.

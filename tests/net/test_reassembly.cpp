@@ -70,8 +70,8 @@ TEST(Reassembly, InOrderOutOfOrderAndDuplicates) {
 TEST(Reassembly, ALostFragmentLosesThatFrameOnly) {
     Reassembler r;
     std::vector<std::vector<std::uint8_t>> d1, d2;
-    fragment_frame(payload(4000, 1), 1, Header{}, d1);
-    fragment_frame(payload(4000, 2), 2, Header{}, d2);
+    fragment_frame(payload(4000, 1), 2, Header{}, d1);  // one stream: ids 2n (the left eye's)
+    fragment_frame(payload(4000, 2), 4, Header{}, d2);
     auto f1 = fragments(d1), f2 = fragments(d2);
     f1.erase(f1.begin() + 1);  // lost
     for (const auto& f : f1) EXPECT_FALSE(r.add(f, 0));
@@ -86,10 +86,33 @@ TEST(Reassembly, ALostFragmentLosesThatFrameOnly) {
 TEST(Reassembly, StaleFramesAreDroppedNotDeliveredLate) {
     Reassembler r;
     std::vector<std::vector<std::uint8_t>> d1, d2;
-    fragment_frame(payload(100, 1), 1, Header{}, d1);
-    fragment_frame(payload(100, 2), 2, Header{}, d2);
+    fragment_frame(payload(100, 1), 2, Header{}, d1);
+    fragment_frame(payload(100, 2), 4, Header{}, d2);
     EXPECT_TRUE(r.add(fragments(d2)[0], 0));
-    EXPECT_FALSE(r.add(fragments(d1)[0], 0));  // older than the newest completed
+    EXPECT_FALSE(r.add(fragments(d1)[0], 0));  // older than the newest completed of its stream
+    EXPECT_EQ(r.counters().stale, 1u);
+}
+
+// The two eyes are two streams (a frame id's lowest bit): the right eye's frame completing
+// before the left one's, as jitter allows, leaves the left one to complete; within a
+// stream, older is still stale.
+TEST(Reassembly, EachEyesStreamIsNewestWinsOnItsOwn) {
+    Reassembler r;
+    std::vector<std::vector<std::uint8_t>> left, right, left_older;
+    fragment_frame(payload(4000, 1), 4, Header{}, left);        // left eye, its 2nd frame
+    fragment_frame(payload(4000, 2), 5, Header{}, right);       // right eye, its 2nd frame
+    fragment_frame(payload(4000, 3), 2, Header{}, left_older);  // left eye, its 1st frame
+    const auto l = fragments(left), rt = fragments(right), lo = fragments(left_older);
+    EXPECT_FALSE(r.add(l[0], 0));
+    std::optional<std::vector<std::uint8_t>> out;
+    for (const auto& f : rt) out = r.add(f, 0);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(r.partial_frames(), 1u);  // the left frame is not superseded by the right one
+    for (std::size_t i = 1; i < l.size(); ++i) out = r.add(l[i], 0);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(*out, payload(4000, 1));
+    EXPECT_EQ(r.counters().stale, 0u);
+    EXPECT_FALSE(r.add(lo[0], 0));  // older than the left stream's newest
     EXPECT_EQ(r.counters().stale, 1u);
 }
 
@@ -137,7 +160,7 @@ TEST(Reassembly, ShuffledStreamOfManyFramesDeliversOnlyNewerFrames) {
     std::vector<FrameFragment> all;
     std::vector<std::vector<std::vector<std::uint8_t>>> keep(30);
     for (std::uint32_t id = 1; id <= 30; ++id) {
-        fragment_frame(payload(3000 + id, std::uint8_t(id)), id, Header{}, keep[id - 1]);
+        fragment_frame(payload(3000 + id, std::uint8_t(id)), 2 * id, Header{}, keep[id - 1]);  // one stream
         for (auto& f : fragments(keep[id - 1])) all.push_back(f);
     }
     // Local shuffles (reordering within a window of 6 datagrams) and 10% loss.
@@ -150,7 +173,7 @@ TEST(Reassembly, ShuffledStreamOfManyFramesDeliversOnlyNewerFrames) {
         if (auto out = r.add(f, 0)) {
             FrameFragment probe = f;
             EXPECT_GT(probe.frame_id, last);
-            EXPECT_EQ(*out, payload(3000 + f.frame_id, std::uint8_t(f.frame_id)));
+            EXPECT_EQ(*out, payload(3000 + f.frame_id / 2, std::uint8_t(f.frame_id / 2)));
             last = f.frame_id;
             ++delivered;
         }
@@ -277,24 +300,24 @@ TEST(Fec, RecoveryInAnyOrderAndUnneededOnACleanLink) {
 // completed just before another are counted as stale. A frame superseded before it
 // completed is.
 TEST(Fec, FragmentsAfterTheirFrameWasRebuiltAreNotStale) {
-    const Coded a = code(payload(20'000, 1), 10, 0.25), b = code(payload(20'000, 2), 11, 0.25),
-                c = code(payload(20'000, 3), 12, 0.25);
+    const Coded a = code(payload(20'000, 1), 10, 0.25), b = code(payload(20'000, 2), 12, 0.25),
+                c = code(payload(20'000, 3), 14, 0.25);
     Reassembler r;
     // Frame 10: all but its first two data fragments, then its recovery blocks: rebuilt.
     std::optional<std::vector<std::uint8_t>> out;
     for (std::size_t i = 2; i < a.datagrams.size() && !out; ++i) out = feed(r, a.datagrams[i]);
     ASSERT_TRUE(out);
-    // Frame 11 whole, then frame 10's two late fragments and frame 12's first fragment...
+    // Frame 12 whole, then frame 10's two late fragments and frame 14's first fragment...
     for (std::size_t i = 0; i < std::size_t(b.count); ++i) out = feed(r, b.datagrams[i]);
     ASSERT_TRUE(out);
     EXPECT_FALSE(feed(r, a.datagrams[0]));
     EXPECT_FALSE(feed(r, a.datagrams[1]));
-    EXPECT_FALSE(feed(r, b.datagrams.back()));  // 11's recovery, after 11 completed
+    EXPECT_FALSE(feed(r, b.datagrams.back()));  // 12's recovery, after 12 completed
     EXPECT_EQ(r.counters().unneeded_fragments, 2u);
     EXPECT_EQ(r.counters().stale, 0u);
-    // ...frame 12 begun, frame 13 completes first: 12 is superseded, its fragments stale.
+    // ...frame 14 begun, frame 16 completes first: 14 is superseded, its fragments stale.
     EXPECT_FALSE(feed(r, c.datagrams[0]));
-    const Coded d = code(payload(20'000, 4), 13, 0.25);
+    const Coded d = code(payload(20'000, 4), 16, 0.25);
     for (std::size_t i = 0; i < std::size_t(d.count); ++i) out = feed(r, d.datagrams[i]);
     ASSERT_TRUE(out);
     EXPECT_FALSE(feed(r, c.datagrams[1]));
@@ -309,8 +332,8 @@ TEST(Fec, FragmentsAfterTheirFrameWasRebuiltAreNotStale) {
 TEST(Fec, FramesThatEndCountTheirLostFragments) {
     constexpr TimeNs kMs = 1'000'000;
     Reassembler r;
-    const Coded a = code(payload(20'000, 1), 20, 0.25), b = code(payload(20'000, 2), 21, 0.25),
-                c = code(payload(20'000, 3), 22, 0.25);
+    const Coded a = code(payload(20'000, 1), 20, 0.25), b = code(payload(20'000, 2), 22, 0.25),
+                c = code(payload(20'000, 3), 24, 0.25);
     ASSERT_EQ(a.count, 15);
     // 20: three data fragments missing, rebuilt; one of them comes late (twice), two never.
     std::optional<std::vector<std::uint8_t>> out;
@@ -325,15 +348,15 @@ TEST(Fec, FramesThatEndCountTheirLostFragments) {
     EXPECT_EQ(r.counters().missing_fragments, 2u);
     EXPECT_FALSE(feed(r, a.datagrams[1], Reassembler::kLateWindowNs + 2));  // later still: counted lost already
     EXPECT_EQ(r.counters().missing_fragments, 2u);
-    // 21: only five data fragments came; 22 whole supersedes it: 21 counts at once.
+    // 22: only five data fragments came; 24 whole supersedes it: 22 counts at once.
     const TimeNs t = Reassembler::kLateWindowNs + 10 * kMs;
     for (std::size_t i = 0; i < 5; ++i) feed(r, b.datagrams[i], t);
     for (std::size_t i = 0; i < std::size_t(c.count); ++i) out = feed(r, c.datagrams[i], t);
     ASSERT_TRUE(out);
     EXPECT_EQ(r.counters().ended_fragments, 30u);
     EXPECT_EQ(r.counters().missing_fragments, 2u + 10u);
-    // A partial frame that times out ends too (and 22, whole, long since).
-    const Coded d = code(payload(20'000, 4), 23, 0.25);
+    // A partial frame that times out ends too (and 24, whole, long since).
+    const Coded d = code(payload(20'000, 4), 26, 0.25);
     feed(r, d.datagrams[0], t);
     r.expire(10'000'000'000);
     EXPECT_EQ(r.counters().ended_fragments, 60u);

@@ -75,6 +75,32 @@ TEST(IcubKinematics, PublishedChainGivesTheExpectedEyeOrientations) {
     EXPECT_THROW(robot::icub_eye_orientation({1, 2, 3}, Eye::Left), Error);
 }
 
+// The torso part reports yaw, roll, pitch; the chain's first links run pitch, roll, yaw.
+// Each torso joint turns the whole head about its own axis: bending forward (pitch) lowers
+// the view, torso yaw turns it (the chain's sense: opposite to the neck's yaw), roll rolls
+// it; and it composes with the neck's and eyes' joints.
+TEST(IcubKinematics, TheTorsoMovesTheWholeHead) {
+    using robot::icub_eye_ypr;
+    const auto v2 = robot::IcubHeadVersion::V2;
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const YprDeg y = icub_eye_ypr({0, 0, 0, 0, 0, 0}, e, v2, {10, 0, 0});
+        EXPECT_NEAR(y.yaw, -10, 1e-9);
+        EXPECT_NEAR(y.pitch, 0, 1e-9);
+        const YprDeg p = icub_eye_ypr({0, 0, 0, 0, 0, 0}, e, v2, {0, 0, 10});
+        EXPECT_NEAR(p.pitch, -10, 1e-9);
+        EXPECT_NEAR(p.yaw, 0, 1e-9);
+        EXPECT_NEAR(icub_eye_ypr({0, 0, 0, 0, 0, 0}, e, v2, {0, 10, 0}).roll, -10, 1e-9);
+        // Torso yaw against the neck's: turning the torso right and the neck left by as
+        // much looks straight ahead again.
+        EXPECT_NEAR(icub_eye_ypr({0, 0, 15, 0, 0, 0}, e, v2, {15, 0, 0}).yaw, 0, 1e-9);
+        // Bending forward 20 deg, the neck pitched up 20: level again.
+        EXPECT_NEAR(icub_eye_ypr({20, 0, 0, 0, 0, 0}, e, v2, {0, 0, 20}).pitch, 0, 1e-9);
+    }
+    // Through the state-vector helper, which the YARP robot stamps with.
+    const YprDeg t = robot::icub_eye_orientation({0, 0, 0, 0, 0, 0}, Eye::Left, {}, {0, 0, 12});
+    EXPECT_NEAR(t.pitch, -12, 1e-9);
+}
+
 TEST(Import, YarpDumpsBecomeARecordingWithInterpolatedOrientations) {
     const fs::path root = test::test_output_dir("robot") / "import";
     fs::remove_all(root);

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "capture.hpp"
@@ -159,7 +160,8 @@ private:
     std::thread t_;
 };
 
-// The head's input ports: command:i stores every message's bytes; rpc answers [ok].
+// The head's input ports: command:i stores every message's bytes; rpc answers [ok] (or,
+// with `refuse`, [fail]) and keeps the requests.
 class FakeInputPort {
 public:
     FakeInputPort(FakeNameServer& ns, std::string name) : l_("127.0.0.1", 0) {
@@ -178,7 +180,12 @@ public:
         std::lock_guard<std::mutex> lk(mu_);
         return header_;
     }
+    std::vector<std::vector<std::uint8_t>> rpc_requests() const {
+        std::lock_guard<std::mutex> lk(mu_);
+        return rpc_raw_;
+    }
     std::atomic<int> rpcs{0};
+    std::atomic<bool> refuse{false};
 
 private:
     void run() {
@@ -220,7 +227,11 @@ private:
                         const char key = char(msg[18 + 4 * (blocks + replies) + 5]);
                         if (key == 'd') {
                             ++rpcs;
-                            const auto ok = encode_bottle({Value{Vocab{vocab("ok")}}}, WireVersion::Yarp4);
+                            {
+                                std::lock_guard<std::mutex> lk(mu_);
+                                rpc_raw_.push_back(msg);
+                            }
+                            const auto ok = encode_bottle({Value{Vocab{vocab(refuse ? "fail" : "ok")}}}, WireVersion::Yarp4);
                             s->write_all(ok, Ms(1000));
                         } else {
                             std::lock_guard<std::mutex> lk(mu_);
@@ -236,7 +247,7 @@ private:
     }
     TcpListener l_;
     mutable std::mutex mu_;
-    std::vector<std::vector<std::uint8_t>> raw_;
+    std::vector<std::vector<std::uint8_t>> raw_, rpc_raw_;
     std::vector<std::uint8_t> header_;
     std::atomic<bool> stop_{false};
     std::thread t_;
@@ -501,4 +512,213 @@ TEST(YarpLoopback, StalledConnectionIsDroppedAndReopened) {
     for (int i = 0; i < 300 && got < before + 5; ++i) std::this_thread::sleep_for(Ms(10));
     EXPECT_GE(got.load(), before + 5);
     EXPECT_GE(cam.connections.load(), 2);
+}
+
+namespace {
+
+// A head standing still at fixed joints, its state on a 10 ms grid of wall time.
+std::function<std::vector<std::uint8_t>(std::int64_t)> still_head(std::vector<double> q) {
+    return [q](std::int64_t seq) {
+        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
+        List l;
+        for (double v : q) l.push_back(Value{v});
+        char text[64];
+        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
+        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+    };
+}
+
+std::vector<double> joints_of(const std::vector<std::uint8_t>& m) {
+    MessageReader r;
+    r.feed(m.data(), m.size());
+    const auto msg = r.next();
+    if (!msg) return {};
+    const List l = decode_bottle(msg->payload.data(), msg->payload.size(), WireVersion::Yarp4);
+    std::vector<double> q;
+    for (const auto& v : l[1].list()) q.push_back(*v.number());
+    return q;
+}
+
+struct FakeHead {
+    FakeNameServer ns;
+    FakeOutputPort state;
+    FakeInputPort command, rpc;
+    explicit FakeHead(std::vector<double> q)
+        : state(ns, "/icub/head/state:o", Ms(10), still_head(std::move(q))), command(ns, "/icub/head/command:i"),
+          rpc(ns, "/icub/head/nws/rpc:i") {}
+    robot::YarpRobotConfig config() const {
+        robot::YarpRobotConfig cfg;
+        cfg.name_server = "127.0.0.1:" + std::to_string(ns.port());
+        CameraModel cam;
+        cam.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
+        cfg.cameras = {cam, cam};
+        cfg.modes_wait_ns = 0;  // no stateExt:o here
+        return cfg;
+    }
+};
+
+void run_robot_for(robot::YarpRobot& robot, Ms d, const std::function<void(TimeNs)>& each = {}) {
+    std::vector<StampedFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+        const TimeNs now = monotonic_now_ns();
+        if (each) each(now);
+        robot.advance_to(now, frames, states);
+        std::this_thread::sleep_for(Ms(5));
+    }
+}
+
+}  // namespace
+
+// The head stands away from zero (neck pitch 5, yaw 25) and stays there (this fake does not
+// follow): the first command is where it stands, the next ones walk from there at the
+// guard's rate, and none ever leads the measured joints by more than max_lead (10 deg).
+TEST(YarpLoopback, FirstContactStartsWhereTheHeadStands) {
+    FakeHead head({5, 0, 25, 0, 0, 0});
+    robot::YarpRobot robot(head.config(), monotonic_now_ns());
+    run_robot_for(robot, Ms(300));  // state flows, nothing commanded yet
+    EXPECT_TRUE(head.command.messages().empty());
+    run_robot_for(robot, Ms(1200), [&](TimeNs now) { robot.command({0, 0, 0}, now); });
+    const auto sent = head.command.messages();
+    ASSERT_GT(sent.size(), 10u);
+    std::vector<double> prev = joints_of(sent[0]);
+    EXPECT_EQ(prev, (std::vector<double>{5, 0, 25, 0, 0, 0}));  // the mode switch starts at the measured joints
+    double lowest_yaw = 1e9;
+    for (std::size_t i = 1; i < sent.size(); ++i) {
+        const auto q = joints_of(sent[i]);
+        ASSERT_EQ(q.size(), 6u);
+        // The guard walks at 120 deg/s (2.4 deg a command at 50 Hz; more if this machine
+        // stalls the loop); the hard bound is the lead: a step from 25 to 0 would be 25.
+        for (int j : {0, 2}) EXPECT_LE(std::abs(q[std::size_t(j)] - prev[std::size_t(j)]), 10.0 + 1e-6) << i;
+        lowest_yaw = std::min(lowest_yaw, q[2]);
+        prev = q;
+    }
+    EXPECT_NEAR(lowest_yaw, 15, 1e-6);  // led, never further than 10 deg from where it stands
+    EXPECT_GT(robot.counters().lead_clamped, 0u);
+}
+
+// state:o goes quiet: commands stop within the stale time, and start again (from where the
+// head stands) when it comes back.
+TEST(YarpLoopback, StaleStateStopsCommands) {
+    FakeHead head({0, 0, 10, 0, 0, 0});
+    auto cfg = head.config();
+    robot::YarpRobot robot(cfg, monotonic_now_ns());
+    auto follow = [&](TimeNs now) { robot.command({20, 0, 0}, now); };
+    run_robot_for(robot, Ms(800), follow);
+    ASSERT_GT(head.command.messages().size(), 5u);
+    head.state.stall = true;
+    run_robot_for(robot, Ms(cfg.state_stale_ns / 1'000'000 + 200), follow);
+    const std::size_t quiet = head.command.messages().size();
+    run_robot_for(robot, Ms(600), follow);
+    EXPECT_EQ(head.command.messages().size(), quiet);
+    EXPECT_TRUE(robot.counters().stale);
+    head.state.stall = false;
+    run_robot_for(robot, Ms(800), follow);
+    EXPECT_GT(head.command.messages().size(), quiet);
+}
+
+// The head refuses position-direct mode: nothing streams (the starting reference at the
+// measured joints aside, which outside that mode is ignored), and it keeps asking.
+TEST(YarpLoopback, ARefusedControlModeMeansNoStreaming) {
+    FakeHead head({0, 0, 10, 0, 0, 0});
+    head.rpc.refuse = true;
+    robot::YarpRobot robot(head.config(), monotonic_now_ns());
+    run_robot_for(robot, Ms(2600), [&](TimeNs now) { robot.command({20, 0, 0}, now); });
+    for (const auto& m : head.command.messages()) EXPECT_EQ(joints_of(m), (std::vector<double>{0, 0, 10, 0, 0, 0}));
+    const auto c = robot.counters();
+    EXPECT_GE(c.rpc_refused, 2u);  // asked again after 2 s
+    EXPECT_FALSE(c.mode_ok);
+    EXPECT_FALSE(c.streaming);
+}
+
+// At exit the joints get back the control mode they had (position mode where stateExt:o
+// did not tell): the last RPC sets [pos] for all six.
+TEST(YarpLoopback, TheControlModeIsRestoredAtExit) {
+    FakeHead head({0, 0, 0, 0, 0, 0});
+    {
+        robot::YarpRobot robot(head.config(), monotonic_now_ns());
+        run_robot_for(robot, Ms(800), [&](TimeNs now) { robot.command({5, 0, 0}, now); });
+        EXPECT_EQ(head.rpc.rpcs.load(), 1);
+    }
+    const auto rpcs = head.rpc.rpc_requests();
+    ASSERT_EQ(rpcs.size(), 2u);
+    EXPECT_EQ(rpcs[0], encode_message(PortCommand{'d', ""}, {encode_set_control_mode_all(vocab("posd"), 6, WireVersion::Yarp4)}));
+    EXPECT_EQ(rpcs[1], encode_message(PortCommand{'d', ""}, {encode_set_control_mode_all(vocab("pos"), 6, WireVersion::Yarp4)}));
+}
+
+// Read-only: frames and state come in, nothing goes out, whatever the operator asks.
+TEST(YarpLoopback, ReadOnlyNeverCommands) {
+    FakeHead head({0, 0, 0, 0, 0, 0});
+    const YarpImage img = capture_image();
+    FakeOutputPort left(head.ns, "/icub/cam/left", Ms(50), [&](std::int64_t seq) {
+        return image_message(img, seq, (wall_ns() / 10'000'000) * 10'000'000 - 25'000'000);
+    });
+    auto cfg = head.config();
+    cfg.read_only = true;
+    robot::YarpRobot robot(cfg, monotonic_now_ns());
+    std::vector<StampedFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    const auto end = std::chrono::steady_clock::now() + Ms(1500);
+    while (std::chrono::steady_clock::now() < end) {
+        robot.command({20, 5, 0}, monotonic_now_ns());
+        robot.advance_to(monotonic_now_ns(), frames, states);
+        std::this_thread::sleep_for(Ms(5));
+    }
+    EXPECT_GT(frames.size(), 5u);
+    EXPECT_GT(states.size(), 50u);
+    EXPECT_TRUE(head.command.messages().empty());
+    EXPECT_EQ(head.rpc.rpcs.load(), 0);
+}
+
+// Two unsynchronised cameras (the right one 13 ms after the left, as real envelopes are):
+// every frame keeps its own capture time and its own eye's orientation; nothing pairs them.
+TEST(YarpLoopback, UnsynchronisedCamerasGiveEachEyeItsOwnStamp) {
+    FakeNameServer ns;
+    const Ramp ramp{wall_ns()};
+    auto state = [&](std::int64_t seq) {
+        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
+        List l;
+        for (double v : {0.0, 0.0, ramp.yaw(t), 0.0, 0.0, 0.0}) l.push_back(Value{v});
+        char text[64];
+        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
+        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+    };
+    const YarpImage img = capture_image();
+    auto cam = [&](TimeNs offset) {
+        return [&img, offset](std::int64_t seq) {
+            return image_message(img, seq, (wall_ns() / 10'000'000) * 10'000'000 - 45'000'000 + offset);
+        };
+    };
+    FakeOutputPort head(ns, "/icub/head/state:o", Ms(10), state), left(ns, "/icub/cam/left", Ms(33), cam(0)),
+        right(ns, "/icub/cam/right", Ms(33), cam(13'000'000));
+    robot::YarpRobotConfig cfg;
+    cfg.name_server = "127.0.0.1:" + std::to_string(ns.port());
+    CameraModel c;
+    c.intrinsics = CameraIntrinsics::ideal(32, 24, 60);
+    cfg.cameras = {c, c};
+    cfg.read_only = true;
+    robot::YarpRobot robot(cfg, monotonic_now_ns());
+    std::vector<StampedFrame> frames;
+    std::vector<robot::EncoderSample> states;
+    const auto end = std::chrono::steady_clock::now() + Ms(1500);
+    while (std::chrono::steady_clock::now() < end) {
+        robot.advance_to(monotonic_now_ns(), frames, states);
+        std::this_thread::sleep_for(Ms(5));
+    }
+    int n[2] = {0, 0};
+    std::set<TimeNs> left_times;
+    for (const auto& f : frames) {
+        if (f.stamp.eye == Eye::Left) left_times.insert(f.stamp.capture_time_ns);
+    }
+    for (const auto& f : frames) {
+        ++n[int(f.stamp.eye)];
+        if (f.stamp.eye == Eye::Right) {
+            EXPECT_FALSE(left_times.count(f.stamp.capture_time_ns));  // its own time
+        }
+        const TimeNs wall = f.stamp.capture_time_ns - robot.wall_to_monotonic(0);
+        EXPECT_NEAR(f.stamp.head.yaw, robot::icub_eye_ypr({0, 0, ramp.yaw(wall), 0, 0, 0}, f.stamp.eye).yaw, 1e-6);
+    }
+    EXPECT_GT(n[0], 10);
+    EXPECT_GT(n[1], 10);
 }

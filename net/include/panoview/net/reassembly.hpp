@@ -1,7 +1,9 @@
 #pragma once
 // Frames over UDP: split into datagram-sized fragments, reassembled with bounded memory.
-// A lost fragment loses that frame only; a frame older than the newest completed one is
-// stale and dropped rather than delivered late.
+// A lost fragment loses that frame only; a frame older than the newest completed one of
+// its stream is stale and dropped rather than delivered late. A frame id's lowest bit
+// names its stream (panoview's robot: the eye, each eye's ids stepping by 2), so that one
+// eye's frame completing first, as jitter allows, does not make the other eye's stale.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -44,7 +46,7 @@ void fragment_frame(const std::vector<std::uint8_t>& frame, std::uint32_t frame_
 class Reassembler {
 public:
     struct Limits {
-        int max_partial_frames = 4;        ///< frames being assembled at once
+        int max_partial_frames = 8;        ///< frames being assembled at once (both streams)
         TimeNs timeout_ns = 500'000'000;   ///< a partial frame older than this is dropped
         /// Set from the robot description at connect (two raw eyes); bounds memory at
         /// max_partial_frames x max_frame_bytes whatever a peer claims.
@@ -117,11 +119,16 @@ private:
     Completed* completed_recently(std::uint32_t frame_id);
     void ended(std::uint16_t count, std::uint16_t missing);
     void count_completed(Completed& c);
-    bool has_completed_ = false;
+    bool has_completed_[2] = {false, false};  ///< per stream (the frame id's lowest bit)
     std::array<Completed, 8> recent_{};  ///< the last frames completed (ring)
     std::size_t recent_count_ = 0;
     TimeNs last_first_ns_ = 0;
-    std::uint32_t newest_completed_ = 0;
+    std::uint32_t newest_completed_[2] = {0, 0};
+    /// Not newer than the newest completed frame of its stream.
+    bool superseded(std::uint32_t frame_id) const {
+        const int s = int(frame_id & 1);
+        return has_completed_[s] && !seq_newer(frame_id, newest_completed_[s]);
+    }
 };
 
 }  // namespace panoview::net
