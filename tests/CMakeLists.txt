@@ -90,6 +90,16 @@ add_test(NAME cli.robot_operator_loopback
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47811 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_link.cmake)
 set_tests_properties(cli.robot_operator_loopback PROPERTIES LABELS net RESOURCE_LOCK port47811)
+add_test(NAME cli.one_camera_silent
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
+          -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47818 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_one_eye.cmake)
+set_tests_properties(cli.one_camera_silent PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47818)
+# A run that never connected exits non-zero and says so.
+add_test(NAME cli.operator_never_connected COMMAND panoview operator --connect 127.0.0.1:47819 --duration 1)
+set_tests_properties(cli.operator_never_connected PROPERTIES LABELS net RESOURCE_LOCK port47819 WILL_FAIL TRUE)
+add_test(NAME cli.operator_never_connected_says_so COMMAND panoview operator --connect 127.0.0.1:47819 --duration 1)
+set_tests_properties(cli.operator_never_connected_says_so PROPERTIES LABELS net RESOURCE_LOCK port47819
+  PASS_REGULAR_EXPRESSION "operator: never connected to 127.0.0.1:47819")
 add_test(NAME cli.sim_robot
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47812
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_sim.cmake)

@@ -108,6 +108,13 @@ last_joints() { joints "$1" | awk '{ l = $3 " " $4 " " $5 " " $6 " " $7 " " $8 }
 near() {  # near ACTUAL WANT TOL
   awk -v a="$1" -v w="$2" -v t="$3" 'BEGIN { d = a - w; if (d < 0) d = -d; exit !(d <= t) }'
 }
+wait_exists() {  # wait_exists PORT: up to 60 s for YARP's own `yarp exists`
+  for _ in $(seq 120); do
+    timeout -s INT -k 2 5 yarp exists "$1" > /dev/null 2>&1 && return 0
+    sleep 0.5
+  done
+  return 1
+}
 wait_robot() {  # wait_robot: the robot's exit status
   wait "$RPID"
 }
@@ -213,16 +220,23 @@ restarts)
   # A camera's yarpdev killed and restarted, then the name server restarted (and the
   # devices with it, as they do not register again by themselves): the robot side lives on,
   # reconnects, and frames of both eyes flow again.
-  robot --duration 40
-  "$PANOVIEW" operator --connect "127.0.0.1:$PORT" --duration 34 --dump "$DIR/dump" --sweep-yaw 10 > "$DIR/operator.log" 2>&1 &
+  robot --duration 170
+  "$PANOVIEW" operator --connect "127.0.0.1:$PORT" --duration 150 --dump "$DIR/dump" --sweep-yaw 10 > "$DIR/operator.log" 2>&1 &
   OPID=$!
   PIDS+=("$OPID")
   sleep 5
   bash "$WORLD" restart "$PREFIX" "$STATE" cam_left >> "$DIR/world.log" 2>&1 || fail "could not restart cam_left"
   sleep 7
   bash "$WORLD" restart "$PREFIX" "$STATE" yarpserver >> "$DIR/world.log" 2>&1 || fail "could not restart the name server"
+  # The restart does not wait: a device started before the name server answers stays
+  # unregistered. Wait for it, then for each device's ports.
+  wait_exists "$YARP_NAMESPACE" || fail "the restarted name server did not answer"
   for n in cam_left cam_right head; do bash "$WORLD" restart "$PREFIX" "$STATE" $n >> "$DIR/world.log" 2>&1 || fail "could not restart $n"; done
-  t_back=$(date +%s.%N)
+  for p in /icub/cam/left /icub/cam/right /icub/head/state:o /icub/head/command:i; do
+    wait_exists "$p" || fail "$p did not register again"
+  done
+  sleep 8  # frames flow again, then the operator stops (SIGINT: it writes its dump)
+  kill -INT "$OPID"
   wait "$OPID" || fail "the operator failed (exit $?)"
   kill -0 "$RPID" 2>/dev/null || fail "panoview robot died"
   kill -TERM "$RPID"
