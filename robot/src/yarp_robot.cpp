@@ -439,7 +439,7 @@ void YarpRobot::stream(TimeNs now) {
     auto stop = [&](const std::string& why) {
         if (streaming_) {
             spdlog::info("yarp: streaming to the head stops: {}", why);
-            ++n_.resyncs;
+            ++n_.streaming_stops;
         }
         streaming_ = false;
         last_sent_.reset();
@@ -536,7 +536,7 @@ std::string YarpRobot::status() const {
                                 c.frames[1], c.frames_dropped, c.states, c.states_dropped, c.states_repeated,
                                 c.torso_states ? fmt::format(", {} torso states", c.torso_states) : std::string());
     if (cfg_.read_only) return s + ", read-only (nothing commanded), " + std::to_string(c.reconnects) + " reconnects";
-    return s + fmt::format(", {} commands sent, {} failed, {} clamped to the limits, {} led, {}{}, {} reconnects", c.commands_sent,
+    return s + fmt::format(", {} commands sent, {} failed, {} clamped to the limits, {} held within the lead of the measured joints, {}{}, {} reconnects", c.commands_sent,
                            c.commands_failed, c.joints_clamped, c.lead_clamped, c.streaming ? "streaming" : "not streaming",
                            c.stale ? " (state:o stale)" : "", c.reconnects);
 }

@@ -42,8 +42,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 for (WireVersion v : {WireVersion::Yarp3, WireVersion::Yarp4}) {
                     refused_ok([&] { decode_bottle(m->payload.data(), m->payload.size(), v); });
                     refused_ok([&] { decode_joint_vector(m->payload, v); });
+                    refused_ok([&] { decode_state_ext_control_modes(m->payload, v); });
+                    refused_ok([&] { decode_image(m->payload, 1024, v); });
                 }
-                refused_ok([&] { decode_image(m->payload, 1024); });
                 if (m->command.key == 0) refused_ok([&] { parse_envelope(m->command.text); });
             }
         }
@@ -60,8 +61,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (used > n) __builtin_trap();  // claims more than it was given
         });
         refused_ok([&] { decode_joint_vector(bytes, v); });
+        refused_ok([&] { decode_state_ext_control_modes(bytes, v); });
+        refused_ok([&] { reply_is_ok(decode_bottle(p, n, v)); });
+        refused_ok([&] { decode_image(bytes, 1024, v); });
     }
-    refused_ok([&] { decode_image(bytes, 1024); });
     refused_ok([&] { parse_envelope(text); });
     refused_ok([&] { parse_ns_reply(text); });
     return 0;

@@ -1,6 +1,7 @@
 // Writes the YARP fuzzer's seed corpus (fuzz_yarp_protocol.cpp): a connection's byte stream
 // with a camera image and a joint vector in envelope-carrying messages, bottles of every
-// element type in both wire versions, and the texts. Each file's first byte is the
+// element type, images, control-mode requests and stateExt:o structs in both wire
+// versions, and the texts. Each file's first byte is the
 // fuzzer's steering byte (the piece size the stream is fed in). Run once; the output is
 // committed under tests/fuzz/yarp_corpus/.
 #include <cstdio>
@@ -44,6 +45,12 @@ int main(int argc, char** argv) {
         write(dir, "bottle_mixed_" + tag + ".bin", 3, encode_bottle(mixed, v));
         write(dir, "bottle_joints_" + tag + ".bin", 3, encode_position_move(joints, v));
         write(dir, "control_mode_" + tag + ".bin", 3, encode_set_control_mode_all(vocab("posd"), 6, v));
+        write(dir, "image_" + tag + ".bin", 3, encode_image(img, v));
+        // stateExt:o's JointStateData: 22 fields, the 19th the control modes, the 20th a bool.
+        List state_ext(22, Value{List{Value{0.0}, Value{0.0}}});
+        state_ext[18] = Value{List{Value{std::int32_t(vocab("pos"))}, Value{std::int32_t(vocab("posd"))}}};
+        state_ext[19] = Value{Vocab{vocab("ok")}};
+        write(dir, "state_ext_" + tag + ".bin", 3, encode_bottle(state_ext, v));
     }
     write(dir, "image.bin", 3, encode_image(img));
     write(dir, "envelope.txt", 3, bytes("D 12 1700000000.25"));

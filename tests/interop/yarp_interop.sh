@@ -124,7 +124,7 @@ frames)
   # Both cameras' frames, each with its own stamp, reach the operator and are displayed.
   robot --duration 12
   track 0 0 0
-  operator_render 8 --track "$DIR/track.csv" || fail "the operator failed (exit $?)"
+  operator_render 8 --track "$DIR/track.csv" --record "$DIR/rec" || fail "the operator failed (exit $?)"
   wait_robot || fail "panoview robot exited with $?"
   csv=$DIR/op/eye_frames.csv
   [ -f "$csv" ] || fail "no eye_frames.csv"
@@ -136,6 +136,14 @@ frames)
   same=$(awk -F, 'NR > 1 { t[$3] = t[$3] "" $1 } END { s = 0; for (k in t) if (t[k] ~ /left/ && t[k] ~ /right/) s++; print s }' "$csv")
   echo "capture times shared by both eyes: $same"
   [ "$same" -lt $(( (nl + nr) / 4 )) ] || fail "the eyes carry one capture time ($same shared): their own stamps were lost"
+  # The recording keeps each eye's own stamps, and replays.
+  rsame=$(awk -F, 'NR > 1 && $1 !~ /^#/ { t[$2] = t[$2] "" $1 } END { s = 0; for (k in t) if (t[k] ~ /left/ && t[k] ~ /right/) s++; print s }' "$DIR/rec/index.csv")
+  rn=$(grep -c "^left,\|^right," "$DIR/rec/index.csv")
+  echo "recorded $rn eye frames, $rsame capture times shared by both eyes"
+  [ "$rn" -ge 80 ] || fail "the recording holds only $rn eye frames"
+  [ "$rsame" -lt $(( rn / 4 )) ] || fail "the recording lost the eyes' own capture times"
+  "$PANOVIEW" replay "$DIR/rec" --fast --hmd dk2-quarter --atlas-size 512x256 --record-every 0 > "$DIR/replay.log" 2>&1 \
+    || fail "the recording did not replay (exit $?)"
   grep -q "the torso is taken as still" "$DIR/robot.log" || fail "without a torso part the log did not say the torso is taken as still"
   grep -q "stamp it" "$DIR/robot.log" && echo "(frames dropped at start, before the head state: $(grep -c 'stamp it' "$DIR/robot.log") log lines)"
   ;;

@@ -83,7 +83,7 @@ public:
     struct Counters {
         std::uint64_t frames[2] = {0, 0}, frames_dropped = 0, states = 0, states_dropped = 0, states_repeated = 0;
         std::uint64_t commands_sent = 0, commands_failed = 0, reconnects = 0, joints_clamped = 0, lead_clamped = 0;
-        std::uint64_t rpc_sent = 0, rpc_refused = 0, resyncs = 0, torso_states = 0;
+        std::uint64_t rpc_sent = 0, rpc_refused = 0, streaming_stops = 0, torso_states = 0;
         bool streaming = false, stale = true, mode_ok = false;
     };
     Counters counters() const;
