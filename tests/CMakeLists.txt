@@ -149,7 +149,7 @@ set_tests_properties(cli.yarp_name_server_down_says_so PROPERTIES LABELS net RES
 # panoview's robot side against a real YARP world: YARP's own name server, fake cameras and
 # fake head (../shared/peers, built by scripts/peers.sh). Without one each test says it was
 # skipped and how to supply it (tests/interop/yarp_interop.sh). One world at a time.
-foreach(case frames reach first_contact watchdog restarts read_only torso)
+foreach(case frames reach first_contact watchdog restarts read_only torso icub_check)
   add_test(NAME interop.yarp4.${case}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/yarp_interop.sh $<TARGET_FILE:panoview> ${PANOVIEW_TEST_OUTPUT_DIR} ${case})
   set_tests_properties(interop.yarp4.${case} PROPERTIES LABELS "interop;net" SKIP_RETURN_CODE 77 RESOURCE_LOCK yarp_world

@@ -239,6 +239,17 @@ restarts)
   # The restart does not wait: a device started before the name server answers stays
   # unregistered. Wait for it, then for each device's ports.
   wait_exists "$YARP_NAMESPACE" || fail "the restarted name server did not answer"
+  # It hands out the port numbers above its own again, some still held by the running (now
+  # unregistered) devices: stop them all before starting any, or one collides ("address
+  # conflict") with another's old port.
+  for n in cam_left cam_right head; do
+    pid=$(awk -v n="$n" '$2 == n { print $1 }' "$STATE/pids.named" | tail -n 1)
+    [ -n "$pid" ] && kill -TERM "$pid" 2>/dev/null
+  done
+  for n in cam_left cam_right head; do
+    pid=$(awk -v n="$n" '$2 == n { print $1 }' "$STATE/pids.named" | tail -n 1)
+    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+  done
   for n in cam_left cam_right head; do bash "$WORLD" restart "$PREFIX" "$STATE" $n >> "$DIR/world.log" 2>&1 || fail "could not restart $n"; done
   for p in /icub/cam/left /icub/cam/right /icub/head/state:o /icub/head/command:i; do
     wait_exists "$p" || fail "$p did not register again"
@@ -272,6 +283,14 @@ torso)
   [ "$n" -ge 30 ] || fail "only $n left frames"
   near "$lo" -15 0.2 || fail "a frame stamped pitch $lo: the torso's 15 degrees are not in the stamps"
   near "$hi" -15 0.2 || fail "a frame stamped pitch $hi: the torso's 15 degrees are not in the stamps"
+  ;;
+icub_check)
+  # The lab's own first check (scripts/icub-check.sh), here against the fake world.
+  PANOVIEW=$PANOVIEW bash "$ROOT/scripts/icub-check.sh" "$HP" /icub 6 -- "${YARP_ARGS[@]}" "${CAMS[@]}" > "$DIR/check.log" 2>&1 \
+    || { cat "$DIR/check.log"; fail "icub-check.sh failed"; }
+  cat "$DIR/check.log"
+  grep -q "both eyes arrived" "$DIR/check.log" || fail "icub-check.sh did not report both eyes"
+  grep -q "nearest right capture time" "$DIR/check.log" || fail "icub-check.sh did not report the cameras' offset"
   ;;
 read_only)
   # --yarp-read-only: cameras and state are read; nothing is ever sent to the head.
