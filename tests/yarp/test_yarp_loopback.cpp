@@ -282,6 +282,30 @@ struct Ramp {
     double yaw(TimeNs t) const { return 10.0 * double(t - t0) * 1e-9; }
 };
 
+// Encoder samples on a 10 ms grid of wall time.
+TimeNs encoder_grid_now() { return (wall_ns() / 10'000'000) * 10'000'000; }
+
+// A state:o message: the joints with an envelope at wall time t.
+std::vector<std::uint8_t> state_message(std::int64_t seq, TimeNs t, const std::vector<double>& q) {
+    List l;
+    for (double v : q) l.push_back(Value{v});
+    char text[64];
+    std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
+    return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+}
+
+// The robot's loop for a while, as panoview robot runs it (every 5 ms), with `each` first.
+void run_robot_for(robot::YarpRobot& robot, Ms d, std::vector<StampedFrame>& frames, std::vector<robot::EncoderSample>& states,
+                   const std::function<void(TimeNs)>& each = {}) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+        const TimeNs now = monotonic_now_ns();
+        if (each) each(now);
+        robot.advance_to(now, frames, states);
+        std::this_thread::sleep_for(Ms(5));
+    }
+}
+
 }  // namespace
 
 // A listening port: registered with the name server, YARP connects and pushes (as in the
@@ -339,17 +363,13 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
     std::atomic<bool> bad_image{false}, short_state{false};
     // Encoder samples on a 10 ms grid of wall time; frames 5 ms off it: always between two.
     auto state = [&](std::int64_t seq) {
-        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
+        const TimeNs t = encoder_grid_now();
         std::vector<double> q{2.0, 0, ramp.yaw(t), 0, 0, 0};
         if (short_state) q.resize(3);
-        List l;
-        for (double v : q) l.push_back(Value{v});
-        char text[64];
-        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
-        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+        return state_message(seq, t, q);
     };
     auto frame = [&](std::int64_t seq) {
-        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000 - 25'000'000;  // 25 ms old: encoders on both sides
+        const TimeNs t = encoder_grid_now() - 25'000'000;  // 25 ms old: encoders on both sides
         YarpImage i = img;
         if (bad_image) i.pixel_code = vocab("yuv");
         return image_message(i, seq, t);
@@ -370,15 +390,7 @@ TEST(YarpLoopback, RobotStampsFramesAndStreamsGuardedCommands) {
 
     std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
-    auto run_for = [&](Ms d, const std::function<void(TimeNs)>& each = {}) {
-        const auto end = std::chrono::steady_clock::now() + d;
-        while (std::chrono::steady_clock::now() < end) {
-            const TimeNs now = monotonic_now_ns();
-            if (each) each(now);
-            robot.advance_to(now, frames, states);
-            std::this_thread::sleep_for(Ms(5));
-        }
-    };
+    auto run_for = [&](Ms d, const std::function<void(TimeNs)>& each = {}) { run_robot_for(robot, d, frames, states, each); };
     // A refused (NaN) command is not a reason to move: nothing streams yet.
     run_for(Ms(300), [&](TimeNs now) { EXPECT_FALSE(robot.command({std::nan(""), 0, 0}, now)); });
     EXPECT_TRUE(command.messages().empty());
@@ -518,14 +530,7 @@ namespace {
 
 // A head standing still at fixed joints, its state on a 10 ms grid of wall time.
 std::function<std::vector<std::uint8_t>(std::int64_t)> still_head(std::vector<double> q) {
-    return [q](std::int64_t seq) {
-        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
-        List l;
-        for (double v : q) l.push_back(Value{v});
-        char text[64];
-        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
-        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
-    };
+    return [q](std::int64_t seq) { return state_message(seq, encoder_grid_now(), q); };
 }
 
 std::vector<double> joints_of(const std::vector<std::uint8_t>& m) {
@@ -557,16 +562,11 @@ struct FakeHead {
     }
 };
 
+// The loop, for tests that look only at what reached the head.
 void run_robot_for(robot::YarpRobot& robot, Ms d, const std::function<void(TimeNs)>& each = {}) {
     std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
-    const auto end = std::chrono::steady_clock::now() + d;
-    while (std::chrono::steady_clock::now() < end) {
-        const TimeNs now = monotonic_now_ns();
-        if (each) each(now);
-        robot.advance_to(now, frames, states);
-        std::this_thread::sleep_for(Ms(5));
-    }
+    run_robot_for(robot, d, frames, states, each);
 }
 
 }  // namespace
@@ -652,19 +652,14 @@ TEST(YarpLoopback, ReadOnlyNeverCommands) {
     FakeHead head({0, 0, 0, 0, 0, 0});
     const YarpImage img = capture_image();
     FakeOutputPort left(head.ns, "/icub/cam/left", Ms(50), [&](std::int64_t seq) {
-        return image_message(img, seq, (wall_ns() / 10'000'000) * 10'000'000 - 25'000'000);
+        return image_message(img, seq, encoder_grid_now() - 25'000'000);
     });
     auto cfg = head.config();
     cfg.read_only = true;
     robot::YarpRobot robot(cfg, monotonic_now_ns());
     std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
-    const auto end = std::chrono::steady_clock::now() + Ms(1500);
-    while (std::chrono::steady_clock::now() < end) {
-        robot.command({20, 5, 0}, monotonic_now_ns());
-        robot.advance_to(monotonic_now_ns(), frames, states);
-        std::this_thread::sleep_for(Ms(5));
-    }
+    run_robot_for(robot, Ms(1500), frames, states, [&](TimeNs now) { robot.command({20, 5, 0}, now); });
     EXPECT_GT(frames.size(), 5u);
     EXPECT_GT(states.size(), 50u);
     EXPECT_TRUE(head.command.messages().empty());
@@ -677,17 +672,13 @@ TEST(YarpLoopback, UnsynchronisedCamerasGiveEachEyeItsOwnStamp) {
     FakeNameServer ns;
     const Ramp ramp{wall_ns()};
     auto state = [&](std::int64_t seq) {
-        const TimeNs t = (wall_ns() / 10'000'000) * 10'000'000;
-        List l;
-        for (double v : {0.0, 0.0, ramp.yaw(t), 0.0, 0.0, 0.0}) l.push_back(Value{v});
-        char text[64];
-        std::snprintf(text, sizeof text, "D %lld %.15g", (long long)seq, double(t) * 1e-9);
-        return encode_message(PortCommand{0, text}, {encode_bottle(l, WireVersion::Yarp4)});
+        const TimeNs t = encoder_grid_now();
+        return state_message(seq, t, {0.0, 0.0, ramp.yaw(t), 0.0, 0.0, 0.0});
     };
     const YarpImage img = capture_image();
     auto cam = [&](TimeNs offset) {
         return [&img, offset](std::int64_t seq) {
-            return image_message(img, seq, (wall_ns() / 10'000'000) * 10'000'000 - 45'000'000 + offset);
+            return image_message(img, seq, encoder_grid_now() - 45'000'000 + offset);
         };
     };
     FakeOutputPort head(ns, "/icub/head/state:o", Ms(10), state), left(ns, "/icub/cam/left", Ms(33), cam(0)),
@@ -701,11 +692,7 @@ TEST(YarpLoopback, UnsynchronisedCamerasGiveEachEyeItsOwnStamp) {
     robot::YarpRobot robot(cfg, monotonic_now_ns());
     std::vector<StampedFrame> frames;
     std::vector<robot::EncoderSample> states;
-    const auto end = std::chrono::steady_clock::now() + Ms(1500);
-    while (std::chrono::steady_clock::now() < end) {
-        robot.advance_to(monotonic_now_ns(), frames, states);
-        std::this_thread::sleep_for(Ms(5));
-    }
+    run_robot_for(robot, Ms(1500), frames, states);
     int n[2] = {0, 0};
     std::set<TimeNs> left_times;
     for (const auto& f : frames) {
