@@ -117,7 +117,7 @@ YarpRobot::YarpRobot(const YarpRobotConfig& cfg, TimeNs start_ns) : cfg_(cfg), g
                 inbox->push_back({m.envelope, std::move(m.payload), monotonic_now_ns()});
                 while (inbox->size() > 64) {
                     inbox->pop_front();  // the caller is behind: newest wins
-                    ++n_.frames_dropped;
+                    ++inbox_dropped_;
                 }
             },
             [this, kind, torso, remote](bool problem, const std::string& e) {
@@ -521,6 +521,10 @@ void YarpRobot::stream(TimeNs now) {
 
 YarpRobot::Counters YarpRobot::counters() const {
     Counters c = n_;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        c.frames_dropped += inbox_dropped_;
+    }
     c.reconnects = cams_[0]->reconnects() + cams_[1]->reconnects() + state_->reconnects();
     c.commands_sent = sent_;
     c.commands_failed = failed_;

@@ -117,6 +117,7 @@ private:
     mutable std::mutex mu_;  ///< guards the inboxes (filled on the readers' threads)
     std::deque<Received> inbox_cam_[2], inbox_state_, inbox_torso_;
     std::optional<std::vector<std::uint8_t>> state_ext_newest_;
+    std::uint64_t inbox_dropped_ = 0;  ///< messages the loop was too late for (under mu_)
     std::deque<Received> waiting_[2];  ///< frames newer than the newest encoder sample
     std::deque<Joints> history_, torso_history_;  ///< encoder samples, monotonic clock
     TimeNs last_state_arrival_ = -1;
