@@ -29,4 +29,3 @@ target_include_directories(panoview_net PUBLIC include)
 # Standalone Asio (Debian's libasio-dev), header-only.
 target_compile_definitions(panoview_net PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
 target_link_libraries(panoview_net PUBLIC panoview::core PRIVATE PkgConfig::TURBOJPEG PkgConfig::CM256CC spdlog::spdlog Threads::Threads)
-add_subdirectory(yarp)

@@ -52,7 +52,7 @@ panoview_test(test_yarp_loopback LABEL net
   SOURCES yarp/test_yarp_loopback.cpp
   LIBS panoview::yarp panoview::robot)
 # GCC 12 flags std::variant members of moved yarp::Values as maybe-uninitialized (a false
-# positive; net/yarp/src/protocol.cpp says the same for itself).
+# positive; yarp/src/protocol.cpp says the same for itself).
 target_compile_options(test_yarp_loopback PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 target_compile_options(test_yarp PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 panoview_test(test_net LABEL net
@@ -218,10 +218,10 @@ if(PANOVIEW_CLANGXX)
     COMMENT "Building the packet-decoder fuzzer with clang/libFuzzer")
   # YARP's protocol: stand-alone, so only its own source.
   set(_yarp_fuzz_bin "${CMAKE_CURRENT_BINARY_DIR}/fuzz/yarp_protocol_fuzzer")
-  set(_yarp_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_yarp_protocol.cpp ${CMAKE_SOURCE_DIR}/net/yarp/src/protocol.cpp)
+  set(_yarp_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_yarp_protocol.cpp ${CMAKE_SOURCE_DIR}/yarp/src/protocol.cpp)
   add_custom_command(OUTPUT "${_yarp_fuzz_bin}"
     COMMAND "${PANOVIEW_CLANGXX}" -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
-            -fno-sanitize-recover=undefined -I${CMAKE_SOURCE_DIR}/net/yarp/include
+            -fno-sanitize-recover=undefined -I${CMAKE_SOURCE_DIR}/yarp/include
             ${_yarp_fuzz_src} -o "${_yarp_fuzz_bin}"
     DEPENDS ${_yarp_fuzz_src}
     COMMENT "Building the YARP protocol fuzzer with clang/libFuzzer")

@@ -1,5 +1,5 @@
 #pragma once
-// A real iCub (or the iCub simulator) as a RobotSource, over YARP (net/yarp): the eye
+// A real iCub (or the iCub simulator) as a RobotSource, over YARP (yarp/): the eye
 // cameras, the head state and (where there is one) the torso state come in, head commands
 // go out, and panoview's own protocol carries them to the operator like any other
 // source's (docs/icub.md).
