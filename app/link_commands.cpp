@@ -267,7 +267,7 @@ void run_robot(const RobotOptions& o) {
         states.clear();
         survive("source", [&] { r.source->advance_to(now, frames, states); });
         if (o.on_truth)
-            if (auto* sim = dynamic_cast<sim::SimulatedRobot*>(r.source.get())) o.on_truth(now, sim->head().actual());
+            if (const auto truth = r.source->true_head()) o.on_truth(now, *truth);
         for (const auto& f : frames) {
             ++produced[int(f.stamp.eye)];
             survive("frame", [&] { endpoint.send_frame(f); });

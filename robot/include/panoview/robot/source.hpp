@@ -7,6 +7,7 @@
 // a real robot's two cameras are not synchronised, so nothing here pairs them.
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ public:
     virtual bool has_head() const { return false; }
     /// One line on how it is doing, for the robot's periodic report (empty: nothing to say).
     virtual std::string status() const { return {}; }
+    /// The head's true orientation now, where the source knows it (a simulator does; a real
+    /// robot has only its encoders): the evaluation's ground truth.
+    virtual std::optional<YprDeg> true_head() const { return std::nullopt; }
     virtual double frame_rate_hz() const = 0;
     virtual double encoder_rate_hz() const = 0;
     /// A head command (through the safety guard where there is a head). False if refused.
