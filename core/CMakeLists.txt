@@ -8,7 +8,8 @@ add_library(panoview_core STATIC
   src/series.cpp
   src/lens_grid.cpp
   src/direct_lens_grid.cpp
-  src/atlas_coverage.cpp)
+  src/atlas_coverage.cpp
+  src/safety_guard.cpp)
 add_library(panoview::core ALIAS panoview_core)
 target_include_directories(panoview_core PUBLIC include)
 target_link_libraries(panoview_core PUBLIC Eigen3::Eigen)

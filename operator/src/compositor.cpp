@@ -164,7 +164,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     if (link_ && !warm_up_pending_ && now >= next_command_) {
         if (!guard_) {
             if (const auto d = link_->description()) {
-                robot::GuardConfig g;
+                GuardConfig g;
                 g.limits = d->limits;
                 guard_.emplace(g);
             }

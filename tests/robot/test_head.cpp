@@ -261,24 +261,3 @@ TEST(Coverage, GrowsWithNewPosesAndMatchesTheBatchFigure) {
     EXPECT_DOUBLE_EQ(reachable_coverage(frames, cam, L), all.fraction());
     EXPECT_GT(all.fraction(), 0.8);
 }
-
-// Nothing streams to the head (before first contact, after the watchdog): the setpoint is
-// where the head stands, at rest, so the next command starts there; a measured pose outside
-// the safe range is clamped into it; a non-finite reading changes nothing.
-TEST(SafetyGuard, HoldAtTheMeasuredPoseStartsTheNextCommandThere) {
-    GuardConfig g;
-    SafetyGuard guard(g);
-    guard.hold_at({25, 8, 0});
-    EXPECT_DOUBLE_EQ(guard.setpoint().yaw, 25);
-    EXPECT_DOUBLE_EQ(guard.setpoint().pitch, 8);
-    EXPECT_DOUBLE_EQ(guard.target().yaw, 25);  // no command yet: nowhere else to go
-    ASSERT_TRUE(guard.command({0, 0, 0}, 0));
-    guard.step(10'000'000, 0.01);
-    // One 10 ms step from rest: at most the acceleration limit's worth, not a jump to 0.
-    EXPECT_GT(guard.setpoint().yaw, 25 - 600 * 0.01 * 0.01 - 1e-9);
-    EXPECT_LT(guard.setpoint().yaw, 25);
-    guard.hold_at({1000, 0, 0});
-    EXPECT_DOUBLE_EQ(guard.setpoint().yaw, guard.safe_limits().yaw_max);
-    guard.hold_at({std::nan(""), 0, 0});
-    EXPECT_DOUBLE_EQ(guard.setpoint().yaw, guard.safe_limits().yaw_max);
-}

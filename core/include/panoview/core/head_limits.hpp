@@ -1,6 +1,7 @@
 #pragma once
 // Joint limits of a robot head in degrees (an interface type: files, wire, config).
 #include <algorithm>
+#include <utility>
 
 #include "panoview/core/orientation.hpp"
 
@@ -19,6 +20,10 @@ struct HeadLimits {
             if (!std::isfinite(v)) return false;
         return yaw_min <= yaw_max && pitch_min <= pitch_max && roll_min <= roll_max && yaw_min >= -180 &&
                yaw_max <= 180 && pitch_min >= -90 && pitch_max <= 90 && roll_min >= -180 && roll_max <= 180;
+    }
+    /// The range of axis i (YprDeg::axis: 0 yaw, 1 pitch, 2 roll).
+    std::pair<double, double> axis_range(int i) const {
+        return i == 0 ? std::pair{yaw_min, yaw_max} : i == 1 ? std::pair{pitch_min, pitch_max} : std::pair{roll_min, roll_max};
     }
     bool contains(const YprDeg& o) const {
         return o.is_finite() && o.yaw >= yaw_min && o.yaw <= yaw_max && o.pitch >= pitch_min &&

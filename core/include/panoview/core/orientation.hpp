@@ -28,6 +28,9 @@ struct YprDeg {
     bool is_finite() const {
         return std::isfinite(yaw) && std::isfinite(pitch) && std::isfinite(roll);
     }
+    /// Axis i of a per-axis vector (limits, velocities): 0 yaw, 1 pitch, 2 roll.
+    double& axis(int i) { return i == 0 ? yaw : i == 1 ? pitch : roll; }
+    double axis(int i) const { return i == 0 ? yaw : i == 1 ? pitch : roll; }
 };
 
 /// R_world_head for a head (or HMD, or eye) orientation.

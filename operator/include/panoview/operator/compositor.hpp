@@ -22,7 +22,7 @@
 #include "panoview/operator/latency.hpp"
 #include "panoview/operator/pose_source.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
-#include "panoview/robot/head.hpp"
+#include "panoview/core/safety_guard.hpp"
 
 namespace panoview::op {
 
@@ -138,7 +138,7 @@ private:
     std::uint64_t index_ = 0;
     int first_eye_ = 0;
     double splice_cost_ms_ = 0;  ///< running estimate for the time box
-    std::optional<robot::SafetyGuard> guard_;  ///< from the robot description, once known
+    std::optional<SafetyGuard> guard_;  ///< from the robot description, once known
     double yaw_offset_ = 0;
     bool warm_up_pending_ = false;
     std::uint64_t warm_ups_seen_ = 0;
