@@ -19,6 +19,7 @@
 #include "commands.hpp"
 #include "link_options.hpp"
 #include "panoview/core/error.hpp"
+#include "panoview/core/log_limiter.hpp"
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/io/frame_index.hpp"
 #include "panoview/io/image_io.hpp"
@@ -217,20 +218,14 @@ void run_robot(const RobotOptions& o) {
     TimeNs next_report = start + 2'000'000'000;
     // Nothing the source or the link throws ends the loop: each error is logged (at most
     // once per kind every 2 s, with a count of the rest) and the loop goes on.
-    std::map<std::string, std::pair<TimeNs, std::uint64_t>> errors;
+    LogLimiter errors(2'000'000'000);
     auto survive = [&](const std::string& where, auto&& step) {
         try {
             step();
         } catch (const std::exception& e) {
-            auto& [last, suppressed] = errors[where];
-            const TimeNs now = monotonic_now_ns();
-            if (last != 0 && now - last < 2'000'000'000) {
-                ++suppressed;
-                return;
-            }
-            spdlog::error("robot {}: {}{}", where, e.what(), suppressed ? fmt::format(" ({} more like it)", suppressed) : "");
-            last = now;
-            suppressed = 0;
+            std::uint64_t suppressed = 0;
+            if (errors.admit(where, monotonic_now_ns(), &suppressed))
+                spdlog::error("robot {}: {}{}", where, e.what(), suppressed ? fmt::format(" ({} more like it)", suppressed) : "");
         }
     };
     bool ever_connected = false;

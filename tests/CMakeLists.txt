@@ -30,7 +30,7 @@ endfunction()
 panoview_test(test_core LABEL pure
   SOURCES core/test_orientation.cpp core/test_orientation_predictor.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
           core/test_panorama_geometry.cpp core/test_lens_grid.cpp core/test_direct_lens_grid.cpp
-          core/test_atlas_coverage.cpp core/test_safety_guard.cpp
+          core/test_atlas_coverage.cpp core/test_safety_guard.cpp core/test_log_limiter.cpp
   LIBS panoview::io OpenCV::core OpenCV::calib3d)
 panoview_test(test_io LABEL pure
   SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp io/test_recording.cpp

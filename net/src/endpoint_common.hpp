@@ -9,6 +9,7 @@
 #include <string>
 
 #include "panoview/core/error.hpp"
+#include "panoview/core/log_limiter.hpp"
 #include "panoview/net/endpoints.hpp"
 
 namespace panoview::net::detail {
@@ -18,29 +19,17 @@ class RateLimitedLog {
 public:
     template <typename... Args>
     void warn(const std::string& key, fmt::format_string<Args...> f, Args&&... args) {
-        const TimeNs now = monotonic_now_ns();
-        std::lock_guard<std::mutex> lk(mu_);
-        auto& e = entries_[key];
-        if (now - e.last_ns < 1'000'000'000) {
-            ++e.suppressed;
-            return;
-        }
+        std::uint64_t suppressed = 0;
+        if (!limit_.admit(key, monotonic_now_ns(), &suppressed)) return;
         const std::string msg = fmt::format(f, std::forward<Args>(args)...);
-        if (e.suppressed)
-            spdlog::warn("{} (and {} more like it)", msg, e.suppressed);
+        if (suppressed)
+            spdlog::warn("{} (and {} more like it)", msg, suppressed);
         else
             spdlog::warn("{}", msg);
-        e.last_ns = now;
-        e.suppressed = 0;
     }
 
 private:
-    struct Entry {
-        TimeNs last_ns = -2'000'000'000;
-        std::uint64_t suppressed = 0;
-    };
-    std::mutex mu_;
-    std::map<std::string, Entry> entries_;
+    LogLimiter limit_{1'000'000'000};
 };
 
 /// Sends datagrams through the emulated link to a peer that may change or vanish.

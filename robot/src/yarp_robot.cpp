@@ -86,7 +86,8 @@ void YarpRobotConfig::validate(const std::string& where) const {
     if (state_stale_ns <= 0) throw Error(where, "the stale-state time must be positive");
 }
 
-YarpRobot::YarpRobot(const YarpRobotConfig& cfg, TimeNs start_ns) : cfg_(cfg), guard_(cfg.guard) {
+YarpRobot::YarpRobot(const YarpRobotConfig& cfg, TimeNs start_ns)
+    : cfg_(cfg), guard_(cfg.guard), log_limit_(TimeNs(cfg.log_interval.count()) * 1'000'000) {
     (void)start_ns;
     cfg_.validate("yarp robot");
     // Envelopes carry wall-clock seconds; everything here runs on the monotonic clock.
@@ -157,16 +158,8 @@ YarpRobot::~YarpRobot() {
 }
 
 void YarpRobot::log(const std::string& kind, const std::string& text) {
-    const TimeNs now = monotonic_now_ns();
-    std::lock_guard<std::mutex> lk(log_mu_);
-    auto& last = last_log_[kind];
-    if (last != 0 && now - last < TimeNs(cfg_.log_interval.count()) * 1'000'000) {
-        ++suppressed_[kind];
-        return;
-    }
-    const std::uint64_t s = suppressed_[kind];
-    suppressed_[kind] = 0;
-    last = now;
+    std::uint64_t s = 0;
+    if (!log_limit_.admit(kind, monotonic_now_ns(), &s)) return;
     spdlog::warn("yarp {}: {}{}", kind, text, s ? fmt::format(" ({} more like it)", s) : "");
 }
 
@@ -450,7 +443,6 @@ void YarpRobot::stream(TimeNs now) {
     // watchdog, a reconnect, a restart, or anything else moving the head meanwhile).
     if (!streaming_ && measured) guard_.hold_at(*measured);
     guard_.step(now, std::min(dt, 0.1));
-    n_.streaming = streaming_;
     if (!have_command_) return;
     if (!fresh) return stop("state:o is stale (no head state for over " +
                             std::to_string(cfg_.state_stale_ns / 1'000'000) + " ms)");
@@ -478,7 +470,6 @@ void YarpRobot::stream(TimeNs now) {
             eyes_sp_[std::size_t(k)] = j >= 0 ? now_q[std::size_t(j)] : 0.0;
         }
         streaming_ = true;
-        n_.streaming = true;
     }
     std::vector<double> q(std::size_t(cfg_.joint_count), 0.0);
     for (std::size_t j = 0; j < q.size() && j < now_q.size(); ++j) q[j] = now_q[j];  // joints not driven stay put
@@ -531,6 +522,7 @@ YarpRobot::Counters YarpRobot::counters() const {
     c.rpc_sent = rpc_sent_;
     c.rpc_refused = rpc_refused_;
     c.mode_ok = mode_ok_;
+    c.streaming = streaming_;
     return c;
 }
 

@@ -29,6 +29,7 @@
 #include <optional>
 #include <thread>
 
+#include "panoview/core/log_limiter.hpp"
 #include "panoview/robot/head.hpp"
 #include "panoview/robot/import.hpp"
 #include "panoview/robot/source.hpp"
@@ -143,9 +144,7 @@ private:
     std::optional<std::vector<std::uint32_t>> previous_modes_;
     bool modes_changed_ = false;
 
-    std::mutex log_mu_;
-    std::map<std::string, TimeNs> last_log_;
-    std::map<std::string, std::uint64_t> suppressed_;
+    LogLimiter log_limit_;
     std::atomic<bool> torso_absent_logged_{false}, torso_seen_logged_{false};
 };
 
