@@ -38,6 +38,7 @@
 #include <opencv2/core.hpp>
 
 using namespace panoview;
+using namespace panoview::renderer;
 
 namespace {
 

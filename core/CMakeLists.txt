@@ -6,9 +6,6 @@ add_library(panoview_core STATIC
   src/hmd_profile.cpp
   src/panorama_geometry.cpp
   src/series.cpp
-  src/lens_grid.cpp
-  src/direct_lens_grid.cpp
-  src/atlas_coverage.cpp
   src/safety_guard.cpp)
 add_library(panoview::core ALIAS panoview_core)
 target_include_directories(panoview_core PUBLIC include)

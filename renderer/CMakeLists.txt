@@ -5,7 +5,7 @@ add_library(panoview_renderer STATIC
   src/panorama_renderer.cpp)
 add_library(panoview::renderer ALIAS panoview_renderer)
 target_include_directories(panoview_renderer PUBLIC include)
-target_link_libraries(panoview_renderer PUBLIC panoview::core panoview::gl PRIVATE spdlog::spdlog)
+target_link_libraries(panoview_renderer PUBLIC panoview::core panoview::renderer_cpu panoview::gl PRIVATE spdlog::spdlog)
 
 # Build-time check: every program variant the renderer can build compiles to SPIR-V.
 add_executable(panoview_shader_check tools/shader_check.cpp)

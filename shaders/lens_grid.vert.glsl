@@ -1,15 +1,15 @@
 #version 450
-// The stereo pass's vertex stage: cells of the lens grid (core/lens_grid.hpp) pulled from
+// The stereo pass's vertex stage: cells of the lens grid (renderer/cpu/lens_grid.hpp) pulled from
 // storage buffers by gl_VertexID, six vertices per cell. With INTERPOLATED_LOOKUP each
 // vertex also hands its exact per-channel atlas coordinates to the fragment stage, which
 // then only interpolates them; with INTERPOLATED_DIRECTION it hands on their directions
 // (cells near the poles, where coordinates bend too hard to interpolate); with neither,
 // the fragment stage computes every pixel's ray. In direct mode the vertices carry the
-// newest frame's camera coordinates instead (core/direct_lens_grid.hpp), read the same
+// newest frame's camera coordinates instead (renderer/cpu/direct_lens_grid.hpp), read the same
 // way, and the view's own coordinates come beside the outline's camera pixels.
 // QUADRATIC_BLOCKS (panoramic INTERPOLATED_LOOKUP): a block flagged quadratic (bit 30)
 // interpolates through its corners and the grid vertices halfway along its triangle's
-// edges (core/lens_grid.hpp's lens_grid_interpolate, the CPU reference); the renderer
+// edges (renderer/cpu/lens_grid.hpp's lens_grid_interpolate, the CPU reference); the renderer
 // draws only those with this variant, the linear ones without its per-pixel bend.
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
@@ -20,7 +20,7 @@ struct GridVertex {
 };
 layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_vertices[]; };
 // Top-left vertex per cell (bits 0-27) and its merge level (bits 28-29: the cell spans
-// 2^level grid cells each way, core/lens_grid.hpp); kWholeViewport instead draws the eye's
+// 2^level grid cells each way, renderer/cpu/lens_grid.hpp); kWholeViewport instead draws the eye's
 // whole viewport as one cell (an eye without interpolated cells: fewer, larger triangles
 // cost less).
 layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
@@ -29,7 +29,7 @@ const uint kWholeViewport = 0x80000000u;
 #if defined(OVERLAY_FOOTPRINT) || defined(DIRECT_MODE)
 // The outline's camera pixels, computed once per grid vertex on the CPU
 // (panorama_renderer.cpp, the same model as camera_pixel): xy the pixel, z 1 where seen.
-// Direct mode's grid (core/direct_lens_grid.hpp): xy the pixel, zw the view's own atlas
+// Direct mode's grid (renderer/cpu/direct_lens_grid.hpp): xy the pixel, zw the view's own atlas
 // coordinates; its interpolated cells are seen at every corner.
 layout(std430, binding = 4) readonly buffer GridCamera { vec4 grid_camera[]; };
 #endif
@@ -72,7 +72,7 @@ void main() {
     v_bary = corner == 1 ? vec2(1.0, 0.0) : corner == 2 ? vec2(0.0, 1.0) : vec2(0.0);
     v_bend_p = vec2(0.0);
     v_bend_q = vec2(0.0);
-    if ((cell & 0x40000000u) != 0u) {  // a quadratic block (core/lens_grid.hpp)
+    if ((cell & 0x40000000u) != 0u) {  // a quadratic block (renderer/cpu/lens_grid.hpp)
         // The triangle's corners and its edges AB, BC, AC as (first, second) corner.
         const bool upper = (gl_VertexID % 6) < 3;
         const ivec2 tri[3] = ivec2[3](ivec2(0), upper ? ivec2(span, 0) : ivec2(span), upper ? ivec2(span) : ivec2(0, span));

@@ -10,7 +10,7 @@
 //   INTERPOLATED_LOOKUP the atlas coordinates come interpolated from the lens grid's
 //                      vertices (lens_grid.vert.glsl) instead of from each pixel's ray;
 //                      with DIRECT_MODE, the newest frame's camera coordinates (direct
-//                      mode's fixed grid, core/direct_lens_grid.hpp)
+//                      mode's fixed grid, renderer/cpu/direct_lens_grid.hpp)
 //   INTERPOLATED_DIRECTION the rays' directions come interpolated from the vertices and
 //                      each pixel maps its own to the atlas (near the poles)
 //   UNSEEN_ONLY        with either: the cell looks only at never-filled atlas (in direct
@@ -19,7 +19,7 @@
 //   DIRECT_BORDER      direct mode's interpolated cells across the newest frame's border:
 //                      each pixel tests its camera coordinates against it
 //   COVERED            with INTERPOLATED_LOOKUP: every lookup of the cell reads fully
-//                      covered atlas (core/atlas_coverage.hpp), so no unseen-grid blend
+//                      covered atlas (renderer/cpu/atlas_coverage.hpp), so no unseen-grid blend
 //   QUADRATIC_BLOCKS   with INTERPOLATED_LOOKUP (panoramic): merged blocks bend their
 //                      interpolated coordinates quadratically (lens_grid.vert.glsl)
 #include "frames.inc.glsl"
@@ -51,7 +51,7 @@ vec3 unseen_grid(vec2 ll_deg) {
 
 // Direct mode: how much of a pixel the newest frame covers, from its camera pixel's distance
 // inside the image border; a ramp one camera pixel wide antialiases the border (as
-// core/direct_lens_grid.hpp's kDirectEdgeRampPx).
+// renderer/cpu/direct_lens_grid.hpp's kDirectEdgeRampPx).
 float direct_cover(float edge) { return clamp(edge, 0.0, 1.0); }
 
 // Colour of the view in direction `ray` (world): rgb and coverage.

@@ -14,7 +14,7 @@ layout(std140, binding = 1) uniform EyePassBlock {
     CameraBlock newest;  // this eye's newest frame: footprint outline and direct mode
     LensBlock lens;      // this eye's lens
     vec4 viewport;       // x, y, w, h of the eye's viewport in the panel (pixels)
-    ivec4 grid;          // lens grid (core/lens_grid.hpp): vertices per row, this eye's first vertex
+    ivec4 grid;          // lens grid (renderer/cpu/lens_grid.hpp): vertices per row, this eye's first vertex
 } pass;
 
 #endif

@@ -232,7 +232,7 @@ TEST_F(Golden, DemoDk2Direct) {
     EXPECT_TRUE(test::matches_golden(r->read_output(), "demo_dk2_direct", kTol));
 }
 
-// Direct mode's grid (core/direct_lens_grid.hpp) against every pixel's own rays: inside
+// Direct mode's grid (renderer/cpu/direct_lens_grid.hpp) against every pixel's own rays: inside
 // cells interpolate camera coordinates within 0.25 px, outside cells draw the unseen grid
 // from interpolated view coordinates, the border band per pixel; with and without the
 // outline (two widths), through the DK2 lens and without one, and before any frame.

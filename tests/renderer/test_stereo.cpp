@@ -8,6 +8,7 @@
 #include "panoview/io/hmd_profile_json.hpp"
 
 using namespace panoview;
+using namespace panoview::renderer;
 using test::GlTest;
 
 namespace {

@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
-#include "panoview/core/atlas_coverage.hpp"
-#include "panoview/core/direct_lens_grid.hpp"
+#include "panoview/renderer/cpu/atlas_coverage.hpp"
+#include "panoview/renderer/cpu/direct_lens_grid.hpp"
 #include "panoview/core/hmd_profile.hpp"
-#include "panoview/core/lens_grid.hpp"
+#include "panoview/renderer/cpu/lens_grid.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/core/stamped_frame.hpp"
 #include "panoview/gl/gl.hpp"
@@ -35,7 +35,7 @@ ViewMode parse_view_mode(const std::string& s);
 std::uint32_t parse_overlays(const std::vector<std::string>& names);
 
 /// How the stereo pass finds each pixel's atlas coordinates. The lens grid
-/// (core/lens_grid.hpp) computes them exactly at cell corners on the CPU every frame and
+/// (renderer/cpu/lens_grid.hpp) computes them exactly at cell corners on the CPU every frame and
 /// the GPU interpolates: cheap pixels, a few milliseconds of CPU (the render thread's
 /// 3.3 ms per DK2 frame, 6.1 ms per Quest 3 frame on this project's machines). Per pixel,
 /// every pixel computes its three rays: no CPU work, more GPU arithmetic. On a CPU
@@ -85,7 +85,7 @@ struct RendererConfig {
     /// the newest frame, or all beyond one of its sides, cannot hold an outline pixel and
     /// draw the variant without it: the same picture, cheaper.
     bool outline_only_near_border = true;
-    /// Direct mode through a lens grid too (core/direct_lens_grid.hpp): its view is
+    /// Direct mode through a lens grid too (renderer/cpu/direct_lens_grid.hpp): its view is
     /// head-locked, so the grid is classified once per HMD, at every pixel, and cells
     /// inside the newest frame's image only interpolate and look up, cells outside it draw
     /// the unseen grid alone; off, every pixel computes its rays (the reference).

@@ -13,25 +13,25 @@ struct ProgramVariant {
     bool chromatic = false;  ///< CHROMATIC: one lookup per colour channel
     bool footprint = false;  ///< OVERLAY_FOOTPRINT
     bool age_tint = false;   ///< OVERLAY_AGE_TINT (no effect in direct mode)
-    /// Where the stereo pass's atlas coordinates come from (core/lens_grid.hpp): each
+    /// Where the stereo pass's atlas coordinates come from (renderer/cpu/lens_grid.hpp): each
     /// pixel's own ray, INTERPOLATED_LOOKUP (the grid vertices' coordinates) or
     /// INTERPOLATED_DIRECTION (the vertices' directions, mapped per pixel; panoramic mode
     /// only). In direct mode, Coordinates are the newest frame's camera coordinates
-    /// (core/direct_lens_grid.hpp).
+    /// (renderer/cpu/direct_lens_grid.hpp).
     enum class Lookup { PerPixel, Coordinates, Directions };
     Lookup lookup = Lookup::PerPixel;
-    /// UNSEEN_ONLY: cells that look only at never-filled atlas (core/atlas_coverage.hpp),
+    /// UNSEEN_ONLY: cells that look only at never-filled atlas (renderer/cpu/atlas_coverage.hpp),
     /// or in direct mode outside the newest frame, skip the lookups, which would read
     /// zeros; interpolated lookups only.
     bool unseen = false;
     /// DIRECT_BORDER: direct mode's cells across the newest frame's border (interpolated
-    /// camera coordinates, each pixel tested against the border; core/direct_lens_grid.hpp).
+    /// camera coordinates, each pixel tested against the border; renderer/cpu/direct_lens_grid.hpp).
     bool border = false;
     /// COVERED: interpolated cells whose lookups all read fully covered atlas skip the
     /// unseen grid's blend, which could not show there.
     bool covered = false;
     /// QUADRATIC_BLOCKS: panoramic interpolated cells, drawn for the lens grid's quadratic
-    /// blocks (core/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
+    /// blocks (renderer/cpu/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
     bool quadratic = false;
 };
 

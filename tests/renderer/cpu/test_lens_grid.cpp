@@ -6,10 +6,11 @@
 #include <random>
 
 #include "panoview/core/error.hpp"
-#include "panoview/core/lens_grid.hpp"
+#include "panoview/renderer/cpu/lens_grid.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 
 using namespace panoview;
+using namespace panoview::renderer;
 
 namespace {
 HmdProfile dk2() { return io::load_hmd_profile(std::string(PANOVIEW_TEST_ASSET_DIR) + "/hmd/dk2.json"); }

@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "panoview/core/atlas_coverage.hpp"
+#include "panoview/renderer/cpu/atlas_coverage.hpp"
 #include "panoview/core/error.hpp"
 #include "test_frames.hpp"
 
 using namespace panoview;
+using namespace panoview::renderer;
 
 TEST(AtlasCoverage, MarksWhatASpliceTouchedAndLooksOneCellFurther) {
     AtlasCoverage c({4096, 2048});  // 1 degree cells: 11.4 texels each way

@@ -23,7 +23,7 @@
 #include "panoview/core/hmd_profile.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 
 /// One vertex as the shader reads it (std430: two vec4): panel position, then normalised
 /// atlas coordinates (u wraps) of the red, green and blue rays.
@@ -155,4 +155,4 @@ struct LensGridBox {
 /// quadratic block, each triangle's Bezier control points, whose hull holds the patch.
 LensGridBox lens_grid_cell_box(const LensGrid& grid, const LensGridFrame& frame, std::uint32_t cell);
 
-}  // namespace panoview
+}  // namespace panoview::renderer

@@ -4,13 +4,14 @@
 #include <cmath>
 #include <string>
 
-#include "panoview/core/direct_lens_grid.hpp"
+#include "panoview/renderer/cpu/direct_lens_grid.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
 #include "test_frames.hpp"
 #include "expect_error.hpp"
 
 using namespace panoview;
+using namespace panoview::renderer;
 
 namespace {
 HmdProfile profile(const std::string& name) {

@@ -1,11 +1,11 @@
-#include "panoview/core/atlas_coverage.hpp"
+#include "panoview/renderer/cpu/atlas_coverage.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "panoview/core/error.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 
 AtlasCoverage::AtlasCoverage(const AtlasSize& atlas, int cells_x, int cells_y)
     : atlas_(atlas), nx_(cells_x), ny_(cells_y) {
@@ -133,4 +133,4 @@ std::pair<std::uint64_t, std::uint64_t> AtlasCoverage::marked_in(double u0, doub
     return {std::uint64_t(count(a, nx_ - 1, y0, y1)) + count(0, b - nx_, y0, y1), cells};
 }
 
-}  // namespace panoview
+}  // namespace panoview::renderer

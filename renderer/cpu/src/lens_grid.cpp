@@ -1,4 +1,4 @@
-#include "panoview/core/lens_grid.hpp"
+#include "panoview/renderer/cpu/lens_grid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "panoview/core/error.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 namespace {
 
 // The per-frame evaluation runs for every grid sample of both eyes in the display loop:
@@ -498,4 +498,4 @@ LensGridBox lens_grid_cell_box(const LensGrid& grid, const LensGridFrame& frame,
     return b;
 }
 
-}  // namespace panoview
+}  // namespace panoview::renderer

@@ -12,7 +12,7 @@
 
 #include "panoview/core/panorama_geometry.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 
 class AtlasCoverage {
 public:
@@ -57,4 +57,4 @@ private:
     mutable bool dirty_ = true;
 };
 
-}  // namespace panoview
+}  // namespace panoview::renderer

@@ -1,4 +1,4 @@
-#include "panoview/core/direct_lens_grid.hpp"
+#include "panoview/renderer/cpu/direct_lens_grid.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 
 #include "panoview/core/error.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 namespace {
 
 // A pixel this close to the image border (camera px) counts as neither inside nor
@@ -182,4 +182,4 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
     return g;
 }
 
-}  // namespace panoview
+}  // namespace panoview::renderer

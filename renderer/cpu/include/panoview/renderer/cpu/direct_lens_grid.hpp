@@ -17,16 +17,16 @@
 //  - exact: the rest (cells the camera does not see at every corner, or where the lens
 //    bends too hard): each pixel its own rays.
 // Pure: the CPU reference and the producer of the shader's vertex data. Cells and
-// vertices as core/lens_grid.hpp (no merged cells: the map is classified per pixel once,
+// vertices as renderer/cpu/lens_grid.hpp (no merged cells: the map is classified per pixel once,
 // not estimated per frame, and merging would buy little beside the lookups).
 #include <cstdint>
 #include <vector>
 
 #include "panoview/core/hmd_profile.hpp"
-#include "panoview/core/lens_grid.hpp"
+#include "panoview/renderer/cpu/lens_grid.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 
-namespace panoview {
+namespace panoview::renderer {
 
 /// Direct mode antialiases the frame's border: a pixel whose camera pixel lies e camera
 /// pixels inside it is covered min(e / ramp, 1) (the stereo pass's direct_cover). Inside
@@ -75,4 +75,4 @@ DirectLensGrid make_direct_lens_grid(const HmdProfile& hmd, Eye eye, int cell_px
 std::optional<Vec2> direct_camera_pixel(const HmdProfile& hmd, Eye eye, const Vec2& panel_px, int channel,
                                         const Mat3& R_world_view, const PlacedCamera& pc, double r2_limit);
 
-}  // namespace panoview
+}  // namespace panoview::renderer
