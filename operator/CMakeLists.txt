@@ -3,7 +3,7 @@
 # robot: no scene loading, camera capture or YARP client comes with it.
 pkg_check_modules(OPENHMD REQUIRED IMPORTED_TARGET openhmd)
 add_library(panoview_operator STATIC src/compositor.cpp src/pose_source.cpp src/openhmd_pose.cpp src/status_text.cpp
-  src/latency.cpp src/view_recorder.cpp src/replay.cpp)
+  src/latency.cpp src/view_recorder.cpp src/replay.cpp src/display_loop.cpp)
 add_library(panoview::operator ALIAS panoview_operator)
 target_include_directories(panoview_operator PUBLIC include)
 target_link_libraries(panoview_operator PUBLIC panoview::renderer panoview::net panoview::io
