@@ -1,4 +1,6 @@
 #pragma once
+#include <stop_token>
+
 #include <CLI/CLI.hpp>
 
 namespace panoview::app {
@@ -7,9 +9,12 @@ namespace panoview::app {
 void add_render_command(CLI::App& app);
 void add_demo_data_command(CLI::App& app);
 void add_info_command(CLI::App& app);
-void add_link_commands(CLI::App& app);
+// The long-running ones stop when `stop` is requested (SIGINT, SIGTERM: app/signals.hpp).
+void add_robot_command(CLI::App& app, std::stop_token stop);
+void add_operator_command(CLI::App& app, std::stop_token stop);
+void add_sim_command(CLI::App& app, std::stop_token stop);
 void add_replay_commands(CLI::App& app);
-void add_eval_command(CLI::App& app);
+void add_eval_command(CLI::App& app, std::stop_token stop);
 
 // Options more than one subcommand shares.
 /// --stereo-path (renderer::StereoPath's names), its help prefixed by `prefix`.

@@ -24,12 +24,16 @@
 #include "link_options.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/core/panorama_geometry.hpp"
+#include "panoview/eval/measures.hpp"
 #include "panoview/robot/source.hpp"
 #include "paths.hpp"
 
 namespace panoview::app {
 
 namespace {
+
+using eval::stat;
+using eval::Stat;
 
 struct Preset {
     std::string name, description;
@@ -93,15 +97,6 @@ struct RunSpec {
 constexpr std::array<double, 5> kDepthsM{0.5, 1.0, 3.0, 10.0, 0.0};
 std::string depth_name(double d) { return d > 0 ? fmt::format("{:g} m", d) : std::string("far"); }
 
-struct Sample {
-    TimeNs t;
-    YprDeg ypr;
-};
-
-YprDeg sample_at(const std::vector<Sample>& s, TimeNs t) {
-    return interpolate_at(s.begin(), s.end(), t, [](const Sample& x) { return x.t; }, [](const Sample& x) { return x.ypr; });
-}
-
 struct FrameEval {
     double t_s;              ///< from the first evaluated display frame
     YprDeg hmd, shown, truth;
@@ -112,29 +107,6 @@ struct FrameEval {
     /// parallax: from where the operator's eye is, shown against true direction.
     std::array<double, kDepthsM.size()> beta_depth{};
 };
-
-// The angle (deg) between where the point on the capturing eye's optical axis, depth_m
-// away (0: infinitely far), is shown and where it belongs, both seen from the operator's
-// eye position now. The eyes sit off the neck's rotation centre, so every head rotation
-// also moves them: the panorama sphere (radius) is right only for points on it.
-double beta_with_parallax(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
-                          bool direct, double radius_m, double depth_m) {
-    const Vec3 t = cam.extrinsics.t_head_eye_m;
-    const Vec3 axis = rotation_from_ypr(cam.extrinsics.R_head_eye_deg) * Vec3(1, 0, 0);
-    const Mat3 Rt = rotation_from_ypr(truth), Rh = rotation_from_ypr(hmd);
-    const Vec3 eye_now = Rh * t - t;
-    const Vec3 u = Rt * axis;
-    const Vec3 belongs = depth_m > 0 ? Vec3(Rt * t - t + depth_m * u - eye_now) : u;
-    Vec3 drawn;
-    if (direct) {
-        drawn = Rh * axis;  // head-locked, straight along the eye's axis
-    } else {
-        // Spliced from the stamped pose onto the sphere, viewed from the eye now.
-        const Mat3 Rs = rotation_from_ypr(shown);
-        drawn = radius_m * sphere_direction(Rs * t - t, Rs * axis, radius_m) - eye_now;
-    }
-    return rad_to_deg(angle_between(drawn, belongs));
-}
 
 struct Run {
     std::string preset, mode, motion;
@@ -158,107 +130,7 @@ struct Run {
     std::string name;
 };
 
-// A displayed picture reduced to what a film of the HMD would show of the left eye: the
-// central half of its viewport as 16 x 16 mean grey levels (0..255).
-using Signature = std::array<float, 256>;
-Signature signature(const Image& rgba) {
-    Signature sig{};
-    const int ew = rgba.width / 2, eh = rgba.height;
-    const int x0 = ew / 4, y0 = eh / 4, bw = std::max(1, ew / 32), bh = std::max(1, eh / 32);
-    for (int by = 0; by < 16; ++by)
-        for (int bx = 0; bx < 16; ++bx) {
-            double sum = 0;
-            for (int y = y0 + by * bh; y < y0 + (by + 1) * bh; ++y) {
-                const std::uint8_t* row = rgba.pixels.data() + (std::size_t(y) * rgba.width + x0 + bx * bw) * 4;
-                for (int x = 0; x < bw; ++x) sum += 0.299 * row[4 * x] + 0.587 * row[4 * x + 1] + 0.114 * row[4 * x + 2];
-            }
-            sig[std::size_t(by * 16 + bx)] = float(sum / (bw * bh));
-        }
-    return sig;
-}
-double signature_diff(const Signature& a, const Signature& b) {
-    double d = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) d += std::abs(a[i] - b[i]);
-    return d / double(a.size());
-}
-
-struct View {
-    TimeNs t;
-    Signature sig;
-};
-
-// The paper's method on the simulation: film the display at 60 fps (each film frame shows
-// the newest picture displayed by then), find each turn's onset in the film (the head 0.5
-// deg from where it rested for half a second) and count film frames until the picture
-// differs from the one before the onset by clearly more than it changed at rest. Onsets
-// whose picture was still changing a lot before them (the robot still settling) are
-// discarded and counted.
-void film(const std::vector<View>& views, const std::vector<YprDeg>& hmd_at, TimeNs t0, Run& run) {
-    constexpr TimeNs kFilm = 16'666'667;
-    constexpr int kStill = 30;
-    std::vector<const Signature*> shown;
-    std::size_t v = 0;
-    for (std::size_t k = 0; k < hmd_at.size(); ++k) {
-        const TimeNs t = t0 + TimeNs(k) * kFilm;
-        while (v + 1 < views.size() && views[v + 1].t <= t) ++v;
-        shown.push_back(views.empty() || views[v].t > t ? nullptr : &views[v].sig);
-    }
-    std::size_t still = 0;
-    for (std::size_t k = 1; k < hmd_at.size(); ++k) {
-        if (rotation_angle_deg(hmd_at[k], hmd_at[k - 1]) < 0.01) {
-            ++still;
-            continue;
-        }
-        if (still < kStill) {
-            still = 0;
-            continue;
-        }
-        const std::size_t rest = k - 1;
-        still = 0;
-        std::size_t onset = k;
-        while (onset < hmd_at.size() && rotation_angle_deg(hmd_at[onset], hmd_at[rest]) < 0.5) ++onset;
-        if (onset >= hmd_at.size() || !shown[rest]) continue;
-        double settled = 0;  // the picture's own change over the still half second
-        for (std::size_t j = rest - kStill + 1; j <= rest; ++j)
-            if (shown[j] && shown[j - 1]) settled = std::max(settled, signature_diff(*shown[j], *shown[j - 1]));
-        // Panoramic pictures shimmer a little at rest (about 1 grey level here: frames keep
-        // arriving, each placed by its own slightly noisy encoder stamp); a robot still
-        // turning changes them far more.
-        if (settled > 4.0) {
-            ++run.filmed_discarded;
-            continue;
-        }
-        const double threshold = std::max(2.0, 3 * settled);
-        for (std::size_t j = onset; j < std::min(hmd_at.size(), onset + 180); ++j)
-            if (shown[j] && signature_diff(*shown[j], *shown[rest]) > threshold) {
-                run.filmed_ms.push_back(double(j - onset) * 1000.0 / 60.0);
-                break;
-            }
-    }
-}
-
-struct Stat {
-    double mean = 0, sd = 0, min = 0, max = 0, rms = 0;
-    std::size_t n = 0;
-};
-Stat stat(const std::vector<double>& v) {
-    Stat s;
-    s.n = v.size();
-    if (v.empty()) return s;
-    s.min = *std::min_element(v.begin(), v.end());
-    s.max = *std::max_element(v.begin(), v.end());
-    double sum = 0, sq = 0;
-    for (double x : v) {
-        sum += x;
-        sq += x * x;
-    }
-    s.mean = sum / double(v.size());
-    s.rms = std::sqrt(sq / double(v.size()));
-    s.sd = std::sqrt(std::max(0.0, sq / double(v.size()) - s.mean * s.mean));
-    return s;
-}
-
-Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg) {
+Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg, std::stop_token stop) {
     const Preset& p = *spec.preset;
     const std::string& mode = spec.mode;
     const std::array<CameraModel, 2>& cams = robot_cfg.cameras;
@@ -297,7 +169,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.render_dir = o.out / "runs" / run.name;
 
     std::mutex mu;
-    std::vector<Sample> truth, hmd;
+    eval::Track truth, hmd;
     std::vector<FrameStamp> spliced;
     struct Shown {
         TimeNs t;
@@ -318,10 +190,10 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     const double radius = 3.0;
     // Filming (step runs): every displayed picture, reduced on the display thread.
     std::vector<TimeNs> display_ns;  ///< by display-loop index
-    std::vector<std::pair<std::uint64_t, Signature>> pictures;
+    std::vector<std::pair<std::uint64_t, eval::Signature>> pictures;
     if (o.filmed && spec.motion == "step") {
         s.op.view_every = 1;
-        s.op.on_view = [&](std::uint64_t n, const Image& img) { pictures.emplace_back(n, signature(img)); };
+        s.op.on_view = [&](std::uint64_t n, const Image& img) { pictures.emplace_back(n, eval::signature(img)); };
     }
     s.op.on_frame = [&](const op::DisplayFrame& d) {
         display_ns.push_back(d.display_ns);
@@ -341,7 +213,8 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
             run.photon_error_deg = e->second.summary();
         if (const auto h = log.series().find("prediction"); h != log.series().end()) run.predicted_ms = h->second.summary().p50;
     };
-    run_sim(s);
+    if (stop.stop_requested()) throw Error("eval", "interrupted");
+    run_sim(s, stop);
 
     std::lock_guard<std::mutex> lk(mu);
     if (truth.empty() || shown.empty()) throw Error("eval", "a run produced no data (" + s.op.render_dir.string() + ")");
@@ -361,13 +234,15 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         }
     const TimeNs t0 = shown.front().t;
     if (!pictures.empty()) {
-        std::vector<View> views;
+        std::vector<eval::View> views;
         for (const auto& [n, sig] : pictures)
             if (n < display_ns.size() && display_ns[n] >= t0) views.push_back({display_ns[n], sig});
-        std::sort(views.begin(), views.end(), [](const View& a, const View& b) { return a.t < b.t; });
+        std::sort(views.begin(), views.end(), [](const eval::View& a, const eval::View& b) { return a.t < b.t; });
         std::vector<YprDeg> hmd_at;
-        for (TimeNs t = t0; t <= hmd.back().t; t += 16'666'667) hmd_at.push_back(sample_at(hmd, t));
-        film(views, hmd_at, t0, run);
+        for (TimeNs t = t0; t <= hmd.back().t; t += eval::kFilmFrameNs) hmd_at.push_back(eval::sample_at(hmd, t));
+        const auto filmed = eval::film(views, hmd_at, t0);
+        run.filmed_ms = filmed.latency_ms;
+        run.filmed_discarded = filmed.discarded;
     }
     {
         robot::CoverageTracker cover(cams[0], robot_cfg.guard.limits, 1.0);
@@ -377,49 +252,39 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
             run.coverage.emplace_back(double(x.t - t0) * 1e-9, cover.fraction());
         }
     }
-    std::optional<TimeNs> unseen_since;
+    {
+        std::vector<std::pair<TimeNs, bool>> covered;
+        for (const auto& x : shown) covered.emplace_back(x.t, x.frame.has_value());
+        run.fill_ms = eval::fill_episodes_ms(covered);
+    }
     for (const auto& x : shown) {
         if (!x.frame) {
             ++run.uncovered;
-            if (!unseen_since) unseen_since = x.t;
             continue;
-        }
-        if (unseen_since) {
-            run.fill_ms.push_back(ns_to_ms(x.t - *unseen_since));  // an episode still open at the end is left out
-            unseen_since.reset();
         }
         const TimeNs tc = x.frame->capture_time_ns;
         if (tc < truth.front().t) continue;
         FrameEval f;
         f.t_s = double(x.t - t0) * 1e-9;
         f.hmd = x.hmd;
-        f.truth = sample_at(truth, tc);
+        f.truth = eval::sample_at(truth, tc);
         // Where the image is shown: head-locked at the HMD pose (direct), or at its stamp.
         f.shown = direct ? x.hmd : x.frame->head;
-        f.beta_yaw = std::remainder(f.shown.yaw - f.truth.yaw, 360.0);
-        f.beta_pitch = f.shown.pitch - f.truth.pitch;
-        f.beta = rotation_angle_deg(f.shown, f.truth);
+        const eval::BetaOff b = eval::beta_off(f.shown, f.truth);
+        f.beta_yaw = b.yaw;
+        f.beta_pitch = b.pitch;
+        f.beta = b.angle;
         f.age_ms = ns_to_ms(x.t - tc);
         for (std::size_t k = 0; k < kDepthsM.size(); ++k)
-            f.beta_depth[k] = beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, direct, radius, kDepthsM[k]);
+            f.beta_depth[k] = eval::beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, direct, radius, kDepthsM[k]);
         {
             const TimeNs dt = 20'000'000;  // the head's speed over the last 20 ms of the HMD track
-            f.speed_deg_s = rotation_angle_deg(sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
+            f.speed_deg_s = rotation_angle_deg(eval::sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
         }
         if (direct) {
-            // When did the operator last look where this image looks? Search back at 2 ms
-            // for the most recent pose within 0.5 deg of it (else the closest in 4 s).
-            TimeNs best_t = x.t;
-            double best = 1e9;
-            for (TimeNs t = x.t; t >= std::max(x.t - 4'000'000'000, hmd.front().t); t -= 2'000'000) {
-                const double a = rotation_angle_deg(sample_at(hmd, t), f.truth);
-                if (a < best) {
-                    best = a;
-                    best_t = t;
-                }
-                if (a < 0.5) break;
-            }
-            f.perceived_ms = ns_to_ms(x.t - best_t) + run.mtp_ms;
+            // When did the operator last look where this image looks? (the most recent pose
+            // within 0.5 deg of it, searched back at 2 ms; else the closest in 4 s)
+            f.perceived_ms = ns_to_ms(eval::look_back_ns(hmd, x.t, f.truth)) + run.mtp_ms;
         } else {
             f.perceived_ms = run.mtp_ms;
         }
@@ -463,7 +328,7 @@ void plot(const fs::path& dir, const std::string& png, const std::string& title,
     if (std::system(cmd.c_str()) != 0) spdlog::warn("eval: gnuplot failed on {} (is gnuplot-nox installed?)", script.string());
 }
 
-void run_eval(const EvalOptions& o) {
+void run_eval(const EvalOptions& o, std::stop_token stop) {
     std::vector<Preset> ps;
     for (const auto& n : o.presets)
         if (n == "all") ps = all_presets();
@@ -521,7 +386,7 @@ void run_eval(const EvalOptions& o) {
         std::fprintf(stderr, "\reval [%s%s] %zu/%zu  %s %s %s %.0fs #%d%s        ", std::string(filled, '#').c_str(),
                      std::string(w - filled, '.').c_str(), done, plan.size(), spec.preset->name.c_str(), spec.mode.c_str(),
                      spec.motion.c_str(), spec.period_s, spec.trial + 1, spec.tag.c_str());
-        into->push_back(run_one(o, spec, robot_cfg));
+        into->push_back(run_one(o, spec, robot_cfg, stop));
         ++done;
         const Run& r = into->back();
         write_run_csv(o.out / "runs" / (r.name + ".csv"), r);
@@ -776,7 +641,7 @@ void run_eval(const EvalOptions& o) {
 
 }  // namespace
 
-void add_eval_command(CLI::App& app) {
+void add_eval_command(CLI::App& app, std::stop_token stop) {
     auto o = std::make_shared<EvalOptions>();
     CLI::App* c = app.add_subcommand("eval", "Direct against panoramic in the simulator: latency and rotation error from ground truth");
     c->add_option("--out", o->out, "report directory")->capture_default_str();
@@ -808,7 +673,7 @@ void add_eval_command(CLI::App& app) {
     c->add_flag("--predict-runs,!--no-predict-runs", o->predict_runs,
                 "beyond the paper: each motion once more in panoramic mode, rendered for the predicted photon time")
         ->capture_default_str();
-    c->callback([o] { run_eval(*o); });
+    c->callback([o, stop] { run_eval(*o, stop); });
 }
 
 }  // namespace panoview::app

@@ -4,8 +4,11 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <stop_token>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "panoview/net/link_emulator.hpp"
 #include "panoview/operator/compositor.hpp"
@@ -107,7 +110,21 @@ struct SimOptions {
     bool no_video = false;
 };
 
+/// panoview robot: serves until `stop` (or --duration); throws panoview::Error when it
+/// served no operator or had no frame to serve.
+void run_robot(const RobotOptions& o, std::stop_token stop);
+/// panoview operator: the display loop (--render) or a plain receiver.
+void run_operator(const OperatorOptions& o, std::stop_token stop);
 /// Robot, emulated link and operator in one process (panoview sim).
-void run_sim(SimOptions s);
+void run_sim(SimOptions s, std::stop_token stop);
+
+// Option groups, each declared once and shared by the commands that take them.
+/// --link-delay-ms, --link-jitter-ms, --link-loss, --link-bandwidth-mbps; `dir` says which way.
+void add_link_options(CLI::App* c, net::LinkConfig& l, const std::string& dir);
+/// The robot's stream: --fps, --fec, --fec-max, --rate-control, --robot-config.
+void add_stream_options(CLI::App* c, RobotOptions& r);
+/// The display loop's: HMD, pose, mode, overlays, recording, prediction, window; help
+/// texts prefixed by `prefix`.
+void add_display_options(CLI::App* c, OperatorOptions& o, const std::string& prefix);
 
 }  // namespace panoview::app

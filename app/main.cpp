@@ -7,9 +7,12 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "signals.hpp"
 #include "panoview/core/error.hpp"
 
 int main(int argc, char** argv) {
+    // Before any thread: SIGINT and SIGTERM become a stop request for the running command.
+    panoview::app::SignalStop signals;
     CLI::App app{"panoview " PANOVIEW_VERSION ": panoramic stereo reconstruction for robot teleoperation"};
     app.require_subcommand(1);
     std::string log_level = "info";
@@ -23,9 +26,11 @@ int main(int argc, char** argv) {
     panoview::app::add_render_command(app);
     panoview::app::add_demo_data_command(app);
     panoview::app::add_info_command(app);
-    panoview::app::add_link_commands(app);
+    panoview::app::add_robot_command(app, signals.token());
+    panoview::app::add_operator_command(app, signals.token());
+    panoview::app::add_sim_command(app, signals.token());
     panoview::app::add_replay_commands(app);
-    panoview::app::add_eval_command(app);
+    panoview::app::add_eval_command(app, signals.token());
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -29,21 +29,34 @@ endfunction()
 
 panoview_test(test_core LABEL pure
   SOURCES core/test_orientation.cpp core/test_orientation_predictor.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
-          core/test_panorama_geometry.cpp core/test_lens_grid.cpp core/test_direct_lens_grid.cpp
-          core/test_atlas_coverage.cpp core/test_safety_guard.cpp core/test_log_limiter.cpp
+          core/test_panorama_geometry.cpp core/test_safety_guard.cpp core/test_log_limiter.cpp
   LIBS panoview::io OpenCV::core OpenCV::calib3d)
+# The renderer's CPU algorithms: pure, no GL.
+panoview_test(test_renderer_cpu LABEL pure
+  SOURCES renderer/cpu/test_lens_grid.cpp renderer/cpu/test_direct_lens_grid.cpp renderer/cpu/test_atlas_coverage.cpp
+  LIBS panoview::renderer_cpu panoview::io)
 panoview_test(test_io LABEL pure
   SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp io/test_recording.cpp
+          io/test_panorama_export.cpp
   LIBS OpenCV::core)
 panoview_test(test_robot LABEL pure
-  SOURCES robot/test_head.cpp robot/test_import.cpp
-  LIBS panoview::robot)
+  SOURCES robot/test_head.cpp robot/test_import.cpp robot/test_video_source.cpp robot/test_replay_source.cpp
+          robot/test_frame_dump.cpp
+  LIBS panoview::robot OpenCV::core)
 panoview_test(test_sim LABEL gl
   SOURCES robot/test_sim.cpp
   LIBS panoview::sim panoview::renderer panoview::io)
 panoview_test(test_operator LABEL gl
-  SOURCES operator/test_compositor.cpp operator/test_status_text.cpp
-  LIBS panoview::operator panoview::robot)
+  SOURCES operator/test_compositor.cpp operator/test_status_text.cpp operator/test_display_loop.cpp
+          operator/test_latency.cpp operator/test_replay.cpp operator/test_view_recorder.cpp operator/test_pose_source.cpp
+          operator/test_openhmd_pose.cpp
+  LIBS panoview::operator panoview::robot nlohmann_json::nlohmann_json)
+panoview_test(test_serve LABEL net
+  SOURCES serve/test_robot_server.cpp
+  LIBS panoview::serve)
+panoview_test(test_eval LABEL pure
+  SOURCES eval/test_measures.cpp
+  LIBS panoview::eval)
 # YARP's protocol against real captures (pure: no sockets here).
 panoview_test(test_yarp LABEL pure
   SOURCES yarp/test_yarp_protocol.cpp
@@ -175,9 +188,17 @@ add_test(NAME cli.stereo_path_auto COMMAND panoview info)
 set_tests_properties(cli.stereo_path_auto PROPERTIES PASS_REGULAR_EXPRESSION "stereo pass \\(--stereo-path auto\\): (grid|per-pixel)")
 add_test(NAME cli.gl_info COMMAND panoview info)
 set_tests_properties(cli.gl_info PROPERTIES PASS_REGULAR_EXPRESSION "GL driver .*renderer: ")
-# No GL or EGL header outside renderer/gl (the thin-layer rule).
-add_test(NAME layering.gl_headers_only_in_gl_layer
-  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gl_includes.cmake)
+# Every folder's includes against the dependency graph in docs/architecture.md (GL, EGL,
+# GLFW and shaderc only in renderer/gl) ...
+add_test(NAME layering.includes_follow_the_graph
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -DGRAPH=${CMAKE_SOURCE_DIR}/docs/architecture.md
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+# ... and the check fails on a tree that breaks it, naming each broken include.
+add_test(NAME layering.check_catches_a_broken_graph
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/layering -DGRAPH=${CMAKE_SOURCE_DIR}/docs/architecture.md
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+set_tests_properties(layering.check_catches_a_broken_graph PROPERTIES PASS_REGULAR_EXPRESSION
+  "core/src/uses_net.cpp: includes panoview/net/endpoints.hpp, which core/ may not include \\(net\\).*net/src/opens_a_window.cpp: includes <GLFW/glfw3.h>, which only renderer/gl/ may include.*robot/src/draws.cpp: includes panoview/renderer/panorama_renderer.hpp, which robot/ may not include \\(renderer\\)")
 
 # The compositor's benchmarks stay small enough to bundle for a GPU machine.
 if(PANOVIEW_BUILD_BENCH)

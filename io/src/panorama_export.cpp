@@ -76,14 +76,18 @@ void write_bytes(const fs::path& p, const std::vector<std::uint8_t>& b) {
 ExportResult export_panorama(const fs::path& dir, const std::array<AtlasExport, 2>& eyes, TimeNs reference_ns,
                              double radius_m, int quality) {
     ExportResult res;
+    // Checked before anything is written: a half-written export is worse than none.
+    if (eyes[0].rgba.width != eyes[1].rgba.width || eyes[0].rgba.height != eyes[1].rgba.height)
+        throw Error("export", "both eyes' atlases must be RGBA of one size");
+    for (const AtlasExport& a : eyes)
+        if (a.rgba.format != PixelFormat::Rgba8 || a.stamps.size() != std::size_t(a.rgba.width) * a.rgba.height * 2)
+            throw Error("export", "atlas and stamps disagree in size");
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) throw Error("export", "cannot create " + dir.string() + ": " + ec.message());
     for (int e = 0; e < 2; ++e) {
         const AtlasExport& a = eyes[e];
         const int W = a.rgba.width, H = a.rgba.height;
-        if (a.rgba.format != PixelFormat::Rgba8 || a.stamps.size() != std::size_t(W) * H * 2)
-            throw Error("export", "atlas and stamps disagree in size");
         const std::string name = std::string("atlas_") + eye_name(Eye(e));
         const fs::path png = dir / (name + ".png"), age_png = dir / (name + "_age.png"), js = dir / (name + ".json");
         write_image(png, a.rgba);

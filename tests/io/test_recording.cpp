@@ -219,33 +219,3 @@ TEST(YarpDump, ReadsRealDumpsAndReportsDamage) {
     EXPECT_THROW(io::read_yarp_dump(cams / "nowhere"), Error);
 }
 
-// The top-bottom stereo layout 360 players read: W x 2H, left eye on top; the JPEG
-// carries Google's GPano equirectangular description in an APP1 XMP segment.
-TEST(PanoramaExport, TopBottomLayoutAndGpanoMetadata) {
-    Image l(8, 4, PixelFormat::Rgba8), r(8, 4, PixelFormat::Rgba8);
-    for (std::size_t i = 0; i < l.pixels.size(); i += 4) {
-        l.pixels[i] = 200;     // left: red
-        r.pixels[i + 2] = 150;  // right: blue
-    }
-    const Image tb = io::top_bottom_stereo(l, r);
-    EXPECT_EQ(tb.width, 8);
-    EXPECT_EQ(tb.height, 8);
-    EXPECT_EQ(tb.row(0)[2], 200);  // BGR: red in the top half
-    EXPECT_EQ(tb.row(0)[0], 0);
-    EXPECT_EQ(tb.row(7)[0], 150);  // blue in the bottom half
-    EXPECT_EQ(tb.row(7)[2], 0);
-    EXPECT_THROW(io::top_bottom_stereo(l, Image(4, 4, PixelFormat::Rgba8)), Error);
-
-    const std::vector<std::uint8_t> jpeg{0xFF, 0xD8, 0xFF, 0xDB, 0x00, 0x02, 0xFF, 0xD9};
-    const auto x = io::jpeg_with_gpano_xmp(jpeg, 4096, 4096, true);
-    ASSERT_GT(x.size(), jpeg.size() + 30);
-    EXPECT_EQ(x[2], 0xFF);
-    EXPECT_EQ(x[3], 0xE1);  // APP1 right after SOI
-    const std::size_t len = (std::size_t(x[4]) << 8) | x[5];
-    EXPECT_EQ(len + 4 + jpeg.size() - 2, x.size());
-    const std::string s(x.begin(), x.end());
-    EXPECT_NE(s.find("http://ns.adobe.com/xap/1.0/"), std::string::npos);
-    EXPECT_NE(s.find("GPano:ProjectionType=\"equirectangular\""), std::string::npos);
-    EXPECT_NE(s.find("GPano:FullPanoWidthPixels=\"4096\" GPano:FullPanoHeightPixels=\"2048\""), std::string::npos);
-    EXPECT_THROW(io::jpeg_with_gpano_xmp({1, 2, 3, 4}, 2, 1, false), Error);
-}
