@@ -1,0 +1,3 @@
+// A core file that reaches up into net: forbidden.
+#include "panoview/net/endpoints.hpp"
+#include "panoview/core/clock.hpp"
