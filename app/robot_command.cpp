@@ -91,7 +91,8 @@ void dump_robot(const RobotOptions& o) {
         throw Error("--warm-up", "this source has no head to sweep");
     const auto res = robot::dump_frames(*r.source, sweep, TimeNs(o.duration_s * 1e9), o.dump);
     if (res.warm_up_coverage >= 0)
-        spdlog::info("robot: warm-up done; {:.1f}% of the reachable field covered", 100 * res.warm_up_coverage);
+        spdlog::info("robot: warm-up produced {} eye frames; {:.1f}% of the reachable field covered", res.warm_up_frames,
+                     100 * res.warm_up_coverage);
     spdlog::info("robot: wrote {} eye frames to {} (panoview render --frames {})", res.frames, o.dump.string(),
                  o.dump.string());
 }

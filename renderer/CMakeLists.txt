@@ -5,6 +5,8 @@ add_library(panoview_renderer STATIC
   src/panorama_renderer.cpp)
 add_library(panoview::renderer ALIAS panoview_renderer)
 target_include_directories(panoview_renderer PUBLIC include)
+# The binding points both languages read (shaders/include/bindings.inc.glsl).
+target_include_directories(panoview_renderer PRIVATE ${PANOVIEW_SHADER_DIR}/include)
 target_link_libraries(panoview_renderer PUBLIC panoview::core panoview::renderer_cpu panoview::gl PRIVATE spdlog::spdlog)
 
 # Build-time check: every program variant the renderer can build compiles to SPIR-V.

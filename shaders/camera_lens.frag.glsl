@@ -2,9 +2,10 @@
 // The simulated camera's lens: each output (distorted) pixel looks up where its ray lands
 // in the oversized pinhole render. The lookup table is baked on the CPU by core's
 // unproject_pixel (OpenCV's model), so shader and reference cannot disagree.
+#include "bindings.inc.glsl"
 layout(location = 0) out vec4 out_color;
-layout(binding = 0) uniform sampler2D pinhole;    // linear
-layout(binding = 1) uniform sampler2D lens_lut;  // rg32f: pinhole texture coordinates
+layout(binding = BINDING_CAMERA_LENS_PINHOLE) uniform sampler2D pinhole;    // linear
+layout(binding = BINDING_CAMERA_LENS_LUT) uniform sampler2D lens_lut;  // rg32f: pinhole texture coordinates
 
 void main() {
     vec2 st = texelFetch(lens_lut, ivec2(gl_FragCoord.xy), 0).xy;

@@ -1,10 +1,11 @@
 #version 450
 // A status panel (text rasterised on the CPU) over each eye's view, alpha-blended by the
 // fixed-function blend; drawn in a viewport the size of the panel.
+#include "bindings.inc.glsl"
 layout(location = 0) out vec4 out_color;
-layout(binding = 0) uniform sampler2D hud;
+layout(binding = BINDING_HUD_TEXTURE) uniform sampler2D hud;
 
-layout(std140, binding = 3) uniform HudBlock {
+layout(std140, binding = BINDING_HUD_BLOCK) uniform HudBlock {
     vec4 rect;  // x, y, w, h of the panel in framebuffer pixels (GL origin: bottom-left)
 } hud_block;
 

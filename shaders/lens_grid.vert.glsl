@@ -11,6 +11,7 @@
 // interpolates through its corners and the grid vertices halfway along its triangle's
 // edges (renderer/cpu/lens_grid.hpp's lens_grid_interpolate, the CPU reference); the renderer
 // draws only those with this variant, the linear ones without its per-pixel bend.
+#include "bindings.inc.glsl"
 #include "eye_pass_block.inc.glsl"
 #include "frames.inc.glsl"
 
@@ -18,12 +19,12 @@ struct GridVertex {
     vec4 px_uv_r;  // panel px (x right, y down), red atlas uv
     vec4 uv_g_b;   // green, blue atlas uv
 };
-layout(std430, binding = 2) readonly buffer GridVertices { GridVertex grid_vertices[]; };
+layout(std430, binding = BINDING_GRID_VERTICES) readonly buffer GridVertices { GridVertex grid_vertices[]; };
 // Top-left vertex per cell (bits 0-27) and its merge level (bits 28-29: the cell spans
 // 2^level grid cells each way, renderer/cpu/lens_grid.hpp); kWholeViewport instead draws the eye's
 // whole viewport as one cell (an eye without interpolated cells: fewer, larger triangles
 // cost less).
-layout(std430, binding = 3) readonly buffer GridCells { uint grid_cells[]; };
+layout(std430, binding = BINDING_GRID_CELLS) readonly buffer GridCells { uint grid_cells[]; };
 const uint kWholeViewport = 0x80000000u;
 
 #if defined(OVERLAY_FOOTPRINT) || defined(DIRECT_MODE)
@@ -31,7 +32,7 @@ const uint kWholeViewport = 0x80000000u;
 // (panorama_renderer.cpp, the same model as camera_pixel): xy the pixel, z 1 where seen.
 // Direct mode's grid (renderer/cpu/direct_lens_grid.hpp): xy the pixel, zw the view's own atlas
 // coordinates; its interpolated cells are seen at every corner.
-layout(std430, binding = 4) readonly buffer GridCamera { vec4 grid_camera[]; };
+layout(std430, binding = BINDING_GRID_CAMERA) readonly buffer GridCamera { vec4 grid_camera[]; };
 #endif
 #define LENS_GRID_VARYING out
 #include "lens_grid_varyings.inc.glsl"

@@ -1,10 +1,11 @@
 #version 450
 // The simulated robot's scene, seen by a pinhole camera: world (REP-103) -> OpenCV camera
 // -> clip space built from the intrinsics (robot/sim/src/scene_renderer.cpp).
+#include "bindings.inc.glsl"
 layout(location = 0) in vec3 position;  // world, metres
 layout(location = 1) in vec2 uv;
 
-layout(std140, binding = 2) uniform SceneViewBlock {
+layout(std140, binding = BINDING_SCENE_VIEW_BLOCK) uniform SceneViewBlock {
     mat4 clip_from_world;
 } view;
 

@@ -1,6 +1,7 @@
 #version 450
 // Splice one stamped eye frame into that eye's panorama atlas (docs/frames.md).
 // Dispatched over the frame's footprint only; each texel looks itself up in the camera.
+#include "bindings.inc.glsl"
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -10,9 +11,9 @@
 // prefetcher cannot see coming; 16x8 measured 1 ms slower per splice, docs/performance.md).
 layout(local_size_x = 32, local_size_y = 4) in;
 
-layout(binding = 0, rgba8) uniform restrict image2D atlas_color;
-layout(binding = 1, rg32ui) uniform restrict uimage2D atlas_stamp;
-layout(binding = 0) uniform sampler2D frame;
+layout(binding = BINDING_SPLICE_ATLAS_COLOR, rgba8) uniform restrict image2D atlas_color;
+layout(binding = BINDING_SPLICE_ATLAS_STAMP, rg32ui) uniform restrict uimage2D atlas_stamp;
+layout(binding = BINDING_SPLICE_FRAME) uniform sampler2D frame;
 
 void main() {
     // The block is read here, before any invocation returns: llvmpipe loads a uniform

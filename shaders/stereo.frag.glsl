@@ -22,6 +22,7 @@
 //                      covered atlas (renderer/cpu/atlas_coverage.hpp), so no unseen-grid blend
 //   QUADRATIC_BLOCKS   with INTERPOLATED_LOOKUP (panoramic): merged blocks bend their
 //                      interpolated coordinates quadratically (lens_grid.vert.glsl)
+#include "bindings.inc.glsl"
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
@@ -32,9 +33,9 @@ layout(location = 0) out vec4 out_color;
 #define LENS_GRID_VARYING in
 #include "lens_grid_varyings.inc.glsl"
 
-layout(binding = 0) uniform sampler2D atlas_color;   // linear, repeats across the seam
-layout(binding = 1) uniform usampler2D atlas_stamp;  // nearest
-layout(binding = 2) uniform sampler2D newest_frame;  // linear, clamped
+layout(binding = BINDING_STEREO_ATLAS_COLOR) uniform sampler2D atlas_color;   // linear, repeats across the seam
+layout(binding = BINDING_STEREO_ATLAS_STAMP) uniform usampler2D atlas_stamp;  // nearest
+layout(binding = BINDING_STEREO_NEWEST_FRAME) uniform sampler2D newest_frame;  // linear, clamped
 
 vec3 world_ray(vec2 tangent) {
     // REP-103 eye ray: x forward, y left (tangent x is to the right), z up.

@@ -1,5 +1,7 @@
 #include "panoview/renderer/panorama_renderer.hpp"
 
+#include "bindings.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -208,21 +210,21 @@ void PanoramaRenderer::warm_up_draws(bool fresh_buffers) {
     bind_target();
     gl::viewport(0, 0, hmd_.eye_width_px, hmd_.eye_height_px);
     gl::scissor(true, 0, 0, 0, 0);
-    eye_ubo_.bind_uniform_range(1, 0, sizeof(EyePassBlock));
-    s.atlas_color.bind_sampler(0);
-    s.atlas_stamp.bind_sampler(1);
-    s.slots[0].texture.bind_sampler(2);
-    gs.vertices.bind_storage(2);
-    gs.cells.bind_storage(3);
-    gs.camera.bind_storage(4);
+    eye_ubo_.bind_uniform_range(BINDING_EYE_PASS_BLOCK, 0, sizeof(EyePassBlock));
+    s.atlas_color.bind_sampler(BINDING_STEREO_ATLAS_COLOR);
+    s.atlas_stamp.bind_sampler(BINDING_STEREO_ATLAS_STAMP);
+    s.slots[0].texture.bind_sampler(BINDING_STEREO_NEWEST_FRAME);
+    gs.vertices.bind_storage(BINDING_GRID_VERTICES);
+    gs.cells.bind_storage(BINDING_GRID_CELLS);
+    gs.camera.bind_storage(BINDING_GRID_CAMERA);
     for (const std::string& k : stereo_program_keys()) {
         program(k).use();
         no_attributes_.draw_triangles(0, 3);
     }
     const gl::Program& hud_prog = program("hud");
     hud_prog.use();
-    s.slots[0].texture.bind_sampler(0);  // an RGBA8 stand-in for the HUD's texture
-    hud_ubo_.bind_uniform(3);
+    s.slots[0].texture.bind_sampler(BINDING_HUD_TEXTURE);  // an RGBA8 stand-in for the HUD's texture
+    hud_ubo_.bind_uniform(BINDING_HUD_BLOCK);
     gl::blend_alpha(true);
     no_attributes_.draw_triangles(3);
     gl::blend_alpha(false);
@@ -400,9 +402,9 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
     splice_prog.use();
     // The shader's local size, whatever a reloaded splice.comp.glsl declares.
     const std::array<int, 3> group = splice_prog.work_group_size();
-    s.atlas_color.bind_image(0, gl::Access::ReadWrite);
-    s.atlas_stamp.bind_image(1, gl::Access::ReadWrite);
-    slot.texture.bind_sampler(0);
+    s.atlas_color.bind_image(BINDING_SPLICE_ATLAS_COLOR, gl::Access::ReadWrite);
+    s.atlas_stamp.bind_image(BINDING_SPLICE_ATLAS_STAMP, gl::Access::ReadWrite);
+    slot.texture.bind_sampler(BINDING_SPLICE_FRAME);
     const Footprint footprint = atlas_footprint(cfg_.atlas, pc, cfg_.sphere_radius_m);
     for (const TexelRect& r : footprint) {
         block.rect[0] = r.x0;
@@ -410,7 +412,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
         block.rect[2] = r.w;
         block.rect[3] = r.h;
         splice_ubo_.write(0, &block, sizeof(block));
-        splice_ubo_.bind_uniform(0);
+        splice_ubo_.bind_uniform(BINDING_SPLICE_BLOCK);
         gl::dispatch_compute((r.w + group[0] - 1) / group[0], (r.h + group[1] - 1) / group[1], 1);
         stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
         s.coverage.mark(r);
@@ -797,16 +799,16 @@ void PanoramaRenderer::render(const ViewParams& v) {
     // each 4x4 block before its masked store; cleared first, in the same tile pass, those
     // reads hit the cache instead of missing: 1.4-3.1 ms less per DK2 frame (paired).
     gl::clear_color(0, 0, 0, 1);
-    gs.vertices.bind_storage(2);
-    gs.cells.bind_storage(3);
-    gs.camera.bind_storage(4);
+    gs.vertices.bind_storage(BINDING_GRID_VERTICES);
+    gs.cells.bind_storage(BINDING_GRID_CELLS);
+    gs.camera.bind_storage(BINDING_GRID_CAMERA);
     for (int e = 0; e < 2; ++e) {
         const EyeState& s = eyes_[e];
         gl::viewport(e * hmd_.eye_width_px, 0, hmd_.eye_width_px, hmd_.eye_height_px);
-        eye_ubo_.bind_uniform_range(1, e * eye_ubo_stride_, sizeof(EyePassBlock));
-        s.atlas_color.bind_sampler(0);
-        s.atlas_stamp.bind_sampler(1);
-        s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(2);
+        eye_ubo_.bind_uniform_range(BINDING_EYE_PASS_BLOCK, e * eye_ubo_stride_, sizeof(EyePassBlock));
+        s.atlas_color.bind_sampler(BINDING_STEREO_ATLAS_COLOR);
+        s.atlas_stamp.bind_sampler(BINDING_STEREO_ATLAS_STAMP);
+        s.slots[std::max(s.newest_slot, 0)].texture.bind_sampler(BINDING_STEREO_NEWEST_FRAME);
         for (const Batch& b : batches[e])
             if (b.count > 0) {
                 b.prog->use();
@@ -818,7 +820,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
         // Under each lens centre, a little below it: where a glance down finds it.
         const gl::Program& hud_prog = program("hud");
         hud_prog.use();
-        hud_.bind_sampler(0);
+        hud_.bind_sampler(BINDING_HUD_TEXTURE);
         gl::blend_alpha(true);
         for (int e = 0; e < 2; ++e) {
             const double px_per_m = hmd_.eye_width_px / hmd_.viewport_width_m;
@@ -826,9 +828,9 @@ void PanoramaRenderer::render(const ViewParams& v) {
             const int cx = e * hmd_.eye_width_px + int(hmd_.lens[e].centre_m.x() * px_per_m);
             const int x = std::clamp(cx - w / 2, e * hmd_.eye_width_px, (e + 1) * hmd_.eye_width_px - w);
             const int y = std::max(0, int(hmd_.eye_height_px * 0.30) - h / 2);  // GL rows from the bottom
-            const float rect[4] = {float(x), float(y), float(w), float(h)};
-            hud_ubo_.write(0, rect, sizeof rect);
-            hud_ubo_.bind_uniform(3);
+            const HudBlock block{{float(x), float(y), float(w), float(h)}};
+            hud_ubo_.write(0, &block, sizeof block);
+            hud_ubo_.bind_uniform(BINDING_HUD_BLOCK);
             gl::viewport(x, y, w, h);
             no_attributes_.draw_triangles(3);
         }

@@ -18,6 +18,7 @@ FrameDumpResult dump_frames(RobotSource& src, const std::optional<WarmUpSweep>& 
     if (sweep) {
         frames = run_warm_up(src, *sweep, 0);
         t = frames.empty() ? 0 : frames.back().stamp.capture_time_ns;
+        res.warm_up_frames = frames.size();
         res.warm_up_coverage = reachable_coverage(frames, src.cameras()[0], src.limits());
     }
     for (const TimeNs end = t + duration_ns; t < end; t += 10'000'000) src.advance_to(t, frames, states);

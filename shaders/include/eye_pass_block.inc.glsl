@@ -2,10 +2,11 @@
 // renderer/include/panoview/renderer/pass_params.hpp (EyePassBlock).
 #ifndef EYE_PASS_BLOCK_INC_GLSL
 #define EYE_PASS_BLOCK_INC_GLSL
+#include "bindings.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "hmd_lens.inc.glsl"
 
-layout(std140, binding = 1) uniform EyePassBlock {
+layout(std140, binding = BINDING_EYE_PASS_BLOCK) uniform EyePassBlock {
     mat4 R_world_view;   // eye ray (REP-103) -> world, upper 3x3
     vec4 eye_origin;     // xyz: viewer position relative to the sphere centre; w: radius
     ivec4 atlas_flags;   // atlas w, h; overlays are compile-time variants

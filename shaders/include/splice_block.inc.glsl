@@ -2,9 +2,10 @@
 // renderer/include/panoview/renderer/pass_params.hpp (SpliceBlock).
 #ifndef SPLICE_BLOCK_INC_GLSL
 #define SPLICE_BLOCK_INC_GLSL
+#include "bindings.inc.glsl"
 #include "camera_model.inc.glsl"
 
-layout(std140, binding = 0) uniform SpliceBlock {
+layout(std140, binding = BINDING_SPLICE_BLOCK) uniform SpliceBlock {
     CameraBlock cam;
     ivec4 rect;        // x0, y0, w, h of this dispatch in the atlas
     ivec4 atlas_size;  // w, h

@@ -10,7 +10,9 @@
 #include "gl_fixture.hpp"
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
+#include "panoview/renderer/pass_params.hpp"
 #include "panoview/renderer/programs.hpp"
+#include "bindings.inc.glsl"
 #include "expect_error.hpp"
 
 using namespace panoview;
@@ -249,4 +251,39 @@ TEST_F(Shaders, HotReloadFollowsFileEdits) {
     EXPECT_TRUE(r.shader_error().empty());
     r.render({});
     EXPECT_EQ(test::compare_rgb(r.read_output(), grid).max_abs, 0);
+}
+
+// Every uniform block as the driver laid it out against its C++ mirror, and every block's
+// binding against the name in shaders/include/bindings.inc.glsl, for every program variant
+// the renderer builds (the simulator's scene block: tests/robot/test_sim.cpp): a field
+// added on one side only, or a binding renumbered in one language, fails here.
+TEST_F(Shaders, UniformBlocksMatchTheirCppMirrorsAndNamedBindings) {
+    gl::ShaderCompiler glsl(PANOVIEW_TEST_SHADER_DIR, gl::ShaderBackend::Glsl);  // names survive GLSL only
+    struct Expect {
+        const char* block;
+        int binding;
+        std::size_t size;
+    };
+    const std::vector<Expect> uniform{{"SpliceBlock", BINDING_SPLICE_BLOCK, sizeof(renderer::SpliceBlock)},
+                                      {"EyePassBlock", BINDING_EYE_PASS_BLOCK, sizeof(renderer::EyePassBlock)},
+                                      {"HudBlock", BINDING_HUD_BLOCK, sizeof(renderer::HudBlock)}};
+    auto check = [&](const gl::Program& p, const std::string& what, int* found) {
+        for (const auto& e : uniform)
+            if (const auto b = p.uniform_block(e.block)) {  // only the blocks this program uses
+                ++*found;
+                EXPECT_EQ(b->binding, e.binding) << what << ": " << e.block;
+                EXPECT_EQ(std::size_t(b->size_bytes), e.size) << what << ": " << e.block;
+            }
+        for (const auto& [name, binding] : {std::pair<const char*, int>{"GridVertices", BINDING_GRID_VERTICES},
+                                            {"GridCells", BINDING_GRID_CELLS},
+                                            {"GridCamera", BINDING_GRID_CAMERA}}) {
+            const auto b = p.storage_block(name);
+            if (b) {
+                EXPECT_EQ(b->binding, binding) << what << ": " << name;
+            }
+        }
+    };
+    int found = 0;
+    for (const auto& key : renderer::all_program_keys()) check(glsl.build(renderer::program_sources(key)), key, &found);
+    EXPECT_GE(found, int(renderer::all_program_keys().size()));  // each program has its block
 }

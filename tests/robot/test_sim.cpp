@@ -7,7 +7,10 @@
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/core/error.hpp"
+#include "panoview/gl/shader_compiler.hpp"
+#include "panoview/sim/scene_renderer.hpp"
 #include "panoview/sim/simulated_robot.hpp"
+#include "bindings.inc.glsl"
 
 #include <fstream>
 #include <thread>
@@ -231,3 +234,15 @@ TEST_F(Sim, GoldenBuiltInRoom) {
     EXPECT_TRUE(test::matches_golden(r.render(1, {-40, -25, -10}), "sim_room_right_down_right_eye", tol));
 }
 
+
+// The scene pass's uniform block as the driver laid it out against its C++ mirror and
+// the binding named in shaders/include/bindings.inc.glsl.
+TEST_F(Sim, SceneViewBlockMatchesItsCppMirror) {
+    gl::ShaderCompiler glsl(PANOVIEW_TEST_SHADER_DIR, gl::ShaderBackend::Glsl);  // names survive GLSL only
+    const gl::Program p = glsl.build({{"scene.vert.glsl", gl::ShaderStage::Vertex, {}},
+                                      {"scene.frag.glsl", gl::ShaderStage::Fragment, {}}});
+    const auto b = p.uniform_block("SceneViewBlock");
+    ASSERT_TRUE(b);
+    EXPECT_EQ(b->binding, BINDING_SCENE_VIEW_BLOCK);
+    EXPECT_EQ(std::size_t(b->size_bytes), sizeof(sim::SceneViewBlock));
+}

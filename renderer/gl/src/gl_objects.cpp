@@ -543,6 +543,24 @@ Program::Program(const std::vector<Stage>& stages) {
 
 void Program::use() const { glUseProgram(id()); }
 
+namespace {
+std::optional<Program::BlockLayout> block_layout(GLuint prog, GLenum interface, const std::string& name) {
+    const GLuint index = glGetProgramResourceIndex(prog, interface, name.c_str());
+    if (index == GL_INVALID_INDEX) return std::nullopt;
+    const GLenum props[2] = {GL_BUFFER_BINDING, GL_BUFFER_DATA_SIZE};
+    GLint values[2] = {-1, 0};
+    glGetProgramResourceiv(prog, interface, index, 2, props, 2, nullptr, values);
+    return Program::BlockLayout{values[0], values[1]};
+}
+}  // namespace
+
+std::optional<Program::BlockLayout> Program::uniform_block(const std::string& name) const {
+    return block_layout(id(), GL_UNIFORM_BLOCK, name);
+}
+std::optional<Program::BlockLayout> Program::storage_block(const std::string& name) const {
+    return block_layout(id(), GL_SHADER_STORAGE_BLOCK, name);
+}
+
 // ---- Framebuffer, VertexArray, state ----------------------------------------------------------
 
 Framebuffer::Framebuffer(const Texture2D& color) {

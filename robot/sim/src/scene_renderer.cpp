@@ -6,6 +6,8 @@
 #include "panoview/core/error.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 
+#include "bindings.inc.glsl"  // the binding points the shaders use
+
 namespace panoview::sim {
 
 namespace {
@@ -41,7 +43,7 @@ struct SceneRenderer::Impl {
     std::vector<int> mesh_texture;
     std::vector<gl::Texture2D> textures;
     std::array<EyeTarget, 2> eyes;
-    gl::Buffer view_ubo{sizeof(float) * 16, gl::Buffer::Usage::Dynamic};
+    gl::Buffer view_ubo{sizeof(SceneViewBlock), gl::Buffer::Usage::Dynamic};
     gl::VertexArray no_attributes;
 
     Impl(const robot::Scene& scene, const std::array<CameraModel, 2>& c, const std::filesystem::path& dir, bool d, int ss)
@@ -139,24 +141,26 @@ Image SceneRenderer::render(int e, const YprDeg& head) {
     cv_from_world.topLeftCorner<3, 3>() = pc.R_world_cam.transpose();
     cv_from_world.topRightCorner<3, 1>() = -(pc.R_world_cam.transpose() * centre);
     const Eigen::Matrix4f M = (clip_from_cv(eye.pin, 0.05, 50.0) * cv_from_world).cast<float>();
-    I.view_ubo.write(0, M.data(), sizeof(float) * 16);  // Eigen is column-major, as std140 mat4
+    SceneViewBlock block;
+    std::copy_n(M.data(), 16, block.clip_from_world);  // Eigen is column-major, as std140 mat4
+    I.view_ubo.write(0, &block, sizeof block);
 
     eye.fb.bind();
     gl::viewport(0, 0, eye.pin.width, eye.pin.height);
     gl::depth_test(true);
     gl::clear_color_depth(0.02f, 0.02f, 0.02f, 1.0f);
     I.scene_prog.use();
-    I.view_ubo.bind_uniform(2);
+    I.view_ubo.bind_uniform(BINDING_SCENE_VIEW_BLOCK);
     for (size_t i = 0; i < I.meshes.size(); ++i) {
-        I.textures[I.mesh_texture[i]].bind_sampler(0);
+        I.textures[I.mesh_texture[i]].bind_sampler(BINDING_SCENE_SURFACE);
         I.meshes[i].draw();
     }
     gl::depth_test(false);
     eye.out_fb.bind();
     gl::viewport(0, 0, cam.intrinsics.width, cam.intrinsics.height);
     I.lens_prog.use();
-    eye.color.bind_sampler(0);
-    eye.lut.bind_sampler(1);
+    eye.color.bind_sampler(BINDING_CAMERA_LENS_PINHOLE);
+    eye.lut.bind_sampler(BINDING_CAMERA_LENS_LUT);
     I.no_attributes.draw_triangles(3);
     gl::Framebuffer::bind_default();
     gl::check("scene render");

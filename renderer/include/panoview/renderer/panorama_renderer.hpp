@@ -301,7 +301,7 @@ private:
     int grid_next_ = 0;
     gl::Texture2D hud_;
     bool hud_on_ = false;
-    gl::Buffer hud_ubo_{sizeof(float) * 4, gl::Buffer::Usage::Dynamic};
+    gl::Buffer hud_ubo_{sizeof(HudBlock), gl::Buffer::Usage::Dynamic};
     RendererStats stats_;
     gl::GpuTimeline timeline_;
     std::unique_ptr<gl::AsyncReadback> readback_;

@@ -1,6 +1,9 @@
 #pragma once
 // Pass descriptions: plain std140 mirrors of the shaders' uniform blocks
-// (shaders/include/*_block.inc.glsl), filled from core types. No GL here.
+// (shaders/include/*_block.inc.glsl, shaders/hud.frag.glsl), filled from core types; their
+// binding points are named in shaders/include/bindings.inc.glsl. No GL here. A test builds
+// each program and checks every block's size and binding against these
+// (tests/renderer/test_shaders.cpp).
 #include <cstdint>
 
 #include "panoview/core/clock.hpp"
@@ -53,6 +56,12 @@ struct EyePassBlock {
     std::int32_t grid[4];  ///< lens grid: vertices per row, this eye's first vertex
 };
 static_assert(sizeof(EyePassBlock) == 368, "EyePassBlock must match std140");
+
+/// The status panel's block (shaders/hud.frag.glsl).
+struct HudBlock {
+    float rect[4];  ///< x, y, w, h of the panel in framebuffer pixels (GL origin: bottom-left)
+};
+static_assert(sizeof(HudBlock) == 16, "HudBlock must match std140");
 
 /// Largest undistorted r^2 (normalised coordinates) over the image border, with margin:
 /// beyond it the distortion polynomial is outside its calibrated field.

@@ -9,7 +9,8 @@
 namespace panoview::robot {
 
 struct FrameDumpResult {
-    std::size_t frames = 0;
+    std::size_t frames = 0;          ///< written, the warm-up's included
+    std::size_t warm_up_frames = 0;  ///< of them, the warm-up's
     double warm_up_coverage = -1;  ///< of the reachable field by the warm-up's frames; < 0: none
 };
 

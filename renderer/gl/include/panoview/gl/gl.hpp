@@ -208,6 +208,15 @@ public:
     void use() const;
     /// A compute program's local size (x, y, z), from the shader's layout; {0, 0, 0} otherwise.
     std::array<int, 3> work_group_size() const { return local_size_; }
+    /// An active uniform or storage block's binding and size in bytes, by block name, as
+    /// the driver laid it out; nullopt when there is no such active block. Names survive
+    /// only the GLSL backend (SPIR-V programs carry none): tests check the C++ mirrors.
+    struct BlockLayout {
+        int binding = -1;
+        int size_bytes = 0;
+    };
+    std::optional<BlockLayout> uniform_block(const std::string& name) const;
+    std::optional<BlockLayout> storage_block(const std::string& name) const;
     explicit operator bool() const { return bool(h); }
 
 private:

@@ -14,6 +14,12 @@
 
 namespace panoview::sim {
 
+/// The scene pass's uniform block (shaders/scene.vert.glsl), std140.
+struct SceneViewBlock {
+    float clip_from_world[16];  ///< column-major mat4
+};
+static_assert(sizeof(SceneViewBlock) == 64, "SceneViewBlock must match std140");
+
 class SceneRenderer {
 public:
     /// Needs a current GL context. `distort`: apply each camera's lens distortion (so the
