@@ -57,7 +57,7 @@ void run_render(const RenderOptions& o) {
     cfg.atlas = parse_atlas_size(o.atlas_size);
     cfg.sphere_radius_m = o.radius;
     cfg.shader_dir = shader_dir();
-    cfg.shader_backend = gl::parse_backend(o.backend);
+    cfg.shader_backend = renderer::parse_shader_backend(o.backend);
     cfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
     renderer::PanoramaRenderer r(cfg, cameras, hmd);
 

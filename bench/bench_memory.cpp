@@ -43,7 +43,7 @@ int child(int atlas_w, int frames) {
     renderer::RendererConfig cfg;
     cfg.atlas = {atlas_w, atlas_w / 2};
     cfg.shader_dir = bench::shader_dir();
-    if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
+    if (const char* b = std::getenv("PANOVIEW_SHADER_BACKEND")) cfg.shader_backend = renderer::parse_shader_backend(b);
     renderer::PanoramaRenderer r(cfg, {io::load_camera_yaml(kAssets + "/demo/left.yaml"), io::load_camera_yaml(kAssets + "/demo/right.yaml")},
                                  io::load_hmd_profile(kAssets + "/hmd/dk2.json"));
     for (const auto& f : demo) r.splice(f);

@@ -29,6 +29,7 @@
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
 #include "panoview/io/hmd_profile_json.hpp"
+#include "panoview/renderer/cpu/lens_grid.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "bandwidth.hpp"
 #include "bench_data.hpp"
@@ -112,7 +113,7 @@ struct Setup {
         for (const std::string prefix : {"PANOVIEW_", "PANOVIEW_B_"}) {
             if (prefix == "PANOVIEW_B_" && !b_side) break;
             auto env = [&](const char* name) { return std::getenv((prefix + name).c_str()); };
-            if (const char* b = env("SHADER_BACKEND")) cfg.shader_backend = gl::parse_backend(b);
+            if (const char* b = env("SHADER_BACKEND")) cfg.shader_backend = renderer::parse_shader_backend(b);
             if (const char* c = env("STEREO_PATH")) cfg.stereo_path = renderer::parse_stereo_path(c);
             if (const char* c = env("LENS_GRID_CELL_PX")) cfg.lens_grid_cell_px = std::atoi(c);
             if (const char* c = env("LENS_GRID_ERROR")) cfg.lens_grid_max_error_texels = std::atof(c);
@@ -399,7 +400,7 @@ PANOVIEW_BENCHMARK(BM_CompositorFrameDk2)->Unit(benchmark::kMillisecond)->UseRea
 
 
 
-// ---- The CPU peer, side by side (issue #7) -------------------------------------------
+// ---- The CPU peer, side by side -------------------------------------------------------
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -1,5 +1,5 @@
 #pragma once
-// The CPU peer of the shader path (issue #7): the same splice and re-projection with
+// The CPU peer of the shader path: the same splice and re-projection with
 // OpenCV's cv::remap, maps computed from the same core functions (multi-threaded with
 // cv::parallel_for_, as OpenCV runs remap itself). Used only by the benchmarks, which
 // check that both paths produce the same image before timing them.

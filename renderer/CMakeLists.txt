@@ -20,3 +20,9 @@ add_custom_command(
   DEPENDS panoview_shader_check ${_shader_files}
   COMMENT "Checking shaders (every variant through shaderc)")
 add_custom_target(panoview_shaders_checked ALL DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/shaders.checked")
+
+# Build-time check: the renderer's public header compiles with no GL layer in sight (no
+# panoview/gl, epoxy or shaderc include path), so it stays API-agnostic.
+add_library(panoview_renderer_api_check OBJECT tools/api_check.cpp)
+target_include_directories(panoview_renderer_api_check PRIVATE include
+  $<TARGET_PROPERTY:panoview_core,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "panoview/operator/status_text.hpp"
+#include "panoview/renderer/gl_interop.hpp"
 #include "panoview/operator/view_recorder.hpp"
 
 namespace panoview::op {
@@ -136,7 +137,7 @@ bool DisplayLoop::step(TimeNs now) {
     m.r.set_render_target(into_window ? renderer::RenderTarget::DefaultFramebuffer : renderer::RenderTarget::Output);
     const DisplayFrame shown = m.comp.frame(monotonic_now_ns());
     if (m.cfg.on_frame) m.cfg.on_frame(shown);
-    if (m.window && !into_window) m.window->draw(m.r.output());
+    if (m.window && !into_window) m.window->draw(renderer::GlAccess::output(m.r));
     if (into_window) m.copy_back();  // from the back buffer, so before the swap
     if (m.window) m.window->swap();
     m.comp.presented();

@@ -1,6 +1,8 @@
 #include "panoview/renderer/panorama_renderer.hpp"
 
 #include "bindings.hpp"
+#include "panoview/renderer/gl_interop.hpp"
+#include "renderer_impl.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -100,9 +102,9 @@ gl::ShaderBackend usable_backend(gl::ShaderBackend wanted) {
 }
 }  // namespace
 
-PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
-                                   const HmdProfile& hmd)
-    : cfg_(cfg), cameras_(cameras), hmd_(hmd), compiler_(cfg.shader_dir, usable_backend(cfg.shader_backend)) {
+PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
+                             const HmdProfile& hmd)
+    : cfg_(cfg), cameras_(cameras), hmd_(hmd), compiler_(cfg.shader_dir, usable_backend(cfg.shader_backend == ShaderBackend::Glsl ? gl::ShaderBackend::Glsl : gl::ShaderBackend::Spirv)) {
     if (cfg_.atlas.width < 16 || cfg_.atlas.height < 8 || cfg_.atlas.width > 16384 || cfg_.atlas.height > 16384)
         throw Error("renderer", "atlas size " + std::to_string(cfg_.atlas.width) + "x" +
                                     std::to_string(cfg_.atlas.height) + " is outside 16x8..16384x16384");
@@ -159,7 +161,7 @@ PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<C
     build_programs();
 }
 
-std::vector<std::string> PanoramaRenderer::stereo_program_keys() const {
+std::vector<std::string> PanoramaRenderer::Impl::stereo_program_keys() const {
     std::vector<std::string> keys;
     for (const ProgramVariant& v :
          stereo_variants(hmd_.has_aberration(), {cfg_.stereo_path == StereoPath::LensGrid, cfg_.skip_unseen_cells,
@@ -168,7 +170,7 @@ std::vector<std::string> PanoramaRenderer::stereo_program_keys() const {
     return keys;
 }
 
-void PanoramaRenderer::build_programs() {
+void PanoramaRenderer::Impl::build_programs() {
     // Every variant now: a broken shader is reported at start, and no program is built
     // in the display loop when the operator switches an overlay or the mode.
     program(splice_program_key());
@@ -177,14 +179,14 @@ void PanoramaRenderer::build_programs() {
     if (cfg_.warm_up_programs) warm_up_draws(true);
 }
 
-void PanoramaRenderer::bind_target() const {
+void PanoramaRenderer::Impl::bind_target() const {
     if (target_ == RenderTarget::Output)
         output_fb_.bind();
     else
         gl::Framebuffer::bind_default();
 }
 
-void PanoramaRenderer::set_render_target(RenderTarget t) {
+void PanoramaRenderer::Impl::set_render_target(RenderTarget t) {
     if (t == target_) return;
     target_ = t;
     // Its colour format may differ (an X window's is BGRA): llvmpipe compiles a program's
@@ -192,9 +194,9 @@ void PanoramaRenderer::set_render_target(RenderTarget t) {
     if (cfg_.warm_up_programs && !programs_.empty()) warm_up_draws(false);
 }
 
-void PanoramaRenderer::warm_up_draws(bool fresh_buffers) {
+void PanoramaRenderer::Impl::warm_up_draws(bool fresh_buffers) {
     // Some of a program's code a driver compiles only at its first draw, for that draw's
-    // state (llvmpipe: the first frame 37 -> 10.5 ms): draw each once as render() will,
+    // state (on llvmpipe a first frame without this takes 3.5 times as long): draw each once as render() will,
     // with an empty scissor, so nothing reaches the target. Fresh grid buffers (at
     // construction and after set_hmd) get a zeroed first cell and vertex to read; later
     // (a new target) slot 0 holds an earlier frame's, which a frame in flight may still
@@ -234,9 +236,9 @@ void PanoramaRenderer::warm_up_draws(bool fresh_buffers) {
     gl::check("renderer: warming up the programs");
 }
 
-PanoramaRenderer::~PanoramaRenderer() = default;
+PanoramaRenderer::Impl::~Impl() = default;
 
-void PanoramaRenderer::for_both_eyes(const std::function<void(int)>& f) {
+void PanoramaRenderer::Impl::for_both_eyes(const std::function<void(int)>& f) {
     if (!worker_) {
         f(0);
         f(1);
@@ -252,7 +254,7 @@ void PanoramaRenderer::for_both_eyes(const std::function<void(int)>& f) {
     worker_->wait();
 }
 
-void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
+void PanoramaRenderer::Impl::set_hmd(const HmdProfile& hmd) {
     hmd.validate("renderer: hmd profile " + hmd.name);
     hmd_ = hmd;
     if (output_.width() != hmd_.panel_width_px() || output_.height() != hmd_.panel_height_px()) {
@@ -263,7 +265,7 @@ void PanoramaRenderer::set_hmd(const HmdProfile& hmd) {
     if (!programs_.empty()) build_programs();  // after construction: the new HMD's variants
 }
 
-void PanoramaRenderer::build_lens_grids() {
+void PanoramaRenderer::Impl::build_lens_grids() {
     if (cfg_.lens_grid_threads == 2 && !worker_) worker_ = std::make_unique<Worker>();
     grids_.clear();
     for (int e = 0; e < 2; ++e) grids_.emplace_back(hmd_, Eye(e), cfg_.lens_grid_cell_px, cfg_.lens_grid_merge_levels,
@@ -295,7 +297,7 @@ void PanoramaRenderer::build_lens_grids() {
     }
 }
 
-void PanoramaRenderer::clear() {
+void PanoramaRenderer::Impl::clear() {
     for (auto& s : eyes_) {
         s.atlas_color.clear_zero();
         s.atlas_stamp.clear_zero();
@@ -306,7 +308,7 @@ void PanoramaRenderer::clear() {
     }
 }
 
-const gl::Program& PanoramaRenderer::program(const std::string& key) {
+const gl::Program& PanoramaRenderer::Impl::program(const std::string& key) {
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     gl::Program built = compiler_.build(program_sources(key));
@@ -314,20 +316,20 @@ const gl::Program& PanoramaRenderer::program(const std::string& key) {
     return programs_.emplace(key, std::move(built)).first->second;
 }
 
-void PanoramaRenderer::reload_shaders() {
+void PanoramaRenderer::Impl::reload_shaders() {
     std::map<std::string, gl::Program> fresh;
     for (const auto& [key, prog] : programs_) fresh.emplace(key, compiler_.build(program_sources(key)));
     stats_.programs_built += std::uint32_t(fresh.size());
     programs_ = std::move(fresh);  // only when every program built
 }
 
-void PanoramaRenderer::enable_hot_reload() {
+void PanoramaRenderer::Impl::enable_hot_reload() {
     if (!watcher_) watcher_ = std::make_unique<gl::FileWatcher>();
     watcher_->watch(shader_files());
     spdlog::info("renderer: shader hot reload on ({} files under {})", shader_files().size(), cfg_.shader_dir.string());
 }
 
-PanoramaRenderer::ReloadResult PanoramaRenderer::poll_hot_reload() {
+PanoramaRenderer::ReloadResult PanoramaRenderer::Impl::poll_hot_reload() {
     if (!watcher_) return ReloadResult::Unchanged;
     const auto changed = watcher_->poll();
     if (changed.empty()) return ReloadResult::Unchanged;
@@ -344,19 +346,19 @@ PanoramaRenderer::ReloadResult PanoramaRenderer::poll_hot_reload() {
     }
 }
 
-std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const {
+std::vector<std::filesystem::path> PanoramaRenderer::Impl::shader_files() const {
     auto s = compiler_.files_read();
     s.merge(compiler_.files_absent());  // a new file there would shadow an include
     return {s.begin(), s.end()};
 }
 
-std::optional<FrameStamp> PanoramaRenderer::newest(Eye e) const {
+std::optional<FrameStamp> PanoramaRenderer::Impl::newest(Eye e) const {
     const EyeState& s = eyes_[int(e)];
     if (s.newest_slot < 0) return std::nullopt;
     return s.newest_stamp;
 }
 
-PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
+PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame& f) {
     const int e = static_cast<int>(f.stamp.eye);
     const std::string where = std::string("splice: ") + (e == 0 || e == 1 ? eye_name(f.stamp.eye) : "?") +
                               " frame " + std::to_string(f.stamp.sequence);
@@ -444,7 +446,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& f) {
 // unseen atlas at the back of theirs; fills the slot's mapped buffers. Returns how many
 // interpolated and direction cells (from the front of their lists) may see content.
 // Runs on the render thread or the worker, one eye each: touches only that eye's state.
-void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
+void PanoramaRenderer::Impl::prepare_eye_grid(int e, EyeGridJob& job) {
     const Mat3& R_world_view = job.R_world_view;
     const Vec3& origin = job.origin;
     const PlacedCamera& pc = job.pc;
@@ -579,7 +581,7 @@ void PanoramaRenderer::prepare_eye_grid(int e, EyeGridJob& job) {
 // the outside cells (drawn as unseen), as "direction" the border cells, which join the
 // outside cells the outline may reach (those that cannot interpolate their camera pixels
 // join the exact ones). Without a newest frame the whole viewport per pixel (unseen).
-void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
+void PanoramaRenderer::Impl::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     const DirectLensGrid& d = direct_grids_[e];
     LensGridFrame& f = grid_frames_[e];
     f.interpolated.clear();
@@ -618,7 +620,7 @@ void PanoramaRenderer::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     job.seen.second = f.direction.size();
 }
 
-void PanoramaRenderer::render(const ViewParams& v) {
+void PanoramaRenderer::Impl::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
@@ -840,7 +842,7 @@ void PanoramaRenderer::render(const ViewParams& v) {
     gl::check("render");
 }
 
-void PanoramaRenderer::set_hud(const Image& img) {
+void PanoramaRenderer::Impl::set_hud(const Image& img) {
     if (img.empty()) {
         hud_on_ = false;
         return;
@@ -854,14 +856,14 @@ void PanoramaRenderer::set_hud(const Image& img) {
     hud_on_ = true;
 }
 
-Image PanoramaRenderer::read_output() const {
+Image PanoramaRenderer::Impl::read_output() const {
     Image img = target_ == RenderTarget::Output ? output_.read_rgba8()
                                                 : gl::read_back_buffer(output_.width(), output_.height());
     flip_rows(img);  // GL's framebuffer rows run bottom-up; images are top row first
     return img;
 }
 
-bool PanoramaRenderer::start_output_readback(std::uint64_t tag) {
+bool PanoramaRenderer::Impl::start_output_readback(std::uint64_t tag) {
     if (!readback_ || readback_->width() != output_.width() || readback_->height() != output_.height()) {
         if (readback_ && readback_->in_flight() > 0) return false;  // the HMD changed: collect the old size first
         readback_ = std::make_unique<gl::AsyncReadback>(output_.width(), output_.height());
@@ -869,18 +871,62 @@ bool PanoramaRenderer::start_output_readback(std::uint64_t tag) {
     return target_ == RenderTarget::Output ? readback_->start(output_, tag) : readback_->start_from_back_buffer(tag);
 }
 
-std::optional<gl::AsyncReadback::Done> PanoramaRenderer::poll_output_readback() {
-    return readback_ ? readback_->poll() : std::nullopt;
-}
 
-std::vector<gl::AsyncReadback::Done> PanoramaRenderer::drain_output_readbacks() {
-    return readback_ ? readback_->drain() : std::vector<gl::AsyncReadback::Done>{};
-}
+Image PanoramaRenderer::Impl::read_atlas(Eye eye) const { return eyes_[int(eye)].atlas_color.read_rgba8(); }
 
-Image PanoramaRenderer::read_atlas(Eye eye) const { return eyes_[int(eye)].atlas_color.read_rgba8(); }
-
-std::vector<std::uint32_t> PanoramaRenderer::read_atlas_stamps(Eye eye) const {
+std::vector<std::uint32_t> PanoramaRenderer::Impl::read_atlas_stamps(Eye eye) const {
     return eyes_[int(eye)].atlas_stamp.read_rg32ui();
 }
+
+ShaderBackend parse_shader_backend(const std::string& s) {
+    return gl::parse_backend(s) == gl::ShaderBackend::Glsl ? ShaderBackend::Glsl : ShaderBackend::Spirv;
+}
+
+// ---- PanoramaRenderer: the public face, forwarding to its insides -------------------------
+
+PanoramaRenderer::PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
+                                   const HmdProfile& hmd)
+    : impl_(std::make_unique<Impl>(cfg, cameras, hmd)) {}
+PanoramaRenderer::~PanoramaRenderer() = default;
+
+PanoramaRenderer::SpliceMarks PanoramaRenderer::splice(const StampedFrame& frame) { return impl_->splice(frame); }
+std::uint64_t PanoramaRenderer::mark_gpu() { return impl_->timeline_.mark(); }
+std::optional<TimeNs> PanoramaRenderer::gpu_time(std::uint64_t mark) { return impl_->timeline_.time_ns(mark); }
+bool PanoramaRenderer::gpu_mark_pending(std::uint64_t mark) const { return impl_->timeline_.pending(mark); }
+void PanoramaRenderer::wait_idle() const { gl::finish(); }
+void PanoramaRenderer::render(const ViewParams& view) { impl_->render(view); }
+void PanoramaRenderer::clear() { impl_->clear(); }
+void PanoramaRenderer::reload_shaders() { impl_->reload_shaders(); }
+std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const { return impl_->shader_files(); }
+void PanoramaRenderer::enable_hot_reload() { impl_->enable_hot_reload(); }
+PanoramaRenderer::ReloadResult PanoramaRenderer::poll_hot_reload() { return impl_->poll_hot_reload(); }
+const std::string& PanoramaRenderer::shader_error() const { return impl_->shader_error_; }
+void PanoramaRenderer::set_hmd(const HmdProfile& hmd) { impl_->set_hmd(hmd); }
+void PanoramaRenderer::set_hud(const Image& rgba) { impl_->set_hud(rgba); }
+void PanoramaRenderer::set_render_target(RenderTarget t) { impl_->set_render_target(t); }
+RenderTarget PanoramaRenderer::render_target() const { return impl_->target_; }
+bool PanoramaRenderer::start_output_readback(std::uint64_t tag) { return impl_->start_output_readback(tag); }
+std::optional<OutputPicture> PanoramaRenderer::poll_output_readback() {
+    if (!impl_->readback_) return std::nullopt;
+    auto done = impl_->readback_->poll();
+    if (!done) return std::nullopt;
+    return OutputPicture{done->tag, std::move(done->image)};
+}
+std::vector<OutputPicture> PanoramaRenderer::drain_output_readbacks() {
+    std::vector<OutputPicture> out;
+    if (!impl_->readback_) return out;
+    for (auto& d : impl_->readback_->drain()) out.push_back({d.tag, std::move(d.image)});
+    return out;
+}
+Image PanoramaRenderer::read_output() const { return impl_->read_output(); }
+Image PanoramaRenderer::read_atlas(Eye eye) const { return impl_->read_atlas(eye); }
+std::vector<std::uint32_t> PanoramaRenderer::read_atlas_stamps(Eye eye) const { return impl_->read_atlas_stamps(eye); }
+const RendererConfig& PanoramaRenderer::config() const { return impl_->cfg_; }
+const HmdProfile& PanoramaRenderer::hmd() const { return impl_->hmd_; }
+const CameraModel& PanoramaRenderer::camera(Eye e) const { return impl_->cameras_[int(e)]; }
+const RendererStats& PanoramaRenderer::stats() const { return impl_->stats_; }
+std::optional<FrameStamp> PanoramaRenderer::newest(Eye e) const { return impl_->newest(e); }
+
+const gl::Texture2D& GlAccess::output(const PanoramaRenderer& r) { return r.impl_->output_; }
 
 }  // namespace panoview::renderer

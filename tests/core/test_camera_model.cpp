@@ -72,7 +72,7 @@ TEST(CameraModel, UnprojectionMatchesOpenCvUndistortPoints) {
     }
 }
 
-// Issue #2: distort then undistort within 0.01 px over the whole image.
+// Distort then undistort within 0.01 px over the whole image.
 TEST(CameraModel, DistortionRoundTripWithinHundredthOfAPixel) {
     const CameraIntrinsics K = distorted();
     double worst = 0;

@@ -44,7 +44,7 @@ TEST(HmdLens, TangentDirectionsFollowThePanel) {
     EXPECT_GT(eye_ray_from_tangent(top).z(), 0.0);                    // top looks up
 }
 
-// Issue #2: the distortion model round-trips within 0.01 px, for every colour channel.
+// The distortion model round-trips within 0.01 px, for every colour channel.
 TEST(HmdLens, DistortionRoundTripWithinHundredthOfAPixel) {
     const HmdProfile h = dk2();
     double worst = 0;

@@ -202,7 +202,7 @@ TEST_F(Shaders, BackendsAgree) {
     Image out[2];
     for (int b = 0; b < 2; ++b) {
         renderer::RendererConfig cfg = config(2048, 1024);
-        cfg.shader_backend = b == 0 ? gl::ShaderBackend::Spirv : gl::ShaderBackend::Glsl;
+        cfg.shader_backend = b == 0 ? renderer::ShaderBackend::Spirv : renderer::ShaderBackend::Glsl;
         renderer::PanoramaRenderer r(cfg, cams, pinhole_of(cams[0].intrinsics));
         r.splice(frame(Eye::Left, 1, {10, 5, 0}, test::smooth_texture(640, 480, 9)));
         r.render({{12, 3, 1}});

@@ -42,7 +42,7 @@ std::uint64_t stamp_at(const std::vector<std::uint32_t>& s, const AtlasSize& a, 
 
 class Splice : public GlTest {};
 
-// Issue #2: splice at P, view undistorted at P with the camera's intrinsics: the input
+// Splice at P, view undistorted at P with the camera's intrinsics: the input
 // frame comes back (PSNR over the interior, away from the feathered edge).
 TEST_F(Splice, RoundTripReproducesTheFrame) {
     const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};

@@ -7,6 +7,7 @@
 #include "image_compare.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/gl/window.hpp"
+#include "panoview/renderer/gl_interop.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "test_frames.hpp"
 
@@ -48,7 +49,7 @@ TEST(Window, PresentsTheHeadlessRenderExactly) {
     r.render({{12, 2, 0}});
     ASSERT_EQ(w.width(), 1280);
     ASSERT_EQ(w.height(), 480);
-    w.draw(r.output());
+    w.draw(renderer::GlAccess::output(r));
     const Image shown = w.read_back_buffer();
     w.swap();
     const auto d = test::compare_rgb(shown, r.read_output());

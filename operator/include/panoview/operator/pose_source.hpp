@@ -1,7 +1,7 @@
 #pragma once
 // Where the operator's head orientation comes from. Scripted motions reproduce the
-// paper's horizontal, vertical and freeform sweeps; a recorded track replays a CSV.
-// (OpenHMD and mouse/keyboard sources come with the windowed compositor, issue #5.)
+// paper's horizontal, vertical and freeform sweeps (and step turns); a recorded track
+// replays a CSV; the mouse and keys turn a desk view. OpenHMD: openhmd_pose.hpp.
 #include <filesystem>
 #include <optional>
 #include <string>

@@ -4,6 +4,11 @@
 // lens with the current HMD orientation. Direct mode draws each eye's newest frame
 // head-locked through the same lens pass (the paper's baseline).
 //
+// The renderer is passes over an atlas set (renderer/src): the splice pass writes frames
+// into the two eyes' atlases, the stereo pass re-projects them through the lens, the
+// status-panel pass draws the HUD over it. This header is API-agnostic: no GL, shaderc or
+// file-watcher type appears here (renderer/gl_interop.hpp hands GL-level code the output).
+//
 // Threading: all calls on the thread whose GL context is current.
 #include <array>
 #include <filesystem>
@@ -15,15 +20,10 @@
 #include <utility>
 #include <vector>
 
-#include "panoview/renderer/cpu/atlas_coverage.hpp"
-#include "panoview/renderer/cpu/direct_lens_grid.hpp"
 #include "panoview/core/hmd_profile.hpp"
-#include "panoview/renderer/cpu/lens_grid.hpp"
+#include "panoview/core/image.hpp"
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/core/stamped_frame.hpp"
-#include "panoview/gl/gl.hpp"
-#include "panoview/gl/file_watcher.hpp"
-#include "panoview/gl/shader_compiler.hpp"
 #include "panoview/renderer/pass_params.hpp"
 
 namespace panoview::renderer {
@@ -49,6 +49,18 @@ StereoPath parse_stereo_path(const std::string& s);
 /// What Auto means on this GL (LensGrid or PerPixel); other values stand.
 StereoPath resolve_stereo_path(StereoPath p, bool software_rasteriser);
 
+/// How shaders reach the driver (docs/shaders.md): SPIR-V (where the driver lacks
+/// ARB_gl_spirv the renderer falls back to GLSL and says so) or GLSL source.
+enum class ShaderBackend { Spirv, Glsl };
+/// "spirv" or "glsl"; throws naming a bad one.
+ShaderBackend parse_shader_backend(const std::string& s);
+
+/// A copied-back output picture (RGBA, top row first) with the tag it was started with.
+struct OutputPicture {
+    std::uint64_t tag = 0;
+    Image image;
+};
+
 /// Where render() draws (PanoramaRenderer::set_render_target).
 enum class RenderTarget { Output, DefaultFramebuffer };
 
@@ -58,7 +70,7 @@ struct RendererConfig {
     double sphere_radius_m = 3.0;
     double feather_px = 12.0;
     std::filesystem::path shader_dir;
-    gl::ShaderBackend shader_backend = gl::ShaderBackend::Spirv;
+    ShaderBackend shader_backend = ShaderBackend::Spirv;
     int frame_slots = 4;       ///< upload buffers/textures per eye, so uploads never wait
     /// The stereo pass's path (above). PerPixel is also the reference the lens grid's
     /// interpolation is tested against.
@@ -94,7 +106,7 @@ struct RendererConfig {
     int lens_grid_threads = 2;
     /// Every program is built at start (a driver compiles most of it then); this also
     /// draws each once, hidden, for what a driver compiles only at a program's first draw
-    /// with that draw's state (llvmpipe: the first frame 37 -> 10.5 ms), so that nothing
+    /// with that draw's state (on llvmpipe a first frame takes 3.5 times as long without), so that nothing
     /// compiles in the display loop. Off in tests that build many renderers.
     bool warm_up_programs = true;
 };
@@ -138,6 +150,8 @@ public:
     PanoramaRenderer(const RendererConfig& cfg, const std::array<CameraModel, 2>& cameras,
                      const HmdProfile& hmd);
     ~PanoramaRenderer();
+    PanoramaRenderer(const PanoramaRenderer&) = delete;
+    PanoramaRenderer& operator=(const PanoramaRenderer&) = delete;
 
     /// Validate, upload and splice one frame. Throws panoview::Error (and counts the
     /// rejection) for a frame that does not fit its camera or has a non-finite pose;
@@ -152,11 +166,11 @@ public:
 
     /// A GPU timestamp after everything submitted so far, and its time (monotonic clock)
     /// once the GPU got there; never waits. For latency accounting.
-    std::uint64_t mark_gpu() { return timeline_.mark(); }
-    std::optional<TimeNs> gpu_time(std::uint64_t mark) { return timeline_.time_ns(mark); }
-    bool gpu_mark_pending(std::uint64_t mark) const { return timeline_.pending(mark); }
+    std::uint64_t mark_gpu();
+    std::optional<TimeNs> gpu_time(std::uint64_t mark);
+    bool gpu_mark_pending(std::uint64_t mark) const;
     /// Waits until the GPU finished all submitted work (end of a run; never per frame).
-    void wait_idle() const { gl::finish(); }
+    void wait_idle() const;
 
     /// Render both eyes into the output texture (panel size, both eyes side by side).
     void render(const ViewParams& view);
@@ -178,7 +192,7 @@ public:
     void enable_hot_reload();
     enum class ReloadResult { Unchanged, Reloaded, Failed };
     ReloadResult poll_hot_reload();
-    const std::string& shader_error() const { return shader_error_; }
+    const std::string& shader_error() const;
 
     void set_hmd(const HmdProfile& hmd);
 
@@ -193,120 +207,33 @@ public:
     /// read-backs below then read that back buffer, before its swap; output() keeps what it
     /// last held. Changing it draws the programs once into the new target (warm_up_programs).
     void set_render_target(RenderTarget t);
-    RenderTarget render_target() const { return target_; }
+    RenderTarget render_target() const;
 
-    const gl::Texture2D& output() const { return output_; }
+    // The output as a GL texture (a window draws it): renderer/gl_interop.hpp.
     /// Recording from the display loop without a stall: copy the output as it is now;
     /// collect the copies (top row first, with their tags) a refresh or two later. False
     /// when every copy slot is busy (skip this picture).
     bool start_output_readback(std::uint64_t tag);
-    std::optional<gl::AsyncReadback::Done> poll_output_readback();
-    std::vector<gl::AsyncReadback::Done> drain_output_readbacks();
+    std::optional<OutputPicture> poll_output_readback();
+    std::vector<OutputPicture> drain_output_readbacks();
 
     /// Read-backs (stall the GPU: tests, export, the render command; never the display loop).
     Image read_output() const;  ///< top row first, RGBA
     Image read_atlas(Eye eye) const;
     std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
 
-    const RendererConfig& config() const { return cfg_; }
-    const HmdProfile& hmd() const { return hmd_; }
-    const CameraModel& camera(Eye e) const { return cameras_[int(e)]; }
-    const RendererStats& stats() const { return stats_; }
+    const RendererConfig& config() const;
+    const HmdProfile& hmd() const;
+    const CameraModel& camera(Eye e) const;
+    const RendererStats& stats() const;
     /// Newest frame stamp spliced per eye (by capture time), if any.
     std::optional<FrameStamp> newest(Eye e) const;
 
-private:
-    struct Slot {
-        gl::Buffer pbo;
-        gl::Texture2D texture;
-        gl::Fence fence;
-    };
-    struct EyeState {
-        gl::Texture2D atlas_color;
-        gl::Texture2D atlas_stamp;
-        AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
-        AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
-        std::vector<Slot> slots;
-        int next_slot = 0;
-        int newest_slot = -1;
-        FrameStamp newest_stamp;
-        double r2_limit = 0;
-    };
-    struct GridSlot {
-        gl::Buffer vertices;
-        gl::Buffer cells;
-        gl::Buffer camera;  ///< per vertex: the newest frame's camera pixel (xy) and seen (z), for the outline
-        gl::Fence fence;
-    };
-    const gl::Program& program(const std::string& key);
-    void build_lens_grids();
-    /// f(1) on the worker beside f(0) here (one after the other without a worker).
-    void for_both_eyes(const std::function<void(int)>& f);
-    /// One eye's lens-grid work for a frame: what render() hands prepare_eye_grid(), and
-    /// what it returns (how many interpolated and direction cells may see content).
-    struct EyeGridJob {
-        Mat3 R_world_view = Mat3::Identity();
-        Vec3 origin = Vec3::Zero();
-        PlacedCamera pc;
-        bool outline = false, interpolate = false;
-        double outline_px = 0;
-        GridSlot* slot = nullptr;
-        std::size_t eye_vertices = 0;
-        /// Filled in: interpolated and direction cells (from the front of their lists)
-        /// that may see content, and of the former those that may hold the outline.
-        std::pair<std::size_t, std::size_t> seen{0, 0};
-        std::size_t outline_cells = 0;
-        /// Of the outline cells and of the other seen interpolated cells, those (from the
-        /// front of each group) whose lookups all read fully covered atlas.
-        std::pair<std::size_t, std::size_t> covered{0, 0};
-        /// Of the interpolated cells' five groups so formed (covered with the outline, with
-        /// the outline, covered, plain, unseen), how many at the front of each are
-        /// quadratic blocks (drawn with the variant that bends them).
-        std::array<std::size_t, 5> quadratic{};
-    };
-    void prepare_eye_grid(int e, EyeGridJob& job);
-    /// The same for direct mode: the eye's fixed grid, its cell lists for the outline.
-    void prepare_direct_eye_grid(int e, EyeGridJob& job);
-    /// Every program this renderer may draw with the current HMD, built (and drawn once,
-    /// hidden, with cfg.warm_up_programs).
-    void build_programs();
-    std::vector<std::string> stereo_program_keys() const;
-    void warm_up_draws(bool fresh_buffers);  ///< each program drawn once, hidden, into the render target
-    void bind_target() const;
+    struct Impl;  // renderer/src/renderer_impl.hpp: the atlases and the passes over them
 
-    RendererConfig cfg_;
-    std::array<CameraModel, 2> cameras_;
-    HmdProfile hmd_;
-    gl::ShaderCompiler compiler_;
-    std::map<std::string, gl::Program> programs_;
-    std::array<EyeState, 2> eyes_;
-    gl::Buffer splice_ubo_;
-    gl::Buffer eye_ubo_;
-    std::size_t eye_ubo_stride_ = 0;
-    std::vector<std::uint8_t> eye_ubo_staging_;  ///< reused: no allocation per frame
-    gl::Texture2D output_;
-    gl::Framebuffer output_fb_;
-    RenderTarget target_ = RenderTarget::Output;
-    gl::VertexArray no_attributes_;
-    std::vector<LensGrid> grids_;           ///< per eye
-    std::array<LensGridFrame, 2> grid_frames_;
-    std::array<DirectLensGrid, 2> direct_grids_;  ///< per eye, for the HMD (cfg.direct_lens_grid)
-    std::array<std::vector<float>, 2> grid_camera_;          ///< reused, per eye: per-vertex camera pixels (4 floats each)
-    std::array<std::vector<std::uint8_t>, 2> grid_regions_;  ///< reused, per eye: inside / outside / on the outline
-    std::array<std::vector<std::uint8_t>, 2> grid_outline_;  ///< reused, per eye: kOutline* bits per vertex
-    std::array<std::vector<std::uint8_t>, 2> grid_cell_flags_;  ///< reused, per eye: per cell head vertex, may see / covered
-    std::array<EyeGridJob, 2> eye_jobs_;
-    std::unique_ptr<class Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
-    std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
-    int grid_next_ = 0;
-    gl::Texture2D hud_;
-    bool hud_on_ = false;
-    gl::Buffer hud_ubo_{sizeof(HudBlock), gl::Buffer::Usage::Dynamic};
-    RendererStats stats_;
-    gl::GpuTimeline timeline_;
-    std::unique_ptr<gl::AsyncReadback> readback_;
-    std::unique_ptr<gl::FileWatcher> watcher_;
-    std::string shader_error_;
+private:
+    friend class GlAccess;  // renderer/gl_interop.hpp
+    std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace panoview::renderer
