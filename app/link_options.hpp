@@ -29,6 +29,7 @@ struct RobotOptions {
     double fps = 30;
     double encoder_hz = 100;
     double duration_s = 0;
+    bool once = false;  ///< stop when the operator that connected leaves
     int jpeg_quality = 85;
     int min_jpeg_quality = 50;  ///< lowered to, at most, while the link carries under half the frames
     /// Recovery blocks per frame fragment (docs/network.md): a tenth costs a tenth more
@@ -62,6 +63,9 @@ struct RobotOptions {
 struct OperatorOptions {
     std::string connect = "127.0.0.1:7800";
     double duration_s = 10;
+    /// End once this many eye frames arrived (without --render) or were spliced (with it);
+    /// 0: run for the duration, which is otherwise the deadline.
+    std::uint64_t until_frames = 0;
     double command_hz = 30;
     double sweep_yaw_deg = 0;
     double sweep_hz = 0.2;

@@ -147,6 +147,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     op::DisplayLoopConfig dcfg;
     dcfg.refresh_hz = hmd.refresh_hz;
     dcfg.duration_ns = TimeNs(o.duration_s * 1e9);
+    dcfg.until_spliced = o.until_frames;
     dcfg.status = o.status;
     dcfg.record_every = o.record_every;
     dcfg.png_dir = o.render_dir;
@@ -237,6 +238,10 @@ void run_operator(const OperatorOptions& o, std::stop_token stop) {
             io::write_image(r.image, *f.image);
             dumped.push_back(r);
         }
+        if (o.until_frames > 0 && received >= o.until_frames) {
+            spdlog::info("operator: {} frames received, as asked (--until-frames)", received);
+            break;
+        }
         if (now >= next_report) {
             const auto c = op.clock_estimate();
             spdlog::info("operator: {}, {} frames; clock offset {:.3f} ms (rtt {:.3f} ms){}",
@@ -258,7 +263,11 @@ void run_operator(const OperatorOptions& o, std::stop_token stop) {
 
 
 void add_display_options(CLI::App* c, OperatorOptions& o, const std::string& p) {
-    c->add_option("--duration", o.duration_s, "seconds to run (0 = until interrupted)")->capture_default_str();
+    c->add_option("--duration", o.duration_s, "seconds to run (0 = until interrupted; with --until-frames, the deadline)")
+        ->capture_default_str();
+    c->add_option("--until-frames", o.until_frames,
+                  "end once this many eye frames arrived (the display loop: were spliced); 0: run for --duration")
+        ->capture_default_str();
     c->add_flag("--warm-up,!--no-warm-up", o.warm_up, "ask the robot for its warm-up sweep at connect")->capture_default_str();
     c->add_option("--hmd", o.hmd,
                   p + "HMD profile: a name in assets/hmd, a JSON path, or openhmd (the headset's own, through OpenHMD)")

@@ -116,6 +116,7 @@ void run_robot(const RobotOptions& o, std::stop_token stop) {
     cfg.endpoint.rate_control = o.rate_control;
     cfg.endpoint.encoding = o.raw ? net::ImageEncoding::RawBgr : net::ImageEncoding::Jpeg;
     cfg.duration_ns = TimeNs(o.duration_s * 1e9);
+    cfg.once = o.once;
     cfg.warm_up = o.warm_up;
     cfg.sweep = serve::make_sweep(*r.source, r.config);
     cfg.on_listening = o.on_listening;
@@ -186,6 +187,7 @@ void add_robot_command(CLI::App& app, std::stop_token stop) {
     rc->add_option("--dump", r->dump, "offline: write --duration seconds of frames (after the warm-up) to this directory");
     rc->add_option("--encoder-hz", r->encoder_hz, "head state rate")->capture_default_str();
     rc->add_option("--duration", r->duration_s, "seconds to run (0 = until interrupted)")->capture_default_str();
+    rc->add_flag("--once", r->once, "serve one operator: stop when it leaves (--duration is then the deadline)");
     rc->add_option("--jpeg-quality", r->jpeg_quality, "JPEG quality 1..100")->check(CLI::Range(1, 100))->capture_default_str();
     rc->add_option("--min-jpeg-quality", r->min_jpeg_quality,
                    "lowest JPEG quality while the link carries under half the frames (= --jpeg-quality: never lowered)")

@@ -9,19 +9,18 @@
 set(name "${MODE}")
 set(launch "")
 set(window --headless)
-# The rate is a benchmark's figure, not this test's: on two shared cores it read 24-26 Hz
-# alone and 21.5 Hz beside the fuzzers, so the floor only catches a loop that stalls.
-set(min_rate 12)
+# The run lasts until 120 eye frames were spliced (a count, within a generous deadline: a
+# busy machine takes longer); the display rate is a benchmark's figure, not this test's,
+# which checks that the loop kept presenting meanwhile and never ran past the refresh.
 if(XVFB_RUN)
   set(name "${MODE}_window")
   set(launch ${XVFB_RUN} -a -s "-screen 0 1280x720x24")
   set(window "")
-  set(min_rate 5)
 endif()
 set(dir "${OUT}/cli_allinone_${name}")
 file(REMOVE_RECURSE "${dir}")
 set(delay 60)
-execute_process(COMMAND ${launch} "${PANOVIEW}" sim --duration 6 --no-warm-up --mode ${MODE} ${window} --hmd dk2-quarter
+execute_process(COMMAND ${launch} "${PANOVIEW}" sim --until-frames 120 --duration 150 --no-warm-up --mode ${MODE} ${window} --hmd dk2-quarter
   --atlas-size 2048x1024 --fps 15 --link-delay-ms ${delay} --link-jitter-ms 5 --record-every 10
   --out "${dir}" --video "${dir}/hmd.avi"
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -60,10 +59,13 @@ function(check what value lo hi)
 endfunction()
 
 string(JSON rate GET "${j}" display rate_hz)
+string(JSON shown GET "${j}" display frames)
 string(JSON spliced GET "${j}" display frames_spliced)
-# Keeps presenting; at most the 30 Hz refresh.
-check("display rate (Hz)" ${rate} ${min_rate} 31)
-check("frames spliced" ${spliced} 40 100000)
+# Kept presenting while the frames came (15 Hz cameras, 30 Hz refresh: about two refreshes
+# per eye frame's pair), and never faster than the 30 Hz refresh.
+check("frames spliced" ${spliced} 120 100000)
+check("display frames" ${shown} 60 100000000)
+check("display rate (Hz)" ${rate} 0 31)
 p50(dt1 "dt1")
 p50(dt2 "dt2")
 p50(dt3 "dt3")

@@ -1,4 +1,6 @@
-# Error correction over lossy and jittery links (robot and operator over loopback).
+# Error correction over lossy and jittery links (robot and operator over loopback). Each
+# run lasts until the operator received 180 eye frames (about 3 s alone; a busy machine
+# takes longer, within a generous deadline), the robot ending when its operator leaves.
 include("${CMAKE_CURRENT_LIST_DIR}/cli_link_common.cmake")
 
 # 3 % of the robot's datagrams lost (a 54 datagram stereo pair then arrives whole only
@@ -6,7 +8,7 @@ include("${CMAKE_CURRENT_LIST_DIR}/cli_link_common.cmake")
 # lost for want of a datagram.
 set(dir "${OUT}/cli_fec")
 file(REMOVE_RECURSE "${dir}")
-link_run(ROBOT --duration 5 --link-loss 0.03 --fec 0.25 OPERATOR --duration 3 --dump "${dir}")
+link_run(ROBOT --once --duration 180 --link-loss 0.03 --fec 0.25 OPERATOR --until-frames 180 --duration 150 --dump "${dir}")
 if(NOT out MATCHES "recovery blocks sent [0-9]+")
   message(FATAL_ERROR "the robot sent no recovery blocks:\n${out}")
 endif()
@@ -33,14 +35,16 @@ endif()
 
 # A link that loses 12 %, more than a tenth's recovery blocks cover (over half the pairs
 # would be lost): the operator reports the loss, and the robot raises its recovery blocks
-# to about twice it, so most pairs are rebuilt: 80 of about 90 (with `--fec-max 0.1`, 44).
-link_run(ROBOT --duration 5 --link-loss 0.12 OPERATOR --duration 3)
+# to about twice it, so most frames that arrive were rebuilt (at 12 % loss a frame of 27
+# datagrams arrives whole 3 % of the time): 160 or so of the 180 (with `--fec-max 0.1`,
+# fewer than half as many frames arrive in the same time, and the run takes longer).
+link_run(ROBOT --once --duration 180 --link-loss 0.12 OPERATOR --until-frames 180 --duration 150)
 if(NOT out MATCHES "error correction raised to 0\\.[2-4]")
   message(FATAL_ERROR "the robot did not raise its error correction for 12 % loss:\n${out}")
 endif()
 operator_last_frames(last "${out}")
 string(REGEX MATCH "rebuilt by error correction ([0-9]+)" m "${last}")
-if(NOT m OR CMAKE_MATCH_1 LESS 65)
+if(NOT m OR CMAKE_MATCH_1 LESS 120)
   message(FATAL_ERROR "too few frames rebuilt at 12 % loss:\n${last}\n${out}")
 endif()
 
@@ -48,7 +52,7 @@ endif()
 # frames before their slowest data fragments, which then arrive late. Late is not lost:
 # the robot must not raise its recovery blocks for them (were they counted, more blocks
 # would complete frames earlier still, and the ratio would climb to its ceiling).
-link_run(ROBOT --duration 5 --link-delay-ms 100 --link-jitter-ms 20 OPERATOR --duration 3)
+link_run(ROBOT --once --duration 180 --link-delay-ms 100 --link-jitter-ms 20 OPERATOR --until-frames 180 --duration 150)
 if(out MATCHES "error correction raised")
   message(FATAL_ERROR "the robot raised its error correction on a link that lost nothing:\n${out}")
 endif()

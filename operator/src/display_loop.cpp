@@ -154,6 +154,7 @@ DisplaySummary DisplayLoop::run(std::stop_token stop) {
     m.next_status = start;
     for (TimeNs next = start; !stop.stop_requested() && (m.cfg.duration_ns <= 0 || monotonic_now_ns() - start < m.cfg.duration_ns);) {
         if (!step(monotonic_now_ns())) break;
+        if (m.cfg.until_spliced > 0 && m.r.stats().frames_spliced >= m.cfg.until_spliced) break;
         next += period;
         const TimeNs now = monotonic_now_ns();
         if (now > next) {

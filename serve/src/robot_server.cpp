@@ -98,7 +98,12 @@ RobotServerSummary RobotServer::run(std::stop_token stop) {
     const auto cameras = src.cameras();
     while (!stop.stop_requested() && (m.cfg.duration_ns <= 0 || monotonic_now_ns() - start < m.cfg.duration_ns)) {
         const TimeNs now = monotonic_now_ns();
-        sum.ever_connected = sum.ever_connected || endpoint.operator_connected();
+        const bool connected = endpoint.operator_connected();
+        if (m.cfg.once && sum.ever_connected && !connected) {
+            spdlog::info("robot: the operator left; serving once, so stopping");
+            break;
+        }
+        sum.ever_connected = sum.ever_connected || connected;
         {
             std::lock_guard<std::mutex> lk(m.mu);
             if (m.warm_up_requested && !sweep && (sweep = m.cfg.sweep)) {

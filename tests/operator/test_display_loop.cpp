@@ -68,3 +68,24 @@ TEST_F(DisplayLoop, EndsAfterItsDuration) {
     EXPECT_GE(s.frames, 1u);
     EXPECT_GE(s.seconds, 0.1);
 }
+
+TEST_F(DisplayLoop, EndsOnceTheAskedFramesWereSpliced) {
+    const CameraModel cam = test::icub_camera(0, false);
+    const auto& K = cam.intrinsics;
+    renderer::PanoramaRenderer r(config(512, 256), {cam, test::icub_camera(1, false)}, HmdProfile::pinhole(64, 48, 50, 31.5, 23.5));
+    op::ScriptedMotion still(op::ScriptedMotion::Kind::Still, 0, 1, 0);
+    op::CompositorConfig ccfg;
+    ccfg.splice_budget_ms = 1000;
+    op::Compositor comp(r, nullptr, still, ccfg);
+    const TimeNs now = monotonic_now_ns();
+    for (int i = 0; i < 3; ++i)
+        comp.push(frame(Eye(i % 2), now + i, {double(5 * i), 0, 0}, test::smooth_texture(K.width, K.height, unsigned(i)), std::uint64_t(i)));
+    op::DisplayLoopConfig cfg;
+    cfg.refresh_hz = 100;
+    cfg.duration_ns = 600'000'000'000;  // a deadline far away: the count ends it
+    cfg.until_spliced = 3;
+    op::DisplayLoop loop(r, comp, nullptr, nullptr, nullptr, cfg);
+    const auto s = loop.run({});
+    EXPECT_GE(r.stats().frames_spliced, 3u);
+    EXPECT_LT(s.seconds, 300.0);
+}

@@ -174,3 +174,25 @@ TEST(RobotServer, NoSweepForASourceWithoutAHead) {
     } rig(0);
     EXPECT_FALSE(serve::make_sweep(rig, robot::RobotConfig{}));
 }
+
+TEST(RobotServer, ServingOnceEndsWhenTheOperatorLeaves) {
+    ScriptedSource src(monotonic_now_ns());
+    auto cfg = loopback();
+    cfg.once = true;
+    cfg.duration_ns = 120'000'000'000;  // the deadline, not the end
+    serve::RobotServer server(src, cfg);
+    serve::RobotServerSummary sum;
+    std::thread run([&] { sum = server.run({}); });  // no stop request: it must end by itself
+    {
+        net::OperatorEndpoint::Config oc;
+        oc.port = server.port();
+        net::OperatorEndpoint op(oc);
+        ASSERT_TRUE(op.wait_connected(20'000'000'000));
+        std::uint64_t received = 0;
+        ASSERT_TRUE(wait_until([&] { return (received += op.take_frames().size()) >= 4; }));
+    }  // the operator leaves
+    run.join();
+    EXPECT_TRUE(sum.ever_connected);
+    EXPECT_LT(sum.seconds, 100.0);
+    EXPECT_EQ(sum.failure(), "");
+}

@@ -23,6 +23,9 @@ namespace panoview::op {
 struct DisplayLoopConfig {
     double refresh_hz = 75;
     TimeNs duration_ns = 0;  ///< 0: until stopped (or the window closes, or Esc)
+    /// End once this many eye frames were spliced (0: no such end; the duration is then a
+    /// deadline): runs that must see a given amount of content, on any machine.
+    std::uint64_t until_spliced = 0;
     bool status = true;      ///< the status panel (S toggles)
     /// Every Nth refresh to the recorder (0: none): PNGs in png_dir, or an MJPG video.
     int record_every = 0;

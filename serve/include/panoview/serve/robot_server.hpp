@@ -21,6 +21,9 @@ struct RobotServerConfig {
     /// Where and how to serve; the description is filled in from the source.
     net::RobotEndpoint::Config endpoint;
     TimeNs duration_ns = 0;  ///< 0: until stopped
+    /// Serve one operator: stop once the operator that connected has left (the duration
+    /// is then a deadline).
+    bool once = false;
     bool warm_up = false;    ///< sweep at the start (the operator can also ask for it)
     /// The warm-up sweep: none for a source without a head (make_sweep below).
     std::optional<robot::WarmUpSweep> sweep;
