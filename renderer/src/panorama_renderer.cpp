@@ -137,7 +137,7 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
     for (int e = 0; e < 2; ++e) {
         const CameraIntrinsics& K = cameras_[e].intrinsics;
         K.validate(std::string("renderer: ") + eye_name(Eye(e)) + " camera");
-        EyeState& s = eyes_[e];
+        EyeAtlas& s = eyes_[e];
         s.atlas_color = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rgba8);
         s.atlas_color.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
         s.atlas_stamp = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rg32ui);
@@ -145,14 +145,13 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
         s.full = AtlasCoverage(cfg_.atlas);
         const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
         for (int i = 0; i < cfg_.frame_slots; ++i) {
-            Slot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
+            UploadSlot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
                       gl::Texture2D(K.width, K.height, gl::TexFormat::Rgba8), gl::Fence()};
             slot.texture.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
             s.slots.push_back(std::move(slot));
         }
         s.r2_limit = calibrated_r2_limit(K);
     }
-    splice_ubo_ = gl::Buffer(sizeof(SpliceBlock), gl::Buffer::Usage::Dynamic);
     eye_ubo_stride_ = round_up(sizeof(EyePassBlock), gl::uniform_buffer_offset_alignment());
     eye_ubo_ = gl::Buffer(2 * eye_ubo_stride_, gl::Buffer::Usage::Dynamic);
     eye_ubo_staging_.assign(2 * eye_ubo_stride_, 0);
@@ -208,7 +207,7 @@ void PanoramaRenderer::Impl::warm_up_draws(bool fresh_buffers) {
         const std::vector<std::uint8_t> zeros(eye_ubo_stride_, 0);
         eye_ubo_.write(0, zeros.data(), zeros.size());
     }
-    const EyeState& s = eyes_[0];
+    const EyeAtlas& s = eyes_[0];
     bind_target();
     gl::viewport(0, 0, hmd_.eye_width_px, hmd_.eye_height_px);
     gl::scissor(true, 0, 0, 0, 0);
@@ -223,13 +222,7 @@ void PanoramaRenderer::Impl::warm_up_draws(bool fresh_buffers) {
         program(k).use();
         no_attributes_.draw_triangles(0, 3);
     }
-    const gl::Program& hud_prog = program("hud");
-    hud_prog.use();
-    s.slots[0].texture.bind_sampler(BINDING_HUD_TEXTURE);  // an RGBA8 stand-in for the HUD's texture
-    hud_ubo_.bind_uniform(BINDING_HUD_BLOCK);
-    gl::blend_alpha(true);
-    no_attributes_.draw_triangles(3);
-    gl::blend_alpha(false);
+    status_panel_.warm_up(program("hud"), s.slots[0].texture, no_attributes_);  // an RGBA8 stand-in for its texture
     gl::scissor(false);
     gl::Framebuffer::bind_default();
     gl::flush();
@@ -353,7 +346,7 @@ std::vector<std::filesystem::path> PanoramaRenderer::Impl::shader_files() const 
 }
 
 std::optional<FrameStamp> PanoramaRenderer::Impl::newest(Eye e) const {
-    const EyeState& s = eyes_[int(e)];
+    const EyeAtlas& s = eyes_[int(e)];
     if (s.newest_slot < 0) return std::nullopt;
     return s.newest_stamp;
 }
@@ -378,12 +371,12 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
                std::to_string(cam.intrinsics.height));
     if (img.pixels.size() != img.row_bytes() * img.height) reject("image buffer size does not match its header");
 
-    EyeState& s = eyes_[e];
+    EyeAtlas& s = eyes_[e];
     // Upload through a persistent-mapped PBO ring; skip the slot showing the newest frame.
     int slot_index = s.next_slot;
     if (slot_index == s.newest_slot) slot_index = (slot_index + 1) % int(s.slots.size());
     s.next_slot = (slot_index + 1) % int(s.slots.size());
-    Slot& slot = s.slots[slot_index];
+    UploadSlot& slot = s.slots[slot_index];
     if (!slot.fence.signalled()) {
         ++stats_.upload_waits;
         if (!slot.fence.wait(kSlotWaitNs)) reject("GPU did not release an upload buffer within 200 ms");
@@ -394,33 +387,8 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     marks.uploaded_ns = monotonic_now_ns();
 
     const PlacedCamera pc = place_camera(cam, f.stamp.head);
-    SpliceBlock block{};
-    block.cam = make_camera_block(pc, cfg_.sphere_radius_m, cfg_.feather_px, s.r2_limit, true);
-    block.atlas_size[0] = cfg_.atlas.width;
-    block.atlas_size[1] = cfg_.atlas.height;
-    store_stamp(f.stamp.capture_time_ns, block.stamp);
-
-    const gl::Program& splice_prog = program(splice_program_key());
-    splice_prog.use();
-    // The shader's local size, whatever a reloaded splice.comp.glsl declares.
-    const std::array<int, 3> group = splice_prog.work_group_size();
-    s.atlas_color.bind_image(BINDING_SPLICE_ATLAS_COLOR, gl::Access::ReadWrite);
-    s.atlas_stamp.bind_image(BINDING_SPLICE_ATLAS_STAMP, gl::Access::ReadWrite);
-    slot.texture.bind_sampler(BINDING_SPLICE_FRAME);
-    const Footprint footprint = atlas_footprint(cfg_.atlas, pc, cfg_.sphere_radius_m);
-    for (const TexelRect& r : footprint) {
-        block.rect[0] = r.x0;
-        block.rect[1] = r.y0;
-        block.rect[2] = r.w;
-        block.rect[3] = r.h;
-        splice_ubo_.write(0, &block, sizeof(block));
-        splice_ubo_.bind_uniform(BINDING_SPLICE_BLOCK);
-        gl::dispatch_compute((r.w + group[0] - 1) / group[0], (r.h + group[1] - 1) / group[1], 1);
-        stats_.texels_dispatched += static_cast<std::uint64_t>(r.area());
-        s.coverage.mark(r);
-        // Rects of one frame never overlap, but the next frame's may: order them.
-        gl::barrier_images_and_textures();
-    }
+    const Footprint footprint =
+        splice_pass_.dispatch(program(splice_program_key()), s, slot, pc, f.stamp.capture_time_ns, cfg_, stats_);
     slot.fence.insert();
     marks.spliced_mark = timeline_.mark();
     // Submit now: the GPU starts on the splice while the CPU prepares the next one, and a
@@ -457,7 +425,7 @@ void PanoramaRenderer::Impl::prepare_eye_grid(int e, EyeGridJob& job) {
     std::vector<float>& grid_camera = grid_camera_[e];
     std::vector<std::uint8_t>& grid_regions = grid_regions_[e];
     std::vector<std::uint8_t>& grid_outline = grid_outline_[e];
-    const EyeState& s = eyes_[e];
+    const EyeAtlas& s = eyes_[e];
     const CameraModel& cam = cameras_[e];
     LensGridFrame& f = grid_frames_[e];
     if (interpolate) {
@@ -705,7 +673,7 @@ void PanoramaRenderer::Impl::render(const ViewParams& v) {
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
-        const EyeState& s = eyes_[e];
+        const EyeAtlas& s = eyes_[e];
         const CameraModel& cam = cameras_[e];
         const Mat3 R_calib = rotation_from_ypr(hmd_.eye_calibration[e]);
         EyePassBlock b{};
@@ -805,7 +773,7 @@ void PanoramaRenderer::Impl::render(const ViewParams& v) {
     gs.cells.bind_storage(BINDING_GRID_CELLS);
     gs.camera.bind_storage(BINDING_GRID_CAMERA);
     for (int e = 0; e < 2; ++e) {
-        const EyeState& s = eyes_[e];
+        const EyeAtlas& s = eyes_[e];
         gl::viewport(e * hmd_.eye_width_px, 0, hmd_.eye_width_px, hmd_.eye_height_px);
         eye_ubo_.bind_uniform_range(BINDING_EYE_PASS_BLOCK, e * eye_ubo_stride_, sizeof(EyePassBlock));
         s.atlas_color.bind_sampler(BINDING_STEREO_ATLAS_COLOR);
@@ -818,43 +786,12 @@ void PanoramaRenderer::Impl::render(const ViewParams& v) {
             }
     }
     gs.fence.insert();
-    if (hud_on_) {
-        // Under each lens centre, a little below it: where a glance down finds it.
-        const gl::Program& hud_prog = program("hud");
-        hud_prog.use();
-        hud_.bind_sampler(BINDING_HUD_TEXTURE);
-        gl::blend_alpha(true);
-        for (int e = 0; e < 2; ++e) {
-            const double px_per_m = hmd_.eye_width_px / hmd_.viewport_width_m;
-            const int w = std::min(hud_.width(), hmd_.eye_width_px), h = std::min(hud_.height(), hmd_.eye_height_px);
-            const int cx = e * hmd_.eye_width_px + int(hmd_.lens[e].centre_m.x() * px_per_m);
-            const int x = std::clamp(cx - w / 2, e * hmd_.eye_width_px, (e + 1) * hmd_.eye_width_px - w);
-            const int y = std::max(0, int(hmd_.eye_height_px * 0.30) - h / 2);  // GL rows from the bottom
-            const HudBlock block{{float(x), float(y), float(w), float(h)}};
-            hud_ubo_.write(0, &block, sizeof block);
-            hud_ubo_.bind_uniform(BINDING_HUD_BLOCK);
-            gl::viewport(x, y, w, h);
-            no_attributes_.draw_triangles(3);
-        }
-        gl::blend_alpha(false);
-    }
+    if (status_panel_.on()) status_panel_.draw(program("hud"), hmd_, no_attributes_);
     gl::Framebuffer::bind_default();
     gl::check("render");
 }
 
-void PanoramaRenderer::Impl::set_hud(const Image& img) {
-    if (img.empty()) {
-        hud_on_ = false;
-        return;
-    }
-    if (img.format != PixelFormat::Rgba8) throw Error("renderer", "the HUD must be an RGBA image");
-    if (hud_.width() != img.width || hud_.height() != img.height) {
-        hud_ = gl::Texture2D(img.width, img.height, gl::TexFormat::Rgba8);
-        hud_.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
-    }
-    hud_.upload(img);
-    hud_on_ = true;
-}
+void PanoramaRenderer::Impl::set_hud(const Image& img) { status_panel_.set(img); }
 
 Image PanoramaRenderer::Impl::read_output() const {
     Image img = target_ == RenderTarget::Output ? output_.read_rgba8()

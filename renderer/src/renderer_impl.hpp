@@ -1,8 +1,9 @@
 #pragma once
-// PanoramaRenderer's insides: the two eyes' atlases with their upload slots and coverage
-// maps (the atlas set), the splice pass, the stereo pass with its lens grids and program
-// variants, the status-panel pass, and what they share (the shader compiler, the GPU
-// timeline, read-backs, hot reload). The public header shows none of it.
+// PanoramaRenderer's insides: the passes over the atlas set (atlas_set.hpp): the splice
+// pass (splice_pass.hpp), the stereo pass (render() and the lens grids, here), the
+// status-panel pass (status_panel_pass.hpp), and what they share: the program variants,
+// the shader compiler, the GPU timeline, read-backs, hot reload. The public header shows
+// none of it.
 #include <array>
 #include <functional>
 #include <map>
@@ -18,6 +19,10 @@
 #include "panoview/renderer/cpu/direct_lens_grid.hpp"
 #include "panoview/renderer/cpu/lens_grid.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
+
+#include "atlas_set.hpp"
+#include "splice_pass.hpp"
+#include "status_panel_pass.hpp"
 
 namespace panoview::renderer {
 
@@ -44,22 +49,6 @@ struct PanoramaRenderer::Impl {
     std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
     std::optional<FrameStamp> newest(Eye e) const;
 
-    struct Slot {
-        gl::Buffer pbo;
-        gl::Texture2D texture;
-        gl::Fence fence;
-    };
-    struct EyeState {
-        gl::Texture2D atlas_color;
-        gl::Texture2D atlas_stamp;
-        AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
-        AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
-        std::vector<Slot> slots;
-        int next_slot = 0;
-        int newest_slot = -1;
-        FrameStamp newest_stamp;
-        double r2_limit = 0;
-    };
     struct GridSlot {
         gl::Buffer vertices;
         gl::Buffer cells;
@@ -107,8 +96,8 @@ struct PanoramaRenderer::Impl {
     HmdProfile hmd_;
     gl::ShaderCompiler compiler_;
     std::map<std::string, gl::Program> programs_;
-    std::array<EyeState, 2> eyes_;
-    gl::Buffer splice_ubo_;
+    AtlasSet eyes_;
+    SplicePass splice_pass_;
     gl::Buffer eye_ubo_;
     std::size_t eye_ubo_stride_ = 0;
     std::vector<std::uint8_t> eye_ubo_staging_;  ///< reused: no allocation per frame
@@ -127,9 +116,7 @@ struct PanoramaRenderer::Impl {
     std::unique_ptr<Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;    ///< persistent-mapped, fenced: never written while drawn
     int grid_next_ = 0;
-    gl::Texture2D hud_;
-    bool hud_on_ = false;
-    gl::Buffer hud_ubo_{sizeof(HudBlock), gl::Buffer::Usage::Dynamic};
+    StatusPanelPass status_panel_;
     RendererStats stats_;
     gl::GpuTimeline timeline_;
     std::unique_ptr<gl::AsyncReadback> readback_;

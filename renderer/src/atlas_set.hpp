@@ -1,0 +1,36 @@
+#pragma once
+// The atlas set the passes work over: per eye, the panorama atlas (colour and capture
+// stamps), the coverage maps the stereo pass skips work by, and the upload ring its frames
+// arrive through.
+#include <array>
+#include <vector>
+
+#include "panoview/core/stamped_frame.hpp"
+#include "panoview/gl/gl.hpp"
+#include "panoview/renderer/cpu/atlas_coverage.hpp"
+
+namespace panoview::renderer {
+
+/// One upload slot: a persistent-mapped buffer, the texture it fills, and the fence that
+/// says the GPU is done reading it.
+struct UploadSlot {
+    gl::Buffer pbo;
+    gl::Texture2D texture;
+    gl::Fence fence;
+};
+
+struct EyeAtlas {
+    gl::Texture2D atlas_color;
+    gl::Texture2D atlas_stamp;
+    AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
+    AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
+    std::vector<UploadSlot> slots;
+    int next_slot = 0;
+    int newest_slot = -1;
+    FrameStamp newest_stamp;
+    double r2_limit = 0;  ///< the camera's calibrated field (pass_params.hpp)
+};
+
+using AtlasSet = std::array<EyeAtlas, 2>;
+
+}  // namespace panoview::renderer
