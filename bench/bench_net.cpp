@@ -156,8 +156,14 @@ void BM_LoopbackCaptureToDecoded(benchmark::State& st) {
             got += op.take_frames().size();
         }
     }
-    const auto* f = op.stats().channel("frames");
-    const auto s = f->latency.at("capture->decoded");
+    // The snapshot is kept: channel() points into it.
+    const net::EndpointStats stats = op.stats();
+    const auto* f = stats.channel("frames");
+    if (!f || !f->latency.count("capture->decoded")) {
+        st.SkipWithError("no capture->decoded latency recorded");
+        return;
+    }
+    const auto& s = f->latency.at("capture->decoded");
     st.counters["p50_ms"] = s.p50_ms;
     st.counters["p95_ms"] = s.p95_ms;
 }

@@ -4,7 +4,7 @@
 # that has its driver and nothing else (the device machines: no package manager, another
 # distribution). Only the GL driver itself is left to that machine: GLVND's dispatch
 # libraries travel, the vendor library (NVIDIA's libEGL_nvidia) is the machine's.
-# scripts/gpu-bench.sh unpacks and runs it there (docs/performance.md, "On a GPU").
+# scripts/gpu-bench.sh unpacks and runs it there (docs/performance.md, "Reproducing").
 #
 # The binaries are patched (patchelf) to use the bundled loader at /tmp/panoview-gpu/lib
 # (PANOVIEW_GPU_ROOT: elsewhere) and to find their libraries beside it, so they run

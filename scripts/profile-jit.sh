@@ -4,7 +4,7 @@
 # by thread and library, finds the JIT'd functions the raster threads spend most in,
 # disassembles them from the live process with gdb, and prints each with its samples per
 # instruction (the hottest lines first) and its vector gathers (a filtered lookup on
-# llvmpipe is four). How docs/performance.md's seventh-session profile was taken.
+# llvmpipe is four). docs/performance.md's profiles of the stereo pass and the splice were taken so.
 #   scripts/profile-jit.sh 'BM_StereoPassDk2/real_time' [seconds]
 # Environment settings (PANOVIEW_*) pass through to the benchmark. Needs perf and gdb
 # (Debian: linux-perf, gdb; not part of the build), perf_event_paranoid <= 2, and a

@@ -1,6 +1,6 @@
 #pragma once
 // Link statistics per channel: counts, drops by reason, rates and per-stage latency,
-// for logs and (issue #5) the operator's overlay. Thread-safe; cheap to update.
+// for logs and the operator's status panel. Thread-safe; cheap to update.
 #include <array>
 #include <deque>
 #include <cstdint>
