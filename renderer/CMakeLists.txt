@@ -4,7 +4,8 @@ add_library(panoview_renderer STATIC
   src/programs.cpp
   src/panorama_renderer.cpp
   src/splice_pass.cpp
-  src/status_panel_pass.cpp)
+  src/status_panel_pass.cpp
+  src/stereo_pass.cpp)
 add_library(panoview::renderer ALIAS panoview_renderer)
 target_include_directories(panoview_renderer PUBLIC include)
 # The binding points both languages read (shaders/include/bindings.inc.glsl).
