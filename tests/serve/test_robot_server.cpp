@@ -88,16 +88,24 @@ bool wait_until(Pred p, TimeNs timeout_ns = 20'000'000'000) {
 }
 
 
+// An operator connected to `server` over loopback; null if it did not connect in 20 s.
+std::unique_ptr<net::OperatorEndpoint> connect_to(const serve::RobotServer& server) {
+    net::OperatorEndpoint::Config oc;
+    oc.port = server.port();
+    auto op = std::make_unique<net::OperatorEndpoint>(oc);
+    if (!op->wait_connected(20'000'000'000)) return nullptr;
+    return op;
+}
+
 }  // namespace
 
 TEST(RobotServer, ServesBothEyesAndAppliesCommands) {
     ScriptedSource src(monotonic_now_ns());
     serve::RobotServer server(src, loopback());
     Running run(server);
-    net::OperatorEndpoint::Config oc;
-    oc.port = server.port();
-    net::OperatorEndpoint op(oc);
-    ASSERT_TRUE(op.wait_connected(20'000'000'000));
+    auto connection = connect_to(server);
+    ASSERT_TRUE(connection);
+    net::OperatorEndpoint& op = *connection;
     EXPECT_EQ(op.description()->robot_name, "scripted");
     std::uint64_t eyes[2] = {0, 0};
     ASSERT_TRUE(wait_until([&] {
@@ -123,10 +131,9 @@ TEST(RobotServer, WarmUpSweepsTheWaypointsThenHandsOver) {
     cfg.waypoint_ns = 50'000'000;  // a short sweep
     serve::RobotServer server(src, cfg);
     Running run(server);
-    net::OperatorEndpoint::Config oc;
-    oc.port = server.port();
-    net::OperatorEndpoint op(oc);
-    ASSERT_TRUE(op.wait_connected(20'000'000'000));
+    auto connection = connect_to(server);
+    ASSERT_TRUE(connection);
+    net::OperatorEndpoint& op = *connection;
     op.send_control(net::ControlCommand::WarmUp);
     ASSERT_TRUE(wait_until([&] { return op.warm_ups_done() >= 1; }));
     run.finish();
@@ -143,10 +150,9 @@ TEST(RobotServer, SurvivesASourceThatThrows) {
     src.fail_every = 3;  // every third pass fails
     serve::RobotServer server(src, loopback());
     Running run(server);
-    net::OperatorEndpoint::Config oc;
-    oc.port = server.port();
-    net::OperatorEndpoint op(oc);
-    ASSERT_TRUE(op.wait_connected(20'000'000'000));
+    auto connection = connect_to(server);
+    ASSERT_TRUE(connection);
+    net::OperatorEndpoint& op = *connection;
     std::uint64_t received = 0;
     ASSERT_TRUE(wait_until([&] { return (received += op.take_frames().size()) >= 10; }));
     const auto sum = run.finish();
@@ -184,10 +190,9 @@ TEST(RobotServer, ServingOnceEndsWhenTheOperatorLeaves) {
     serve::RobotServerSummary sum;
     std::thread run([&] { sum = server.run({}); });  // no stop request: it must end by itself
     {
-        net::OperatorEndpoint::Config oc;
-        oc.port = server.port();
-        net::OperatorEndpoint op(oc);
-        ASSERT_TRUE(op.wait_connected(20'000'000'000));
+        auto connection = connect_to(server);
+        ASSERT_TRUE(connection);
+        net::OperatorEndpoint& op = *connection;
         std::uint64_t received = 0;
         ASSERT_TRUE(wait_until([&] { return (received += op.take_frames().size()) >= 4; }));
     }  // the operator leaves
