@@ -49,7 +49,8 @@ struct RobotOptions {
     double yarp_stamp_offset_ms = 0;
     fs::path left_camera, right_camera;
     std::function<void(std::uint16_t)> on_listening;  ///< told the bound port (panoview sim)
-    /// In-process users (panoview eval): the simulated head's true orientation, each loop.
+    /// In-process users (panoview eval): the simulated head's true orientation, each loop,
+    /// with the time it is true at.
     std::function<void(TimeNs, const YprDeg&)> on_truth;
     std::string mechanics;  ///< "stock" or "direct"; empty: the robot config's
     double encoder_offset_ms = 0;  ///< simulator: encoder stamps this much off the truth

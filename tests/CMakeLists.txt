@@ -45,7 +45,7 @@ panoview_test(test_robot LABEL pure
   LIBS panoview::robot OpenCV::core)
 panoview_test(test_sim LABEL gl
   SOURCES robot/sim/test_sim.cpp
-  LIBS panoview::sim panoview::renderer panoview::io)
+  LIBS panoview::sim panoview::renderer panoview::io panoview::eval)
 panoview_test(test_operator LABEL gl
   SOURCES operator/test_compositor.cpp operator/test_status_text.cpp operator/test_display_loop.cpp
           operator/test_latency.cpp operator/test_replay.cpp operator/test_view_recorder.cpp operator/test_pose_source.cpp

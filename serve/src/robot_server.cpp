@@ -133,7 +133,7 @@ RobotServerSummary RobotServer::run(std::stop_token stop) {
         states.clear();
         survive("source", [&] { src.advance_to(now, frames, states); });
         if (m.cfg.on_truth)
-            if (const auto truth = src.true_head()) m.cfg.on_truth(now, *truth);
+            if (const auto truth = src.true_head()) m.cfg.on_truth(truth->time_ns, truth->ypr);
         for (const auto& f : frames) {
             ++sum.frames[std::size_t(f.stamp.eye)];
             survive("frame", [&] { endpoint.send_frame(f); });

@@ -7,6 +7,7 @@
 #include "panoview/core/panorama_geometry.hpp"
 #include "panoview/io/image_io.hpp"
 #include "panoview/core/error.hpp"
+#include "panoview/eval/measures.hpp"
 #include "panoview/gl/shader_compiler.hpp"
 #include "panoview/sim/scene_renderer.hpp"
 #include "panoview/sim/simulated_robot.hpp"
@@ -245,4 +246,40 @@ TEST_F(Sim, SceneViewBlockMatchesItsCppMirror) {
     ASSERT_TRUE(b);
     EXPECT_EQ(b->binding, BINDING_SCENE_VIEW_BLOCK);
     EXPECT_EQ(std::size_t(b->size_bytes), sizeof(sim::SceneViewBlock));
+}
+
+// The evaluation's ground truth is stamped with the time it is true at: the simulator runs
+// its head past each exposure (for the encoder samples around it), so the truth read after
+// advance_to(now) is the head's at its own time, not at `now`. Recorded so, the truth
+// interpolated at a frame's exposure is the head's true orientation then; stamped at `now`
+// (up to 21 ms early), it was off by about a degree while the head turned.
+TEST_F(Sim, TrueHeadComesWithTheTimeItIsTrueAt) {
+    auto cfg = sim_config(false);
+    sim::SimulatedRobot robot(cfg, marker_scene({3, 0, 0}, 0.2), PANOVIEW_TEST_SHADER_DIR, 0);
+    std::vector<StampedFrame> eye_frames;
+    std::vector<robot::EncoderSample> states;
+    eval::Track truth, truth_at_now;
+    for (TimeNs t = 0; t <= 1500 * kMs; t += 10 * kMs) {
+        robot.command({40, 0, 0}, t);
+        robot.advance_to(t, eye_frames, states);
+        const auto tr = robot.true_head();
+        ASSERT_TRUE(tr);
+        EXPECT_GE(tr->time_ns, t);
+        EXPECT_NEAR(rotation_angle_deg(tr->ypr, robot.head().actual_at(tr->time_ns)), 0, 1e-9);
+        if (truth.empty() || tr->time_ns > truth.back().t) truth.push_back({tr->time_ns, tr->ypr});
+        truth_at_now.push_back({t, tr->ypr});
+    }
+    ASSERT_GT(eye_frames.size(), 20u);
+    double worst = 0, worst_at_now = 0;
+    for (const auto& f : eye_frames) {
+        const TimeNs tc = f.stamp.capture_time_ns;
+        if (tc < truth.front().t) continue;
+        const YprDeg exact = robot.head().actual_at(tc);  // an exactly stamped frame's pose
+        worst = std::max(worst, eval::beta_off(exact, eval::sample_at(truth, tc)).angle);
+        worst_at_now = std::max(worst_at_now, eval::beta_off(exact, eval::sample_at(truth_at_now, tc)).angle);
+    }
+    RecordProperty("worst_deg", std::to_string(worst));
+    RecordProperty("worst_at_now_deg", std::to_string(worst_at_now));
+    EXPECT_LT(worst, 0.1);         // interpolation between samples 10-30 ms apart only
+    EXPECT_GT(worst_at_now, 0.3);  // the old stamping: the truth runs ahead
 }

@@ -45,9 +45,11 @@ public:
     virtual bool has_head() const { return false; }
     /// One line on how it is doing, for the robot's periodic report (empty: nothing to say).
     virtual std::string status() const { return {}; }
-    /// The head's true orientation now, where the source knows it (a simulator does; a real
-    /// robot has only its encoders): the evaluation's ground truth.
-    virtual std::optional<YprDeg> true_head() const { return std::nullopt; }
+    /// The head's true orientation with the time it is true at, where the source knows it
+    /// (a simulator does; a real robot has only its encoders): the evaluation's ground
+    /// truth. The time is the source's own: a simulator runs its head a little past the
+    /// `now` of advance_to, so the encoder samples around each exposure exist.
+    virtual std::optional<EncoderSample> true_head() const { return std::nullopt; }
     virtual double frame_rate_hz() const = 0;
     virtual double encoder_rate_hz() const = 0;
     /// A head command (through the safety guard where there is a head). False if refused.

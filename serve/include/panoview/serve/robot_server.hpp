@@ -32,7 +32,8 @@ struct RobotServerConfig {
     TimeNs pass_sleep_ns = 2'000'000;  ///< between passes
     /// Told the bound port once listening (in-process users pass port 0).
     std::function<void(std::uint16_t)> on_listening;
-    /// In-process users (the evaluation): the source's true head orientation, each pass.
+    /// In-process users (the evaluation): the source's true head orientation, each pass,
+    /// with the time it is true at (RobotSource::true_head).
     std::function<void(TimeNs, const YprDeg&)> on_truth;
 };
 

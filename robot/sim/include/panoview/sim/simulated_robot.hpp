@@ -27,7 +27,9 @@ public:
                     std::vector<robot::EncoderSample>& states) override;
     bool has_head() const override { return true; }
     std::string status() const override;
-    std::optional<YprDeg> true_head() const override { return head_.actual(); }
+    std::optional<robot::EncoderSample> true_head() const override {
+        return robot::EncoderSample{head_.now_ns(), head_.actual()};
+    }
     const robot::SimulatedHead& head() const { return head_; }
     /// Exposures skipped because rendering fell behind real time.
     std::uint64_t dropped_frames() const { return dropped_; }
