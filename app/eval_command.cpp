@@ -536,18 +536,24 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
     }
     // Panoramic over direct, the regression test's figures (and a reader's first question).
     for (const auto& p : ps) {
-        auto ratio = [&](const nlohmann::json& a, const nlohmann::json& b) {
-            const double d = b.get<double>();
-            return d > 0 ? a.get<double>() / d : 0.0;
+        // A ratio over no frames on either side is undefined: null, so no check can pass
+        // on it (a CLI test reading it as 0 would have passed vacuously).
+        auto ratio = [](const nlohmann::json& a, const nlohmann::json& b, const char* value) -> nlohmann::json {
+            auto num = [](const nlohmann::json& j, const char* k) {
+                return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0;
+            };
+            const double d = num(b, value);
+            if (num(a, "n") <= 0 || num(b, "n") <= 0 || !(d > 0)) return nullptr;
+            return num(a, value) / d;
         };
+        auto& pano = summary[p.name]["panoramic"];
+        auto& dir = summary[p.name]["direct"];
         for (const auto& motion : o.motions)
             summary[p.name]["panoramic_over_direct"]["beta_rms"][motion] =
-                ratio(summary[p.name]["panoramic"]["beta_deg"][motion]["rms"], summary[p.name]["direct"]["beta_deg"][motion]["rms"]);
-        summary[p.name]["panoramic_over_direct"]["perceived_mean"] =
-            ratio(summary[p.name]["panoramic"]["perceived_ms"]["mean"], summary[p.name]["direct"]["perceived_ms"]["mean"]);
+                ratio(pano["beta_deg"][motion], dir["beta_deg"][motion], "rms");
+        summary[p.name]["panoramic_over_direct"]["perceived_mean"] = ratio(pano["perceived_ms"], dir["perceived_ms"], "mean");
         if (o.filmed)
-            summary[p.name]["panoramic_over_direct"]["filmed_mean"] =
-                ratio(summary[p.name]["panoramic"]["filmed_ms"]["mean"], summary[p.name]["direct"]["filmed_ms"]["mean"]);
+            summary[p.name]["panoramic_over_direct"]["filmed_mean"] = ratio(pano["filmed_ms"], dir["filmed_ms"], "mean");
     }
     md << "\n## β_off against head speed (all motions)\n\n| preset | mode | speed (deg/s) | RMS | max | frames |\n|---|---|---|---|---|---|\n";
     const std::vector<std::pair<double, double>> bins{{0, 10}, {10, 20}, {20, 30}, {30, 45}, {45, 1e9}};

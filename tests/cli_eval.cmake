@@ -1,5 +1,7 @@
 # panoview eval, short: panoramic must beat direct by a wide margin on every motion, in
-# rotation error and in perceived latency. Relative figures only: no absolute times.
+# rotation error and in perceived latency. Relative figures only: no absolute times. A
+# ratio over no frames is null in summary.json (read here as empty), which fails every
+# comparison below: none can pass vacuously.
 set(dir "${OUT}/cli_eval")
 file(REMOVE_RECURSE "${dir}")
 execute_process(COMMAND "${PANOVIEW}" eval --out "${dir}" --preset lan --no-warm-up --duration 3 --period 4 --trials 1
@@ -19,13 +21,15 @@ foreach(motion horizontal vertical freeform)
   string(JSON d GET "${j}" lan direct beta_deg ${motion} rms)
   string(JSON r GET "${j}" lan panoramic_over_direct beta_rms ${motion})
   message(STATUS "${motion}: beta_off RMS direct ${d} deg; panoramic/direct ${r} over ${n} frames")
-  if(n LESS 10 OR d LESS 1 OR NOT r LESS 0.2)
+  if(r STREQUAL "" OR n LESS 10 OR d LESS 1 OR NOT r LESS 0.2)
     message(FATAL_ERROR "${motion}: panoramic does not beat direct by a wide margin (ratio ${r}, direct ${d} deg, ${n} frames)\n${j}")
   endif()
 endforeach()
 string(JSON r GET "${j}" lan panoramic_over_direct perceived_mean)
-message(STATUS "perceived latency panoramic/direct: ${r}")
-if(NOT r LESS 0.34)
+string(JSON pn GET "${j}" lan panoramic perceived_ms n)
+string(JSON dn GET "${j}" lan direct perceived_ms n)
+message(STATUS "perceived latency panoramic/direct: ${r} (over ${pn} / ${dn} frames)")
+if(r STREQUAL "" OR pn LESS 10 OR dn LESS 10 OR NOT r LESS 0.34)
   message(FATAL_ERROR "panoramic perceived latency is not a third of direct's or less (ratio ${r})\n${j}")
 endif()
 # Beyond the paper: stamps 40 ms off the truth put frames where the head was not.
