@@ -1,5 +1,6 @@
 // Renderer stages at the default sizes: upload of one eye frame, splice of one frame,
-// the stereo pass at DK2 resolution, and one whole compositor frame; then the same stages
+// the stereo pass at DK2 resolution (render(): lens grids and the pass), and a refresh with
+// a new stereo pair (two splices and render()); then the same stages
 // across atlas sizes and headsets, and the OpenCV peer. Each iteration ends with glFinish
 // so the GPU work is inside the measured time (the display loop itself never waits like
 // this). Every stage reports the bytes it must at least move and that bandwidth against
@@ -215,8 +216,9 @@ void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t o
     stereo_pass_turning(st, s, pitch_deg, overlays, yaw0_deg);
 }
 
-// Also the whole compositor frame without a new camera frame (newest pose -> lens grid ->
-// stereo pass -> finished image): what every display refresh costs.
+// render() for a DK2 refresh without a new camera frame: both eyes' lens grids for the pose
+// and the stereo pass, to the finished output (glFinish). Not the rest of a refresh: the
+// pose sample, the status panel's text and the present are outside it.
 void BM_StereoPassDk2(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayNone); }
 PANOVIEW_BENCHMARK(BM_StereoPassDk2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
