@@ -442,25 +442,38 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
             }
     }
     md << "\n## Net rotation error β_off (deg)\n\nThe angle between where the image at the centre of view is shown and "
-          "where it belongs. The paper: about ±15 in direct mode, about ±2.5 in panoramic mode.\n\n"
-          "| preset | motion | mode | RMS | max abs | mean age of what is shown (ms) | frames |\n|---|---|---|---|---|---|---|\n";
+          "where it belongs. The paper: about ±15 in direct mode, about ±2.5 in panoramic mode, which are ranges of the "
+          "signed error; beside the RMS of the angle, the signed error along the axis the motion moves (yaw; pitch for the "
+          "vertical motion) as its central 95 % (2.5th to 97.5th percentile) and its extremes.\n\n"
+          "| preset | motion | mode | RMS | max abs | signed, central 95 % | signed, min / max | mean age of what is shown (ms) "
+          "| frames |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : ps)
         for (const auto& motion : o.motions)
             for (const std::string mode : {"direct", "panoramic"}) {
-                std::vector<double> b, a;
+                std::vector<double> b, a, signed_err;
                 std::uint64_t uncovered = 0;
+                const bool pitch_axis = motion == "vertical";
                 for (const auto& r : runs)
                     if (r.preset == p.name && r.mode == mode && r.motion == motion) {
                         for (const auto& f : r.frames) {
                             b.push_back(f.beta);
                             a.push_back(f.age_ms);
+                            signed_err.push_back(pitch_axis ? f.beta_pitch : f.beta_yaw);
                         }
                         uncovered += r.uncovered;
                     }
                 const Stat sb = stat(b), sa = stat(a);
-                md << fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.0f} | {}{} |\n", p.name, motion, mode, sb.rms, sb.max,
-                                  sa.mean, sb.n, uncovered ? fmt::format(" (+{} with the centre not yet seen)", uncovered) : "");
+                const eval::SignedRange sr = eval::signed_range(signed_err);
+                md << fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:+.2f} to {:+.2f} | {:+.2f} / {:+.2f} | {:.0f} | {}{} |\n",
+                                  p.name, motion, mode, sb.rms, sb.max, sr.p2_5, sr.p97_5, sr.min, sr.max, sa.mean, sb.n,
+                                  uncovered ? fmt::format(" (+{} with the centre not yet seen)", uncovered) : "");
                 summary[p.name][mode]["beta_deg"][motion] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
+                summary[p.name][mode]["beta_signed_deg"][motion] = {{"axis", pitch_axis ? "pitch" : "yaw"},
+                                                                     {"p2_5", sr.p2_5},
+                                                                     {"p97_5", sr.p97_5},
+                                                                     {"min", sr.min},
+                                                                     {"max", sr.max},
+                                                                     {"n", sr.n}};
                 summary[p.name][mode]["age_ms"][motion] = sa.mean;
             }
     md << "\n## β_off with the eyes' parallax, by object distance (deg)\n\nThe eyes sit off the neck's rotation centre, "

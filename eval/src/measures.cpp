@@ -135,6 +135,27 @@ std::vector<double> fill_episodes_ms(const std::vector<std::pair<TimeNs, bool>>&
     return out;
 }
 
+double quantile(std::vector<double> v, double q) {
+    if (v.empty()) throw Error("eval", "quantile of no values");
+    if (!(q >= 0 && q <= 1)) throw Error("eval", "quantile must be in [0, 1]");
+    std::sort(v.begin(), v.end());
+    const double pos = q * double(v.size() - 1);
+    const std::size_t i = std::size_t(pos);
+    if (i + 1 >= v.size()) return v.back();
+    return v[i] + (pos - double(i)) * (v[i + 1] - v[i]);
+}
+
+SignedRange signed_range(const std::vector<double>& v) {
+    SignedRange r;
+    r.n = v.size();
+    if (v.empty()) return r;
+    r.p2_5 = quantile(v, 0.025);
+    r.p97_5 = quantile(v, 0.975);
+    r.min = *std::min_element(v.begin(), v.end());
+    r.max = *std::max_element(v.begin(), v.end());
+    return r;
+}
+
 Stat stat(const std::vector<double>& v) {
     Stat s;
     s.n = v.size();

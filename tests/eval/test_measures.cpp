@@ -169,6 +169,23 @@ TEST(FillEpisodes, EachUnseenStretchEndedByACoveringFrame) {
     EXPECT_TRUE(fill_episodes_ms({}).empty());
 }
 
+TEST(SignedRange, TheCentralNinetyFivePercentAndTheExtremes) {
+    std::vector<double> v;
+    for (int i = 0; i <= 400; ++i) v.push_back(-10.0 + 0.05 * i);  // -10 .. +10 evenly
+    v.push_back(40);                                                 // one outlier
+    const SignedRange r = signed_range(v);
+    EXPECT_EQ(r.n, 402u);
+    EXPECT_NEAR(r.p2_5, -9.5, 0.06);
+    EXPECT_NEAR(r.p97_5, 9.55, 0.06);  // the outlier moves the extremes, barely the percentile
+    EXPECT_EQ(r.min, -10);
+    EXPECT_EQ(r.max, 40);
+    EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4}, 0.5), 2.5);
+    EXPECT_DOUBLE_EQ(quantile({7}, 0.975), 7);
+    EXPECT_EQ(signed_range({}).n, 0u);
+    EXPECT_TRUE(test::fails_with([] { quantile({}, 0.5); }, "no values"));
+    EXPECT_TRUE(test::fails_with([] { quantile({1}, 1.5); }, "[0, 1]"));
+}
+
 TEST(Stat, PopulationFigures) {
     const Stat s = stat({1, -1, 3, -3});
     EXPECT_EQ(s.n, 4u);

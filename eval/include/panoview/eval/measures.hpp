@@ -89,4 +89,17 @@ struct Stat {
 /// Population statistics; all zero for no values.
 Stat stat(const std::vector<double>& v);
 
+/// The q-quantile (0..1) of the values, linearly interpolated between order statistics
+/// (q = 0: the minimum, 1: the maximum). Throws for no values or q outside [0, 1].
+double quantile(std::vector<double> v, double q);
+
+/// A signed error's spread as the paper reports its "±15°": the central 95 % (the 2.5th to
+/// 97.5th percentiles) and the extremes.
+struct SignedRange {
+    double p2_5 = 0, p97_5 = 0, min = 0, max = 0;
+    std::size_t n = 0;
+};
+/// All zero (n = 0) for no values.
+SignedRange signed_range(const std::vector<double>& v);
+
 }  // namespace panoview::eval
