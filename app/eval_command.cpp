@@ -7,7 +7,8 @@
 //          panoramic: the frame's stamped pose against that truth);
 //   perceived latency: how long ago the operator looked where the shown image looks
 //          (direct), or nothing more (panoramic: the image is placed where it belongs),
-//          plus the run's motion-to-photon in both; and the age of what is shown.
+//          plus that display frame's own motion-to-photon (its frames.csv line) in both;
+//          and the age of what is shown.
 // Step-turn runs also measure latency the paper's way: the displayed pictures are "filmed"
 // at 60 fps and the frames between a head turn's onset and the picture changing counted.
 #include <spdlog/spdlog.h>
@@ -17,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -102,6 +104,7 @@ struct FrameEval {
     YprDeg hmd, shown, truth;
     double beta_yaw, beta_pitch, beta;  ///< deg: shown-vs-truth offset (signed components, total angle)
     double age_ms, perceived_ms;
+    double mtp_ms = 0;  ///< this display frame's own pose-sample-to-photon time
     double speed_deg_s;  ///< the operator's head speed at this display frame
     /// beta_off of the point on the camera's axis at each of kDepthsM, with the eyes'
     /// parallax: from where the operator's eye is, shown against true direction.
@@ -115,6 +118,7 @@ struct Run {
     double stamp_offset_ms = 0;
     std::vector<FrameEval> frames;
     std::uint64_t uncovered = 0;  ///< panoramic display frames whose centre no frame covered yet
+    std::uint64_t no_photon_time = 0;  ///< display frames left out: their present time never completed
     double mtp_ms = 0;
     Series::Summary photon_error_deg;  ///< panoramic: the view rendered against the head when seen
     double predicted_ms = 0;           ///< p50 of the horizon used (prediction runs)
@@ -129,6 +133,44 @@ struct Run {
     std::vector<std::pair<double, double>> coverage;  ///< (t_s, fraction)
     std::string name;
 };
+
+// index -> motion_to_photon_ms of every display frame in a display loop's frames.csv
+// (operator/latency.hpp writes it); frames whose present never completed are absent.
+std::map<std::uint64_t, double> read_motion_to_photon(const fs::path& csv) {
+    std::ifstream in(csv);
+    if (!in) throw Error("eval", "cannot read " + csv.string());
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+        b = line.find(',', a);
+        if (b == std::string::npos) b = line.size();
+        names.push_back(line.substr(a, b - a));
+    }
+    auto col = [&](const char* name) {
+        const auto it = std::find(names.begin(), names.end(), name);
+        if (it == names.end()) throw Error("eval", csv.string() + ": no column " + name);
+        return std::size_t(it - names.begin());
+    };
+    const std::size_t ci = col("index"), cp = col("pose_ns"), cr = col("presented_ns"), cm = col("motion_to_photon_ms");
+    std::map<std::uint64_t, double> out;
+    while (std::getline(in, line)) {
+        std::vector<std::string> v;
+        for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+            b = line.find(',', a);
+            if (b == std::string::npos) b = line.size();
+            v.push_back(line.substr(a, b - a));
+        }
+        if (v.size() < names.size()) continue;
+        try {
+            if (std::stoll(v[cp]) < 0 || std::stoll(v[cr]) < 0) continue;
+            out[std::stoull(v[ci])] = std::stod(v[cm]);
+        } catch (const std::exception&) {
+            throw Error("eval", csv.string() + ": unreadable line '" + line + "'");
+        }
+    }
+    return out;
+}
 
 Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg, std::stop_token stop) {
     const Preset& p = *spec.preset;
@@ -177,6 +219,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         YprDeg view;  ///< the view rendered (predicted, in prediction runs): where its centre looks
         std::optional<FrameStamp> frame;  ///< direct mode: the newest left frame
         std::size_t spliced = 0;          ///< panoramic mode: left frames spliced by then
+        std::uint64_t index = 0;          ///< the display loop's, for its frames.csv line
     };
     std::vector<Shown> shown;
     s.robot.on_truth = [&](TimeNs t, const YprDeg& y) {
@@ -198,7 +241,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
     s.op.on_frame = [&](const op::DisplayFrame& d) {
         display_ns.push_back(d.display_ns);
         if (d.warm_up) return;
-        Shown x{d.display_ns, d.sampled, d.hmd, std::nullopt};
+        Shown x{d.display_ns, d.sampled, d.hmd, std::nullopt, 0, d.index};
         hmd.push_back({d.display_ns, d.sampled});
         // Only what happened is kept here: this runs on the display loop, so the geometry
         // that finds panoramic mode's frame waits until the run is over.
@@ -218,6 +261,9 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
 
     std::lock_guard<std::mutex> lk(mu);
     if (truth.empty() || shown.empty()) throw Error("eval", "a run produced no data (" + s.op.render_dir.string() + ")");
+    // Each display frame's own pose-sample-to-photon time, from the display loop's
+    // frames.csv (docs/latency.md): not the run's median copied onto every frame.
+    const std::map<std::uint64_t, double> photon_ms = read_motion_to_photon(s.op.render_dir / "frames.csv");
     if (!direct)
         for (auto& x : shown) {
             // The newest left frame spliced by then that covers the centre of the left eye's view.
@@ -264,7 +310,13 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         }
         const TimeNs tc = x.frame->capture_time_ns;
         if (tc < truth.front().t) continue;
+        const auto photon = photon_ms.find(x.index);
+        if (photon == photon_ms.end()) {
+            ++run.no_photon_time;  // its GPU times never completed: no motion-to-photon to add
+            continue;
+        }
         FrameEval f;
+        f.mtp_ms = photon->second;
         f.t_s = double(x.t - t0) * 1e-9;
         f.hmd = x.hmd;
         f.truth = eval::sample_at(truth, tc);
@@ -284,9 +336,9 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         if (direct) {
             // When did the operator last look where this image looks? (the most recent pose
             // within 0.5 deg of it, searched back at 2 ms; else the closest in 4 s)
-            f.perceived_ms = ns_to_ms(eval::look_back_ns(hmd, x.t, f.truth)) + run.mtp_ms;
+            f.perceived_ms = ns_to_ms(eval::look_back_ns(hmd, x.t, f.truth)) + f.mtp_ms;
         } else {
-            f.perceived_ms = run.mtp_ms;
+            f.perceived_ms = f.mtp_ms;
         }
         run.frames.push_back(f);
     }
@@ -296,13 +348,13 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
 void write_run_csv(const fs::path& p, const Run& r) {
     std::ofstream f(p);
     f << "t_s,hmd_yaw,hmd_pitch,shown_yaw,shown_pitch,true_yaw,true_pitch,beta_yaw_deg,beta_pitch_deg,beta_deg,age_ms,"
-         "perceived_ms,speed_deg_s";
+         "perceived_ms,speed_deg_s,mtp_ms";
     for (double d : kDepthsM) f << ",beta_" << (d > 0 ? fmt::format("{:g}m", d) : std::string("far")) << "_deg";
     f << '\n';
     for (const auto& x : r.frames) {
         f << x.t_s << ',' << x.hmd.yaw << ',' << x.hmd.pitch << ',' << x.shown.yaw << ',' << x.shown.pitch << ','
           << x.truth.yaw << ',' << x.truth.pitch << ',' << x.beta_yaw << ',' << x.beta_pitch << ',' << x.beta << ','
-          << x.age_ms << ',' << x.perceived_ms << ',' << x.speed_deg_s;
+          << x.age_ms << ',' << x.perceived_ms << ',' << x.speed_deg_s << ',' << x.mtp_ms;
         for (double b : x.beta_depth) f << ',' << b;
         f << '\n';
     }
@@ -409,12 +461,17 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
     for (const auto& p : ps)
         for (const std::string mode : {"direct", "panoramic"}) {
             std::vector<double> v;
+            std::uint64_t left_out = 0;
             for (const auto& r : runs)
-                if (r.preset == p.name && r.mode == mode)
+                if (r.preset == p.name && r.mode == mode) {
                     for (const auto& f : r.frames) v.push_back(f.perceived_ms);
+                    left_out += r.no_photon_time;
+                }
             const Stat s = stat(v);
-            md << fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {} |\n", p.name, mode, s.mean, s.sd, s.min, s.max, s.n);
-            summary[p.name][mode]["perceived_ms"] = {{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}, {"n", s.n}};
+            md << fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {}{} |\n", p.name, mode, s.mean, s.sd, s.min, s.max,
+                              s.n, left_out ? fmt::format(" (+{} without a present time)", left_out) : "");
+            summary[p.name][mode]["perceived_ms"] = {{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max},
+                                                     {"n", s.n}, {"left_out", left_out}};
         }
     if (o.filmed) {
         md << "\n### The same by the paper's method\n\nStep turns of " << o.amplitude_deg << " deg every "
