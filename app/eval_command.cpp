@@ -45,8 +45,14 @@ struct Preset {
 
 const std::vector<Preset>& all_presets() {
     static const std::vector<Preset> p{
-        {"paper", "the paper's conditions: the iCub's stock controller, 100 +- 20 ms each way", 100, 20, 0, "stock"},
-        {"lan", "a LAN: 10 +- 1 ms each way, the direct controller", 10, 1, 0, "direct"},
+        {"paper",
+         "the paper's stated conditions: direct position control with the slew limiter disabled (its Section IV.D) and "
+         "both machines on one local network (Section III), taken as 1 +- 0.3 ms each way",
+         1, 0.3, 0, "direct"},
+        {"stock", "as paper, but the iCub's stock, slew-limited head controller (the paper: up to 500 ms of delay)", 1, 0.3,
+         0, "stock"},
+        {"remote", "a wide-area link: 100 +- 20 ms each way, the direct controller", 100, 20, 0, "direct"},
+        {"lan", "an office network: 10 +- 1 ms each way, the direct controller", 10, 1, 0, "direct"},
         {"long", "a long-distance link: 300 +- 30 ms each way, the direct controller", 300, 30, 0, "direct"},
         {"wifi", "lossy Wi-Fi: 30 +- 15 ms each way, 3% of datagrams lost, the direct controller", 30, 15, 0.03, "direct"}};
     return p;
@@ -55,7 +61,7 @@ const std::vector<Preset>& all_presets() {
 const Preset& preset(const std::string& name) {
     for (const auto& p : all_presets())
         if (p.name == name) return p;
-    throw Error("--preset", "unknown preset '" + name + "' (paper, lan, long, wifi, all)");
+    throw Error("--preset", "unknown preset '" + name + "' (paper, stock, remote, lan, long, wifi, all)");
 }
 
 struct EvalOptions {
@@ -473,6 +479,17 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
             summary[p.name][mode]["perceived_ms"] = {{"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max},
                                                      {"n", s.n}, {"left_out", left_out}};
         }
+    for (const auto& p : ps)
+        if (p.name == "paper" && summary["paper"]["direct"]["perceived_ms"]["n"].get<std::size_t>() > 0) {
+            const double ours = summary["paper"]["direct"]["perceived_ms"]["mean"].get<double>();
+            md << fmt::format(
+                "\nDirect mode under the paper's stated conditions: {:.0f} ms here against the paper's 702 ms ({:+.0f} ms). "
+                "Nothing is tuned to match. What the paper's pipeline had that this simulation does not model: the iCub "
+                "cameras' driver and YARP's image transport, undistortion and rendering in its own pipeline, the Oculus "
+                "SDK's and the DK2's display path (here a headless present), the mechanics of the real neck under its "
+                "custom controller (here the simulated direct controller), and its measurement's own camera.\n",
+                ours, ours - 702.0);
+        }
     if (o.filmed) {
         md << "\n### The same by the paper's method\n\nStep turns of " << o.amplitude_deg << " deg every "
            << o.step_period_s / 2 << " s; the displayed pictures filmed at 60 fps; film frames counted from the turn's "
@@ -721,7 +738,7 @@ void add_eval_command(CLI::App& app, std::stop_token stop) {
     auto o = std::make_shared<EvalOptions>();
     CLI::App* c = app.add_subcommand("eval", "Direct against panoramic in the simulator: latency and rotation error from ground truth");
     c->add_option("--out", o->out, "report directory")->capture_default_str();
-    c->add_option("--preset", o->presets, "paper, lan, long, wifi or all (repeatable)")->delimiter(',')->capture_default_str();
+    c->add_option("--preset", o->presets, "paper, stock, remote, lan, long, wifi or all (repeatable)")->delimiter(',')->capture_default_str();
     c->add_option("--motion", o->motions, "horizontal, vertical, freeform, step (repeatable)")->delimiter(',')->capture_default_str();
     c->add_option("--period", o->periods, "motion periods in seconds: the speeds (repeatable)")->delimiter(',')->capture_default_str();
     c->add_option("--trials", o->trials, "trials per condition (different link seeds)")->capture_default_str();
