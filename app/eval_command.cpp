@@ -145,14 +145,18 @@ struct Run {
 std::map<std::uint64_t, double> read_motion_to_photon(const fs::path& csv) {
     std::ifstream in(csv);
     if (!in) throw Error("eval", "cannot read " + csv.string());
+    auto fields = [](const std::string& line) {
+        std::vector<std::string> v;
+        for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+            b = line.find(',', a);
+            if (b == std::string::npos) b = line.size();
+            v.push_back(line.substr(a, b - a));
+        }
+        return v;
+    };
     std::string line;
     std::getline(in, line);
-    std::vector<std::string> names;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-        b = line.find(',', a);
-        if (b == std::string::npos) b = line.size();
-        names.push_back(line.substr(a, b - a));
-    }
+    const std::vector<std::string> names = fields(line);
     auto col = [&](const char* name) {
         const auto it = std::find(names.begin(), names.end(), name);
         if (it == names.end()) throw Error("eval", csv.string() + ": no column " + name);
@@ -161,12 +165,7 @@ std::map<std::uint64_t, double> read_motion_to_photon(const fs::path& csv) {
     const std::size_t ci = col("index"), cp = col("pose_ns"), cr = col("presented_ns"), cm = col("motion_to_photon_ms");
     std::map<std::uint64_t, double> out;
     while (std::getline(in, line)) {
-        std::vector<std::string> v;
-        for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-            b = line.find(',', a);
-            if (b == std::string::npos) b = line.size();
-            v.push_back(line.substr(a, b - a));
-        }
+        const std::vector<std::string> v = fields(line);
         if (v.size() < names.size()) continue;
         try {
             if (std::stoll(v[cp]) < 0 || std::stoll(v[cr]) < 0) continue;

@@ -301,7 +301,7 @@ void StereoPass::prepare_direct_eye_grid(int e, EyeGridJob& job) {
     job.seen.second = f.direction.size();
 }
 
-void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes_, const std::function<void()>& bind_target) {
+void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes, const std::function<void()>& bind_target) {
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     ProgramVariant variant{direct, ctx_.hmd.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
@@ -494,13 +494,13 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes_
         for (const Batch& b : batches[e])
             if (b.count > 0) {
                 b.prog->use();
-                no_attributes_.draw_triangles(6 * b.first, 6 * b.count);
+                no_attributes.draw_triangles(6 * b.first, 6 * b.count);
             }
     }
     gs.fence.insert();
 }
 
-void StereoPass::warm_up(bool fresh_buffers, const gl::VertexArray& no_attributes_) {
+void StereoPass::warm_up(bool fresh_buffers, const gl::VertexArray& no_attributes) {
     // Fresh grid buffers (at construction and after set_hmd) get a zeroed first cell and
     // vertex to read; later (a new target) slot 0 holds an earlier frame's, which a frame
     // in flight may still be drawing from, so it is read as it is, never written or waited for.
@@ -521,7 +521,7 @@ void StereoPass::warm_up(bool fresh_buffers, const gl::VertexArray& no_attribute
     gs.camera.bind_storage(BINDING_GRID_CAMERA);
     for (const std::string& k : stereo_program_keys()) {
         ctx_.program(k).use();
-        no_attributes_.draw_triangles(0, 3);
+        no_attributes.draw_triangles(0, 3);
     }
 }
 

@@ -56,7 +56,9 @@ public:
     DisplayLoop(renderer::PanoramaRenderer& r, Compositor& comp, const net::OperatorEndpoint* link, gl::Window* window,
                 DeskPose* desk, DisplayLoopConfig cfg);
     ~DisplayLoop();
-    /// One refresh at `now`. False once the window closed or Esc was pressed.
+    /// One refresh; `now` is its start (it paces the status panel). The compositor samples
+    /// the pose from the clock itself, as late as it can. False once the window closed or
+    /// Esc was pressed.
     bool step(TimeNs now);
     /// Refreshes at the display's rate until `stop`, the duration, or step() says so; then
     /// finishes (the GPU's last records, queued pictures written).
