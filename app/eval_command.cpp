@@ -29,6 +29,7 @@
 #include "panoview/eval/measures.hpp"
 #include "panoview/robot/source.hpp"
 #include "paths.hpp"
+#include "provenance.hpp"
 
 namespace panoview::app {
 
@@ -87,6 +88,27 @@ struct EvalOptions {
     double fill_step_deg = 40; ///< the fill runs' step turns: beyond the cameras' half field
     bool predict_runs = true;  ///< beyond the paper: panoramic runs rendered for the predicted photon time
 };
+
+/// The command that gives these options, every one spelled out: the report's "regenerate
+/// with" line (defaults change; a spelled-out command does not).
+std::string command_line(const EvalOptions& o) {
+    auto list = [](const auto& v) {
+        std::string s;
+        for (const auto& x : v) s += (s.empty() ? "" : ",") + fmt::format("{}", x);
+        return s;
+    };
+    std::string c = fmt::format(
+        "panoview eval --preset {} --motion {} --period {} --trials {} --duration {} --amplitude {} --hmd {} "
+        "--atlas-size {} --fps {} --encoder-noise {} --encoder-quantum {:.6g} --step-period {} --fill-step {}",
+        list(o.presets), list(o.motions), list(o.periods), o.trials, o.duration_s, o.amplitude_deg, o.hmd, o.atlas, o.fps,
+        o.encoder_noise_deg, o.encoder_quantum_deg, o.step_period_s, o.fill_step_deg);
+    if (!o.stamp_offsets_ms.empty()) c += " --stamp-offsets " + list(o.stamp_offsets_ms);
+    c += o.warm_up ? "" : " --no-warm-up";
+    c += o.fill_runs ? "" : " --no-fill-runs";
+    c += o.filmed ? "" : " --no-filmed";
+    c += o.predict_runs ? "" : " --no-predict-runs";
+    return c + " --out " + o.out.string();
+}
 
 // One run's conditions.
 struct RunSpec {
@@ -394,6 +416,8 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
     if (o.trials < 1) throw Error("--trials", "must be at least 1");
     const auto robot_cfg = robot::load_robot_config(asset_dir() / "robots/icub.json");
     fs::create_directories(o.out / "runs");
+    // Before the runs: the report names what its numbers were measured with.
+    const Provenance prov = read_provenance();
     // Every run, planned first so the progress bar knows the whole.
     struct Planned {
         RunSpec spec;
@@ -461,6 +485,10 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
        << "Runs: " << total << " (" << o.motions.size() << " motions x " << o.periods.size() << " speeds x " << o.trials
        << " trials per mode and preset), " << o.duration_s << " s each after the warm-up, amplitude " << o.amplitude_deg
        << " deg, HMD profile " << o.hmd << ", atlas " << o.atlas << ", cameras at " << o.fps << " fps.\n\n";
+    md << "## Measured with\n\n" << provenance_markdown(prov) << "\nRegenerate with `" << command_line(o)
+       << "` (or `scripts/eval-report.sh`, which also updates docs/evaluation.md).\n\n";
+    summary["provenance"] = provenance_json(prov);
+    summary["command"] = command_line(o);
     md << "## Table I: perceived latency (ms)\n\n| preset | mode | mean | SD | min | max | frames |\n|---|---|---|---|---|---|---|\n";
     md << "| paper (filmed HMD) | direct | 702 | 155 | 510 | 1080 | 10 trials |\n| paper (filmed HMD) | panoramic | 55.4 | 27.4 | 5 | 165 | 10 trials |\n";
     for (const auto& p : ps)
@@ -726,7 +754,8 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
                        {"duration_s", o.duration_s}, {"amplitude_deg", o.amplitude_deg}, {"warm_up", o.warm_up},
                        {"hmd", o.hmd}, {"atlas", o.atlas}, {"fps", o.fps}, {"stamp_offsets_ms", o.stamp_offsets_ms},
                        {"encoder_noise_deg", o.encoder_noise_deg}, {"encoder_quantum_deg", o.encoder_quantum_deg},
-                       {"fill_runs", o.fill_runs}, {"predict_runs", o.predict_runs}};
+                       {"fill_runs", o.fill_runs}, {"predict_runs", o.predict_runs}, {"command", command_line(o)},
+                       {"provenance", provenance_json(prov)}};
     std::ofstream(o.out / "config.json") << cfg.dump(2) << '\n';
     spdlog::info("eval: wrote {} (report.md, summary.json, config.json, plots, runs/)", o.out.string());
 }

@@ -183,6 +183,9 @@ add_test(NAME cli.eval_panoramic_beats_direct
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
 set_tests_properties(cli.eval_panoramic_beats_direct PROPERTIES LABELS "gl;net" TIMEOUT 300)
+add_test(NAME docs.splice_eval_report
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${PANOVIEW_TEST_OUTPUT_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_splice_report.cmake)
 add_test(NAME cli.predict_not_a_time COMMAND panoview sim --predict soon --duration 1)
 set_tests_properties(cli.predict_not_a_time PROPERTIES PASS_REGULAR_EXPRESSION "--predict: prediction: expected auto, off or milliseconds from 0 to 200, got 'soon'")
 add_test(NAME cli.stereo_path_unknown COMMAND panoview render --frames ${PANOVIEW_ASSET_DIR}/demo --stereo-path mesh)
