@@ -186,7 +186,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     v.mode = cfg_.mode;
     v.overlays = cfg_.overlays;
     v.display_time_ns = now;
-    r_.render(v);
+    if (cfg_.render_view) r_.render(v);
     // The view rendered (predicted where prediction is on): a replay shows what was seen.
     if (rec_) rec_->hmd_pose(out.index, now, shown, cfg_.mode == renderer::ViewMode::Direct);
 

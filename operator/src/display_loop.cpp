@@ -87,6 +87,7 @@ struct DisplayLoop::Impl {
             if (key == 'S') {
                 status = !status;
                 if (!status) r.set_hud({});
+                if (!status && cfg.on_status) cfg.on_status({});
             }
             if (key == kKeyEscape) go_on = false;
         }
@@ -116,7 +117,9 @@ struct DisplayLoop::Impl {
             const auto newest = r.newest(Eye(e));
             in.eye_age_ms[e] = newest ? ns_to_ms(now - newest->capture_time_ns) : -1;
         }
-        r.set_hud(render_status_panel(status_lines(in)));
+        Image panel = render_status_panel(status_lines(in));
+        if (cfg.on_status) cfg.on_status(panel);
+        r.set_hud(panel);
         next_status = now + 250'000'000;
     }
 };

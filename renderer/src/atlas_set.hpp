@@ -29,6 +29,9 @@ struct EyeAtlas {
     int newest_slot = -1;
     FrameStamp newest_stamp;
     double r2_limit = 0;  ///< the camera's calibrated field (pass_params.hpp)
+    /// Texel rectangles written since the last take_atlas_changes() (for copies of the
+    /// atlas elsewhere: an OpenXR equirect layer); merged into one when they pile up.
+    std::vector<TexelRect> changes;
 };
 
 using AtlasSet = std::array<EyeAtlas, 2>;

@@ -187,7 +187,26 @@ void PanoramaRenderer::Impl::clear() {
         s.full.clear();
         s.newest_slot = -1;
         s.newest_stamp = {};
+        s.changes.assign(1, TexelRect{0, 0, cfg_.atlas.width, cfg_.atlas.height});
     }
+}
+
+void PanoramaRenderer::Impl::note_change(EyeAtlas& s, const TexelRect& r) {
+    // A reader that lags (or none) must not grow this without bound: past a few dozen
+    // rectangles, their union is cheaper to copy than to track.
+    constexpr std::size_t kMaxRects = 32;
+    if (s.changes.size() < kMaxRects) {
+        s.changes.push_back(r);
+        return;
+    }
+    int x0 = r.x0, y0 = r.y0, x1 = r.x0 + r.w, y1 = r.y0 + r.h;
+    for (const TexelRect& c : s.changes) {
+        x0 = std::min(x0, c.x0);
+        y0 = std::min(y0, c.y0);
+        x1 = std::max(x1, c.x0 + c.w);
+        y1 = std::max(y1, c.y0 + c.h);
+    }
+    s.changes.assign(1, TexelRect{x0, y0, x1 - x0, y1 - y0});
 }
 
 const gl::Program& PanoramaRenderer::Impl::program(const std::string& key) {
@@ -288,6 +307,7 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     // Where the frame writes at full weight (its feather inside), the atlas is fully
     // covered from now on, whatever arrives later. After the flush: the GPU splices
     // meanwhile (0.2 ms of CPU per frame here).
+    for (const TexelRect& r : footprint) note_change(s, r);
     if (cfg_.skip_covered_blend)
         for (const TexelRect& r : footprint) s.full.mark_inside(pc, cfg_.sphere_radius_m, s.r2_limit, cfg_.feather_px, r);
     ++stats_.frames_spliced;
@@ -350,6 +370,11 @@ bool PanoramaRenderer::gpu_mark_pending(std::uint64_t mark) const { return impl_
 void PanoramaRenderer::wait_idle() const { gl::finish(); }
 void PanoramaRenderer::render(const ViewParams& view) { impl_->render(view); }
 void PanoramaRenderer::clear() { impl_->clear(); }
+std::vector<TexelRect> PanoramaRenderer::take_atlas_changes(Eye e) {
+    std::vector<TexelRect> out;
+    out.swap(impl_->eyes_[int(e)].changes);
+    return out;
+}
 void PanoramaRenderer::reload_shaders() { impl_->reload_shaders(); }
 std::vector<std::filesystem::path> PanoramaRenderer::shader_files() const { return impl_->shader_files(); }
 void PanoramaRenderer::enable_hot_reload() { impl_->enable_hot_reload(); }
@@ -382,5 +407,6 @@ const RendererStats& PanoramaRenderer::stats() const { return impl_->stats_; }
 std::optional<FrameStamp> PanoramaRenderer::newest(Eye e) const { return impl_->newest(e); }
 
 const gl::Texture2D& GlAccess::output(const PanoramaRenderer& r) { return r.impl_->output_; }
+const gl::Texture2D& GlAccess::atlas(const PanoramaRenderer& r, Eye e) { return r.impl_->eyes_[int(e)].atlas_color; }
 
 }  // namespace panoview::renderer

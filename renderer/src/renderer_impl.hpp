@@ -61,6 +61,7 @@ struct PanoramaRenderer::Impl {
     gl::ShaderCompiler compiler_;
     std::map<std::string, gl::Program> programs_;
     AtlasSet eyes_;
+    void note_change(EyeAtlas& s, const TexelRect& r);
     SplicePass splice_pass_;
     gl::Texture2D output_;
     gl::Framebuffer output_fb_;

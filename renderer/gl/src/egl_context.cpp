@@ -118,9 +118,19 @@ HeadlessContext::HeadlessContext(const Options& opts) {
     EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attr);
     if (ctx == EGL_NO_CONTEXT) egl_fail("eglCreateContext (OpenGL 4.5 core)");
     context_ = ctx;
+    config_ = cfg;
     if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) egl_fail("eglMakeCurrent (no surface)");
     info_ = query_context_info();
     if (debug) enable_debug_output();
+}
+
+HeadlessContext::NativeEgl HeadlessContext::native() const {
+    NativeEgl n;
+    n.display = display_;
+    n.config = config_;
+    n.context = context_;
+    n.get_proc_address = [](const char* name) -> void* { return reinterpret_cast<void*>(eglGetProcAddress(name)); };
+    return n;
 }
 
 HeadlessContext::~HeadlessContext() {

@@ -585,6 +585,53 @@ Framebuffer::Framebuffer(const Texture2D& color, const Texture2D& depth) {
 void Framebuffer::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, h.id()); }
 void Framebuffer::bind_default() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
 
+void copy_texture_region(const Texture2D& src, unsigned dst, int src_x, int src_y, int w, int h, int dst_x, int dst_y) {
+    glCopyImageSubData(src.id(), GL_TEXTURE_2D, 0, src_x, src_y, 0, dst, GL_TEXTURE_2D, 0, dst_x, dst_y, 0, w, h, 1);
+    check("copy_texture_region (glCopyImageSubData)");
+}
+
+FlippedCopier::FlippedCopier() {
+    GLuint ids[2] = {0, 0};
+    glCreateFramebuffers(2, ids);
+    read_ = Handle(ids[0], [](unsigned i) { glDeleteFramebuffers(1, &i); });
+    draw_ = Handle(ids[1], [](unsigned i) { glDeleteFramebuffers(1, &i); });
+}
+
+void FlippedCopier::copy(const Texture2D& src, unsigned dst, int dst_height, int x, int y, int w, int h) {
+    glNamedFramebufferTexture(read_.id(), GL_COLOR_ATTACHMENT0, src.id(), 0);
+    glNamedFramebufferTexture(draw_.id(), GL_COLOR_ATTACHMENT0, dst, 0);
+    glNamedFramebufferReadBuffer(read_.id(), GL_COLOR_ATTACHMENT0);
+    glNamedFramebufferDrawBuffer(draw_.id(), GL_COLOR_ATTACHMENT0);
+    // sRGB destinations get the bytes as they are (no encode on the way): the atlases hold
+    // encoded colour already.
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    // A blit whose destination rows run the other way flips them: src y0..y1 -> dst y1'..y0'.
+    glBlitNamedFramebuffer(read_.id(), draw_.id(), x, y, x + w, y + h, x, dst_height - y, x + w, dst_height - y - h,
+                           GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    check("FlippedCopier::copy (glBlitNamedFramebuffer)");
+}
+
+void upload_texture_rgba8(unsigned dst, const Image& img) {
+    if (img.format != PixelFormat::Rgba8) throw Error("gl: upload_texture_rgba8", "not an RGBA image");
+    const std::size_t row = std::size_t(img.width) * 4;
+    std::vector<std::uint8_t> flipped(img.pixels.size());
+    for (int y = 0; y < img.height; ++y)
+        std::memcpy(flipped.data() + std::size_t(img.height - 1 - y) * row, img.pixels.data() + std::size_t(y) * row, row);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(dst, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+    check("upload_texture_rgba8");
+}
+
+Image read_texture_rgba8(unsigned texture, int width, int height) {
+    Image img(width, height, PixelFormat::Rgba8);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(texture, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(img.pixels.size()), img.pixels.data());
+    check("read_texture_rgba8");
+    return img;
+}
+
 Mesh::Mesh(const std::vector<float>& vertices, const std::vector<unsigned>& indices,
            const std::vector<int>& attribute_sizes)
     : vbo_(vertices.size() * sizeof(float), Buffer::Usage::Static, vertices.data()),

@@ -53,6 +53,9 @@ struct CompositorConfig {
     /// to the measured horizon (auto), and where the view error at photon is taken.
     double scanout_ms = 0;
     PredictorConfig predictor;
+    /// Render the view each frame (false where an OpenXR runtime re-projects the atlases
+    /// itself: the equirect layer mode); splices, poses and commands go on either way.
+    bool render_view = true;
 };
 
 struct DisplayFrame {

@@ -39,6 +39,9 @@ struct DisplayLoopConfig {
     /// a refresh or two later, so keep it brief.
     std::function<void(std::uint64_t, const Image&)> on_view;
     int view_every = 1;
+    /// Every new status panel (RGBA, straight alpha, top row first; empty when switched
+    /// off), besides its drawing by the renderer: an OpenXR quad layer shows it.
+    std::function<void(const Image&)> on_status;
 };
 
 struct DisplaySummary {

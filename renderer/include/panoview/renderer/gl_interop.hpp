@@ -11,6 +11,8 @@ class GlAccess {
 public:
     /// Both eyes side by side, panel size; valid while the renderer lives.
     static const gl::Texture2D& output(const PanoramaRenderer& r);
+    /// An eye's atlas colour (RGBA8, row 0 its top: lat +90), the atlas size.
+    static const gl::Texture2D& atlas(const PanoramaRenderer& r, Eye e);
 };
 
 }  // namespace panoview::renderer

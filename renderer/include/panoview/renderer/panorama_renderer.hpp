@@ -177,6 +177,9 @@ public:
 
     /// Forget all panorama content.
     void clear();
+    /// The atlas texel rectangles written since the last call (overlapping, at most 32;
+    /// the whole atlas after clear()): what a copy of the atlas elsewhere must refresh.
+    std::vector<TexelRect> take_atlas_changes(Eye e);
 
     /// Rebuild every shader program from the files. On failure the previous programs stay
     /// in use and the error is rethrown, so a typo never blanks the display.

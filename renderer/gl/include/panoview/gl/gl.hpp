@@ -45,9 +45,20 @@ public:
     const ContextInfo& info() const { return info_; }
     /// The EGL platform in use: "surfaceless", or "device <i> (<its extensions' vendor hint>)".
     const std::string& platform() const { return platform_; }
+    /// The EGL objects behind the context, for an OpenXR runtime's EGL binding
+    /// (XR_MNDX_egl_enable): EGLDisplay, EGLConfig (null: EGL_NO_CONFIG_KHR), EGLContext,
+    /// and eglGetProcAddress, untyped so that no EGL header leaves this layer.
+    struct NativeEgl {
+        void* display = nullptr;
+        void* config = nullptr;
+        void* context = nullptr;
+        void* (*get_proc_address)(const char*) = nullptr;
+    };
+    NativeEgl native() const;
 
 private:
     void* display_ = nullptr;
+    void* config_ = nullptr;
     void* context_ = nullptr;
     std::string platform_;
     ContextInfo info_;
@@ -236,6 +247,28 @@ public:
 private:
     Handle h;
 };
+
+/// Textures owned by someone else (an OpenXR runtime's swapchain images) are GL names;
+/// these copy into and read them without taking ownership. Formats must be copy-compatible
+/// (RGBA8 into RGBA8 or SRGB8_ALPHA8: the bytes are copied as they are).
+/// A region of `src` into texture `dst` at (dst_x, dst_y), rows as GL holds them.
+void copy_texture_region(const Texture2D& src, unsigned dst, int src_x, int src_y, int w, int h, int dst_x, int dst_y);
+/// A region of `src` into `dst` (whose height is dst_height) upside down: src row y lands
+/// on dst row dst_height - 1 - y. For images whose row 0 is their top (the atlases) going
+/// where row 0 is the bottom (OpenGL's convention for swapchain images).
+class FlippedCopier {
+public:
+    FlippedCopier();
+    void copy(const Texture2D& src, unsigned dst, int dst_height, int x, int y, int w, int h);
+
+private:
+    Handle read_, draw_;
+};
+/// Writes an RGBA image (top row first) into texture `dst` of the same size, rows turned
+/// to GL's bottom-up order.
+void upload_texture_rgba8(unsigned dst, const Image& top_row_first);
+/// Reads a 2D texture's level 0 as RGBA8, rows bottom-up as GL holds them (tests: stalls).
+Image read_texture_rgba8(unsigned texture, int width, int height);
 
 /// Interleaved float vertices + 32-bit indices; attributes given as component counts.
 class Mesh {
