@@ -18,7 +18,7 @@ add_executable(panoview
   sim_command.cpp
   replay_command.cpp
   eval_command.cpp)
-target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net panoview::robot panoview::sim panoview::operator panoview::serve panoview::eval
+target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net panoview::robot panoview::sim panoview::operator panoview::xr panoview::serve panoview::eval
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 target_compile_definitions(panoview PRIVATE
   PANOVIEW_DEFAULT_SHADER_DIR="${PANOVIEW_SHADER_DIR}"

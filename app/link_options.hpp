@@ -94,6 +94,9 @@ struct OperatorOptions {
     fs::path record;  ///< --render: record the run here (docs/recording.md)
     std::string atlas_size = "4096x2048";
     std::string stereo_path = "auto";  ///< renderer::StereoPath
+    std::string xr = "none";            ///< "openxr": an OpenXR runtime drives the display (docs/openxr.md)
+    std::string xr_layers = "projection";  ///< xr::LayerMode
+    bool xr_validation = false;         ///< load the Khronos validation layer
     std::optional<net::LinkConfig> robot_link;  ///< panoview sim: the other direction, for the summary
     std::function<void(const op::DisplayFrame&)> on_frame;   ///< in-process users (panoview eval)
     /// In-process users (panoview eval): every view_every-th displayed picture (RGBA, top

@@ -20,6 +20,8 @@
 #include "panoview/operator/compositor.hpp"
 #include "panoview/operator/display_loop.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
+#include "panoview/operator/xr_display.hpp"
+#include "panoview/xr/session.hpp"
 #include "panoview/renderer/panorama_renderer.hpp"
 #include "paths.hpp"
 
@@ -56,10 +58,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     }
     const std::string hmd_where = hmd_from_device ? "--hmd openhmd" : "hmd profile " + hmd_profile_path(o.hmd).string();
     HmdProfile hmd = make_hmd_profile(hmd_desc, hmd_where);
+    const bool use_xr = o.xr == "openxr";
+    if (use_xr && (o.desk || o.openhmd || hmd_from_device))
+        throw Error("--xr", "the OpenXR runtime gives the head pose and the views: no --desk, --openhmd or --hmd openhmd");
     // A window (full screen on the HMD's monitor, or a desk window), or headless.
     std::unique_ptr<gl::Window> window;
     std::unique_ptr<gl::HeadlessContext> headless;
-    if (o.window) {
+    if (o.window && !use_xr) {
         gl::Window::Options wo;
         wo.width = hmd.panel_width_px();
         wo.height = hmd.panel_height_px();
@@ -89,6 +94,20 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
         headless = std::make_unique<gl::HeadlessContext>();
         spdlog::info("operator: GL driver ({}): {}", headless->platform(), headless->info().summary());
     }
+    // An OpenXR session on that context: the runtime's views replace the HMD profile (a
+    // provisional one until the first frame locates them), its pose the pose source.
+    std::unique_ptr<xr::Session> xr_session;
+    xr::LayerMode xr_layers = xr::parse_layer_mode(o.xr_layers);
+    if (use_xr) {
+        xr::SessionOptions so;
+        so.want_equirect = xr_layers == xr::LayerMode::Equirect;
+        so.validation = o.xr_validation;
+        xr_session = std::make_unique<xr::Session>(*headless, so);
+        if (xr_layers == xr::LayerMode::Equirect && !xr_session->equirect()) xr_layers = xr::LayerMode::Projection;
+        const auto [w, h] = xr_session->recommended_eye_size();
+        hmd = HmdProfile::pinhole(w, h, 0.5 * w, 0.5 * w - 0.5, 0.5 * h - 0.5);
+        hmd.name = "openxr";
+    }
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
     rcfg.atlas = parse_atlas_size(o.atlas_size);
@@ -98,7 +117,12 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     const TimeNs start = monotonic_now_ns();
     std::unique_ptr<op::PoseSource> pose;
     op::DeskPose* desk = nullptr;
-    if (o.desk) {
+    op::XrHeadPose* xr_pose = nullptr;
+    if (use_xr) {
+        auto x = std::make_unique<op::XrHeadPose>();
+        xr_pose = x.get();
+        pose = std::move(x);
+    } else if (o.desk) {
         if (!window) throw Error("--desk", "mouse and keyboard need a window (--window)");
         auto d = std::make_unique<op::DeskPose>();
         desk = d.get();
@@ -118,6 +142,11 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     ccfg.predict_ms = parse_predict(o.predict);
     // An HMD's panel (a window) lights its middle half a refresh after the swap.
     ccfg.scanout_ms = window ? 500.0 / hmd.refresh_hz : 0.0;
+    if (use_xr) {
+        ccfg.predict_ms = 0;  // the runtime locates the pose for the predicted display time
+        ccfg.scanout_ms = 0;
+        ccfg.render_view = xr_layers == xr::LayerMode::Projection;
+    }
     fs::create_directories(o.render_dir);
     std::ofstream csv(o.render_dir / "frames.csv"), eye_csv(o.render_dir / "eye_frames.csv");
     if (!csv || !eye_csv) throw Error("--render", "cannot write CSV files in " + o.render_dir.string());
@@ -157,6 +186,16 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     dcfg.on_frame = o.on_frame;
     dcfg.on_view = o.on_view;
     dcfg.view_every = o.view_every;
+    std::unique_ptr<op::XrDisplay> xr_display;
+    if (use_xr && xr_layers == xr::LayerMode::Equirect) {
+        // Nothing is rendered to record: the runtime draws the view.
+        if (dcfg.record_every > 0) spdlog::info("operator: --xr-layers equirect renders no view: nothing recorded");
+        dcfg.record_every = 0;
+        dcfg.video.clear();
+        dcfg.on_status = [&xr_display](const Image& panel) {
+            if (xr_display) xr_display->set_status(panel);
+        };
+    }
     op::DisplayLoop loop(r, comp, &link, window.get(), desk, dcfg);
     spdlog::info("operator: display loop at {} Hz ({}), pose from {}, splice time box {:.1f} ms, prediction {}",
                  hmd.refresh_hz, hmd.name, pose->name(),
@@ -165,7 +204,21 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
                                                    ccfg.scanout_ms)
                                      : ccfg.predict_ms == 0 ? std::string("off")
                                                             : fmt::format("{:g} ms", ccfg.predict_ms));
-    const op::DisplaySummary shown = loop.run(stop);
+    op::DisplaySummary shown;
+    std::optional<op::XrSummary> xr_summary;
+    if (use_xr) {
+        op::XrDisplayConfig xc;
+        xc.layers = xr_layers;
+        xc.duration_ns = dcfg.duration_ns;
+        xc.until_spliced = o.until_frames;
+        xr_display = std::make_unique<op::XrDisplay>(r, comp, loop, *xr_pose, *xr_session, xc);
+        const TimeNs t0 = monotonic_now_ns();
+        xr_summary = xr_display->run(stop);
+        shown.frames = xr_summary->frames_submitted;
+        shown.seconds = double(monotonic_now_ns() - t0) * 1e-9;
+    } else {
+        shown = loop.run(stop);
+    }
     if (o.on_finish) o.on_finish(comp.latency());
     if (recording) {
         comp.set_recorder(nullptr);
@@ -180,6 +233,11 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     nlohmann::json j = nlohmann::json::parse(loop.summary_json(shown, hmd.name, o.mode));
     j["link"] = {{"operator_to_robot_delay_ms", o.link.delay_ms}, {"jitter_ms", o.link.jitter_ms}, {"loss", o.link.loss}};
     if (o.robot_link) j["link"]["robot_to_operator_delay_ms"] = o.robot_link->delay_ms;
+    if (xr_summary) {
+        j["xr"] = nlohmann::json::parse(xr_summary->json());
+        j["xr"]["runtime"] = xr_session->runtime_name();
+        j["xr"]["system"] = xr_session->system_name();
+    }
     std::ofstream(o.render_dir / "summary.json") << j.dump(2) << '\n';
     if (r.stats().frames_spliced == 0) throw Error("operator", "connected to " + o.connect + " but no eye frame arrived to display");
 }
@@ -295,6 +353,16 @@ void add_display_options(CLI::App* c, OperatorOptions& o, const std::string& p) 
     c->add_option("--atlas-size", o.atlas_size, p + "panorama atlas per eye, WIDTHxHEIGHT")->capture_default_str();
     add_stereo_path_option(c, o.stereo_path, p);
     add_predict_option(c, o.predict, p);
+    c->add_option("--xr", o.xr, p + "none, or openxr: an OpenXR runtime paces the display, gives the head pose and shows the "
+                                    "picture (docs/openxr.md)")
+        ->check(CLI::IsMember({"none", "openxr"}))
+        ->capture_default_str();
+    c->add_option("--xr-layers", o.xr_layers,
+                  "--xr openxr: projection (panoview renders each eye's view) or equirect (the runtime re-projects the "
+                  "atlases)")
+        ->check(CLI::IsMember({"projection", "equirect"}))
+        ->capture_default_str();
+    c->add_flag("--xr-validation", o.xr_validation, "--xr openxr: load the Khronos OpenXR validation layer");
     c->add_option("--splice-budget-ms", o.splice_budget_ms,
                   p + "time box for splices per refresh (default a third of the refresh period)");
 }

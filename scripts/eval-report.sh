@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates docs/evaluation.md's measured tables and figures from one fresh run of
-# `panoview eval` on the current code: builds, runs the evaluation (about 25 minutes on two
+# `panoview eval` on the current code: builds, runs the evaluation (about 15 minutes on two
 # cores; the machine should be otherwise idle, since every run is timed in real time), and
 # splices its report, which names the commit, the machine and the GL driver, into the doc.
 #   scripts/eval-report.sh [OUT]        (default out/eval-report)

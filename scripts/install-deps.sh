@@ -12,6 +12,9 @@ packages=(
   libglfw3-dev xvfb xauth
   # head tracking: OpenHMD (a real DK2 or its null device)
   libopenhmd-dev
+  # today's headsets: the OpenXR loader and headers (the runtime is the user's: docs/openxr.md),
+  # and the Khronos validation layer (--xr-validation)
+  libopenxr-dev libopenxr-loader1 openxr-layer-corevalidation
   # maths
   libeigen3-dev
   # images, camera model and calibration files (only the OpenCV modules we use)

@@ -2,6 +2,7 @@
 # Builds the real third-party peers the interop tests run against, once per machine, from
 # ../shared/peers (beside the checkout) into a cache outside the build tree:
 #   YARP 4.0 (yarpserver, fake cameras, fake head)  -> ${PANOVIEW_YARP_PREFIX:-/opt/panoview-peers/yarp}
+#   Monado 24 (OpenXR runtime, null compositor)     -> ${PANOVIEW_MONADO_PREFIX:-/opt/panoview-peers/monado}
 # The peer's script does nothing when its stamp matches (a second run costs a second).
 # Without ../shared this says so and does nothing: the interop tests then skip, saying how
 # to supply the peer.
@@ -15,3 +16,15 @@ fi
 prefix=${PANOVIEW_YARP_PREFIX:-/opt/panoview-peers/yarp}
 echo "peers: YARP 4.0 into $prefix (about 15-17 min on two cores the first time)"
 bash "$peers/build-yarp.sh" "$prefix"
+if [ -f "$peers/build-monado.sh" ]; then
+  mprefix=${PANOVIEW_MONADO_PREFIX:-/opt/panoview-peers/monado}
+  # Monado's configure needs udev's headers, which its script does not install.
+  if ! dpkg-query -W -f='${Status}' libudev-dev 2>/dev/null | grep -q "install ok installed"; then
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends libudev-dev ||
+      { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends libudev-dev; }
+  fi
+  echo "peers: Monado OpenXR runtime into $mprefix (about 2-4 min the first time)"
+  bash "$peers/build-monado.sh" "$mprefix"
+fi

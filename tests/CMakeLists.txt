@@ -266,3 +266,25 @@ if(PANOVIEW_CLANGXX)
 else()
   message(WARNING "clang++ not found: the fuzz tests are not built (scripts/install-deps.sh installs it)")
 endif()
+
+# OpenXR: the pure view and layer maths, and the session against Monado (the real runtime
+# from ../shared/peers, scripts/peers.sh) with the Khronos validation layer.
+panoview_test(test_xr LABEL pure SOURCES xr/test_xr_views.cpp LIBS panoview::xr)
+add_executable(test_openxr_monado xr/test_openxr_monado.cpp)
+target_link_libraries(test_openxr_monado PRIVATE panoview_test_support GTest::gtest_main panoview::operator panoview::xr)
+foreach(case ProjectionLayersShowTheHeadlessRenderersPicture EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged
+             BadLayerValuesNeverReachTheRuntime)
+  add_test(NAME interop.openxr.${case}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env
+            $<TARGET_FILE:test_openxr_monado> --gtest_filter=OpenXr.${case})
+  # Any error Monado logs (its validation of every call) fails the test.
+  set_tests_properties(interop.openxr.${case} PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77 TIMEOUT 120
+    FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR")
+endforeach()
+add_test(NAME interop.openxr.cli_sim_both_layer_modes
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openxr.cmake)
+set_tests_properties(interop.openxr.cli_sim_both_layer_modes PROPERTIES LABELS "interop;gl;net" TIMEOUT 300
+  SKIP_REGULAR_EXPRESSION "SKIPPED: no Monado")
+add_test(NAME openxr.missing_runtime_is_named COMMAND test_openxr_monado --gtest_filter=OpenXrWithoutRuntime.*)
+set_tests_properties(openxr.missing_runtime_is_named PROPERTIES LABELS "gl")
