@@ -25,6 +25,7 @@ Compositor::Compositor(renderer::PanoramaRenderer& r, net::OperatorEndpoint* lin
     if (cfg_.max_pending < 1) throw Error("compositor", "at least one frame per eye must be able to wait");
     if (!(cfg_.splice_budget_ms < 0 || std::isfinite(cfg_.splice_budget_ms)))
         throw Error("compositor", "splice time box must be finite");
+    budget_follows_refresh_ = cfg_.splice_budget_ms < 0;
     if (cfg_.splice_budget_ms < 0) cfg_.splice_budget_ms = 1000.0 / cfg_.refresh_hz / 3;
     if (!std::isfinite(cfg_.predict_ms) || cfg_.predict_ms > 1000)
         throw Error("compositor", "prediction must be a finite time of at most 1000 ms (negative: measured)");
@@ -106,6 +107,12 @@ int Compositor::splice_pending(std::vector<InflightEye>& spliced) {
         eye ^= 1;
     }
     return n;
+}
+
+void Compositor::set_refresh_hz(double hz) {
+    if (!(hz > 0 && hz <= 1000)) return;  // a runtime's odd period keeps the last good rate
+    cfg_.refresh_hz = hz;
+    if (budget_follows_refresh_) cfg_.splice_budget_ms = 1000.0 / hz / 3;
 }
 
 DisplayFrame Compositor::frame(TimeNs now_hint) {

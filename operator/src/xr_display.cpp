@@ -193,6 +193,15 @@ XrSummary XrDisplay::run(std::stop_token stop) {
         }
         const xr::FrameTiming t = m.session.begin_frame();
         ++s.frames_waited;
+        // The runtime's period is the refresh: the splice time box follows it (the null
+        // compositor's 20 Hz leaves three times the time of a provisional 60 Hz).
+        if (t.period_ns > 0) {
+            const double hz = 1e9 / double(t.period_ns);
+            if (std::abs(hz - m.comp.refresh_hz()) > 0.01 * hz) {
+                spdlog::info("xr: the runtime displays at {:.1f} Hz", hz);
+                m.comp.set_refresh_hz(hz);
+            }
+        }
         XrFrameInfo info;
         info.index = m.n;
         info.timing = t;

@@ -386,3 +386,25 @@ TEST_F(Compositor, WarmUpHandsControlOverWhenTheRobotReportsTheEnd) {
     EXPECT_GT(commands.load(), 0);
 }
 
+
+// The time box follows the refresh a pacer reports (an OpenXR runtime's period) when none
+// was configured; an absurd rate is ignored.
+TEST_F(Compositor, TheTimeBoxFollowsTheRefreshThePacerReports) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(config(512, 256), cams, HmdProfile::pinhole(64, 48, cams[0].intrinsics.fx / 10, 31.5, 23.5));
+    op::ScriptedMotion still(op::ScriptedMotion::Kind::Still, 0, 1, 0);
+    op::CompositorConfig cfg;
+    cfg.refresh_hz = 1000;  // a third of a millisecond: one splice per frame
+    cfg.max_pending = 8;
+    op::Compositor comp(r, nullptr, still, cfg);
+    const TimeNs now = monotonic_now_ns();
+    const auto img = std::make_shared<Image>(test::smooth_texture(640, 480, 1));
+    for (int i = 0; i < 8; ++i) comp.push(frame(Eye::Left, now - (8 - i) * kMs, {0, 0, 0}, *img, i));
+    EXPECT_EQ(comp.frame(now).spliced, 1);
+    comp.set_refresh_hz(NAN);
+    comp.set_refresh_hz(5000);
+    EXPECT_EQ(comp.refresh_hz(), 1000);
+    comp.set_refresh_hz(0.5);  // two seconds a frame: room for every waiting frame
+    EXPECT_EQ(comp.refresh_hz(), 0.5);
+    EXPECT_EQ(comp.frame(now).spliced, 7);
+}

@@ -99,6 +99,11 @@ public:
     void toggle_overlay(std::uint32_t bit) { cfg_.overlays ^= bit; }
     std::uint32_t overlays() const { return cfg_.overlays; }
     renderer::ViewMode mode() const { return cfg_.mode; }
+    /// The display's refresh as its pacer measures it (an OpenXR runtime's frame period):
+    /// the splice time box follows it unless one was configured. Out-of-range values are
+    /// ignored.
+    void set_refresh_hz(double hz);
+    double refresh_hz() const { return cfg_.refresh_hz; }
     /// Recentre: the current heading (yaw) becomes straight ahead.
     void recentre();
     /// Ask the robot for its warm-up sweep; head commands pause until it reports the end.
@@ -141,6 +146,7 @@ private:
     std::uint64_t index_ = 0;
     int first_eye_ = 0;
     double splice_cost_ms_ = 0;  ///< running estimate for the time box
+    bool budget_follows_refresh_ = true;
     std::optional<SafetyGuard> guard_;  ///< from the robot description, once known
     double yaw_offset_ = 0;
     bool warm_up_pending_ = false;
