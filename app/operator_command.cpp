@@ -103,10 +103,8 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
         so.want_equirect = xr_layers == xr::LayerMode::Equirect;
         so.validation = o.xr_validation;
         xr_session = std::make_unique<xr::Session>(*headless, so);
-        if (xr_layers == xr::LayerMode::Equirect && !xr_session->equirect()) xr_layers = xr::LayerMode::Projection;
-        const auto [w, h] = xr_session->recommended_eye_size();
-        hmd = HmdProfile::pinhole(w, h, 0.5 * w, 0.5 * w - 0.5, 0.5 * h - 0.5);
-        hmd.name = "openxr";
+        xr_layers = xr::usable_layers(*xr_session, xr_layers);
+        hmd = xr::provisional_profile(*xr_session);
     }
     renderer::RendererConfig rcfg;
     rcfg.shader_dir = shader_dir();
@@ -119,7 +117,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     op::DeskPose* desk = nullptr;
     op::XrHeadPose* xr_pose = nullptr;
     if (use_xr) {
-        auto x = std::make_unique<op::XrHeadPose>();
+        auto x = std::make_unique<op::XrHeadPose>(*xr_session);
         xr_pose = x.get();
         pose = std::move(x);
     } else if (o.desk) {
@@ -239,6 +237,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
         j["xr"]["system"] = xr_session->system_name();
     }
     std::ofstream(o.render_dir / "summary.json") << j.dump(2) << '\n';
+    if (xr_summary && xr_summary->lost) throw Error("operator", "the OpenXR session ended early: " + xr_summary->end);
     if (r.stats().frames_spliced == 0) throw Error("operator", "connected to " + o.connect + " but no eye frame arrived to display");
 }
 

@@ -206,6 +206,8 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     inf.rec.predicted_ms = ahead_ms;
     inf.rendered_raw = rendered_raw;
     inf.render_mark = r_.mark_gpu();
+    inf.photon_ns = next_photon_ns_;
+    next_photon_ns_ = -1;
     inf.eyes = std::move(spliced_now_);
     for (auto& e : inf.eyes) e.rec.display_index = out.index;
     inflight_.push_back(std::move(inf));
@@ -245,17 +247,18 @@ void Compositor::resolve() {
         }
         const auto rendered = r_.gpu_time(f.render_mark);
         f.rec.rendered_ns = rendered ? *rendered : -1;
-        f.rec.presented_ns = *presented;
+        // A runtime that says when the picture is seen gives the photon time itself.
+        f.rec.presented_ns = f.photon_ns >= 0 ? f.photon_ns : *presented;
         // Panoramic mode only (direct mode's image is head-locked, wherever the view points),
         // and live runs only (in a replay's virtual time the present is not on the poses' clock).
-        const TimeNs seen = *presented + ms_to_ns(cfg_.scanout_ms);
+        const TimeNs seen = f.rec.presented_ns + ms_to_ns(cfg_.scanout_ms);
         const bool knowable = !f.rec.direct && cfg_.sample_pose_late;
         if (const auto truth = knowable ? pose_.truth(seen) : std::nullopt; truth && truth->is_finite())
             f.rec.photon_error_deg = rotation_angle_deg(f.rendered_raw, *truth);
         for (auto& e : f.eyes) {
             const auto s = r_.gpu_time(e.spliced_mark);
             e.rec.spliced_ns = s ? *s : -1;
-            e.rec.displayed_ns = *presented;
+            e.rec.displayed_ns = f.rec.presented_ns;
             log_.eye_frame(e.rec);
         }
         log_.display(f.rec);

@@ -32,6 +32,15 @@ double quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
+YprDeg XrHeadPose::sample(TimeNs) {
+    if (!frame_) return ypr_;
+    const auto p = session_.locate_head(*frame_);
+    located_ns_ = monotonic_now_ns();
+    located_ = p;
+    if (p) ypr_ = xr::ypr_from_xr(p->orientation);
+    return ypr_;
+}
+
 std::string XrSummary::json() const {
     nlohmann::json j{{"layers", xr::layer_mode_name(layers)},
                      {"frames_waited", frames_waited},
@@ -42,6 +51,7 @@ std::string XrSummary::json() const {
                      {"atlas_texels_copied", atlas_texels_copied},
                      {"states", states},
                      {"end", end},
+                     {"lost", lost},
                      {"horizon_ms", {{"p50", quantile(horizon_ms, 0.5)}, {"p95", quantile(horizon_ms, 0.95)}, {"n", horizon_ms.size()}}},
                      {"frame_work_ms", {{"p50", quantile(frame_work_ms, 0.5)}, {"p95", quantile(frame_work_ms, 0.95)}}}};
     return j.dump();
@@ -191,79 +201,99 @@ XrSummary XrDisplay::run(std::stop_token stop) {
                 throw Error("xr", "the runtime never made the session ready (30 s)");
             continue;
         }
-        const xr::FrameTiming t = m.session.begin_frame();
-        ++s.frames_waited;
-        // The runtime's period is the refresh: the splice time box follows it (the null
-        // compositor's 20 Hz leaves three times the time of a provisional 60 Hz).
-        if (t.period_ns > 0) {
-            const double hz = 1e9 / double(t.period_ns);
-            if (std::abs(hz - m.comp.refresh_hz()) > 0.01 * hz) {
-                spdlog::info("xr: the runtime displays at {:.1f} Hz", hz);
-                m.comp.set_refresh_hz(hz);
-            }
-        }
-        XrFrameInfo info;
-        info.index = m.n;
-        info.timing = t;
-        info.layers = m.layers;
-        info.pose_located_ns = monotonic_now_ns();
-        const auto head = m.session.locate_head(t);
-        if (head) {
-            info.head = xr::ypr_from_xr(head->orientation);
-            m.pose.set(info.head);
-        }
-        info.views = m.session.locate_views(t);
-        xr::FrameLayers layers;
-        const bool render = t.should_render && info.views && head;
-        if (render && m.layers == xr::LayerMode::Projection) m.update_layout(*info.views, *head);
-        // The compositor's frame: splices, the pose (set above), the head command, and in
-        // projection mode the view rendered into the renderer's output.
-        m.display.step(monotonic_now_ns());
-        if (render) {
-            if (m.layers == xr::LayerMode::Projection) {
-                const auto [index, tex] = m.projection->acquire();
-                (void)index;
-                const gl::Texture2D& out = renderer::GlAccess::output(m.r);
-                gl::copy_texture_region(out, tex, 0, 0, out.width(), out.height(), 0, 0);
-                m.projection->release();
-                xr::FrameLayers::Projection p;
-                p.image = m.projection.get();
-                for (int e = 0; e < 2; ++e) {
-                    p.pose[e] = (*info.views)[e].pose;
-                    p.fov[e] = m.layout->rendered[e];
+        auto frame = [&] {  // one frame; a lost session throws out of any call in it
+            const xr::FrameTiming t = m.session.begin_frame();
+            ++s.frames_waited;
+            // The runtime's period is the refresh: the splice time box follows it (the null
+            // compositor's 20 Hz leaves three times the time of a provisional 60 Hz).
+            if (t.period_ns > 0) {
+                const double hz = 1e9 / double(t.period_ns);
+                if (std::abs(hz - m.comp.refresh_hz()) > 0.01 * hz) {
+                    spdlog::info("xr: the runtime displays at {:.1f} Hz", hz);
+                    m.comp.set_refresh_hz(hz);
                 }
-                p.eye_width_px = m.layout->eye_width_px;
-                p.eye_height_px = m.layout->eye_height_px;
-                layers.projection = p;
+            }
+            XrFrameInfo info;
+            info.index = m.n;
+            info.timing = t;
+            info.layers = m.layers;
+            m.pose.for_frame(t);
+            // The views and the head together, for the views' place relative to the head; the
+            // head is located again, later, when the compositor samples it.
+            info.views = m.session.locate_views(t);
+            const auto head_at_views = m.session.locate_head(t);
+            xr::FrameLayers layers;
+            bool render = t.should_render && info.views && head_at_views;
+            if (render && m.layers == xr::LayerMode::Projection) m.update_layout(*info.views, *head_at_views);
+            // The compositor's frame: splices, the pose (located now, for the display time),
+            // the head command, and in projection mode the view rendered into the output. Its
+            // latency records take the predicted display time as the photon time.
+            m.comp.expect_photon_at(t.predicted_display_ns);
+            m.display.step(monotonic_now_ns());
+            const auto& head = m.pose.located();
+            info.pose_located_ns = m.pose.located_ns();
+            info.head = head ? xr::ypr_from_xr(head->orientation) : YprDeg{};
+            render = render && head;
+            if (render) {
+                if (m.layers == xr::LayerMode::Projection) {
+                    const auto [index, tex] = m.projection->acquire();
+                    (void)index;
+                    const gl::Texture2D& out = renderer::GlAccess::output(m.r);
+                    gl::copy_texture_region(out, tex, 0, 0, out.width(), out.height(), 0, 0);
+                    m.projection->release();
+                    xr::FrameLayers::Projection p;
+                    p.image = m.projection.get();
+                    // Each view where the rendered head puts it: the views' place relative to
+                    // the head, from the runtime, after the head the picture was rendered for.
+                    const Eigen::Quaterniond q_rel = head->orientation * head_at_views->orientation.conjugate();
+                    for (int e = 0; e < 2; ++e) {
+                        const xr::XrPoseData& v = (*info.views)[e].pose;
+                        p.pose[e].orientation = (q_rel * v.orientation).normalized();
+                        p.pose[e].position_m = head->position_m + q_rel * (v.position_m - head_at_views->position_m);
+                        p.fov[e] = m.layout->rendered[e];
+                    }
+                    p.eye_width_px = m.layout->eye_width_px;
+                    p.eye_height_px = m.layout->eye_height_px;
+                    layers.projection = p;
+                } else {
+                    s.atlas_texels_copied += m.refresh_equirect();
+                    xr::FrameLayers::Equirect e;
+                    e.image = {m.equirect[0].get(), m.equirect[1].get()};
+                    e.geometry.pose.position_m = head->position_m;
+                    const double radius = m.r.config().sphere_radius_m;
+                    e.geometry.radius_m = radius > 0 ? radius : INFINITY;
+                    layers.equirect = e;
+                    if (m.refresh_quad()) {
+                        xr::FrameLayers::Quad q;
+                        q.image = m.quad.get();
+                        q.geometry.width_m = m.cfg.quad_width_m;
+                        q.geometry.height_m = m.cfg.quad_width_m * double(m.quad->height()) / double(m.quad->width());
+                        q.geometry.pose.position_m = {0, -m.cfg.quad_drop_m, -m.cfg.quad_distance_m};
+                        layers.quad = q;
+                    }
+                }
+                s.horizon_ms.push_back(double(t.predicted_display_ns - info.pose_located_ns) * 1e-6);
             } else {
-                s.atlas_texels_copied += m.refresh_equirect();
-                xr::FrameLayers::Equirect e;
-                e.image = {m.equirect[0].get(), m.equirect[1].get()};
-                e.geometry.pose.position_m = head->position_m;
-                const double radius = m.r.config().sphere_radius_m;
-                e.geometry.radius_m = radius > 0 ? radius : INFINITY;
-                layers.equirect = e;
-                if (m.refresh_quad()) {
-                    xr::FrameLayers::Quad q;
-                    q.image = m.quad.get();
-                    q.geometry.width_m = m.cfg.quad_width_m;
-                    q.geometry.height_m = m.cfg.quad_width_m * double(m.quad->height()) / double(m.quad->width());
-                    q.geometry.pose.position_m = {0, -m.cfg.quad_drop_m, -m.cfg.quad_distance_m};
-                    layers.quad = q;
-                }
+                ++s.frames_not_rendered;
             }
-            s.horizon_ms.push_back(double(t.predicted_display_ns - info.pose_located_ns) * 1e-6);
-        } else {
-            ++s.frames_not_rendered;
+            m.session.end_frame(t, layers);
+            info.rendered = render;
+            s.frame_work_ms.push_back(double(monotonic_now_ns() - t.waited_ns) * 1e-6);
+            ++s.frames_submitted;
+            ++m.n;
+            if (m.cfg.on_submitted) m.cfg.on_submitted(info);
+        };
+        try {
+            frame();
+        } catch (const Error& e) {
+            // A lost session fails the call it was lost in: the run ends, with the reason.
+            if (!m.session.done()) throw;
+            spdlog::warn("xr: {}", e.what());
+            break;
         }
-        m.session.end_frame(t, layers);
-        info.rendered = render;
-        s.frame_work_ms.push_back(double(monotonic_now_ns() - t.waited_ns) * 1e-6);
-        ++s.frames_submitted;
-        ++m.n;
-        if (m.cfg.on_submitted) m.cfg.on_submitted(info);
     }
     if (s.end.empty()) s.end = m.session.done() ? m.session.done_reason() : "stopped";
+    s.lost = m.session.lost();
     m.comp.finish();
     for (auto st : m.session.history()) s.states.push_back(xr::session_state_name(st));
     s.layers_refused = m.session.layers_refused();

@@ -85,7 +85,7 @@ TEST_F(OpenXr, ProjectionLayersShowTheHeadlessRenderersPicture) {
     EXPECT_NE(session.runtime_name().find("Monado"), std::string::npos) << session.runtime_name();
     Scene scene;
     renderer::PanoramaRenderer r(config(1024, 512), scene.cams, HmdProfile::pinhole(64, 64, 40, 31.5, 31.5));
-    op::XrHeadPose pose;
+    op::XrHeadPose pose(session);
     op::CompositorConfig ccfg;
     op::Compositor comp(r, nullptr, pose, ccfg);
     op::DisplayLoopConfig dcfg;
@@ -162,7 +162,7 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     ASSERT_TRUE(session.equirect()) << "Monado 24 offers XR_KHR_composition_layer_equirect2";
     Scene scene;
     renderer::PanoramaRenderer r(config(1024, 512), scene.cams, HmdProfile::pinhole(64, 64, 40, 31.5, 31.5));
-    op::XrHeadPose pose;
+    op::XrHeadPose pose(session);
     op::CompositorConfig ccfg;
     ccfg.render_view = false;  // the runtime re-projects the atlases itself
     op::Compositor comp(r, nullptr, pose, ccfg);

@@ -99,15 +99,20 @@ struct Session::Impl {
     bool equirect = false;
     SessionState state = SessionState::Unknown;
     std::vector<SessionState> history;
-    bool running = false, done = false, exit_requested = false;
+    bool running = false, done = false, exit_requested = false, lost = false;
     std::string done_reason;
     std::uint64_t validation_errors = 0, layers_refused = 0;
     TimeNs last_refusal_log = 0;
     std::vector<std::int64_t> formats;
 
     ~Impl();
-    void check(XrResult r, const char* call) const {
-        if (XR_FAILED(r)) throw Error(fmt::format("xr: {}", call), result_name(instance, r));
+    void check(XrResult r, const char* call) {
+        if (XR_SUCCEEDED(r)) return;
+        // A lost session or instance ends the run (done() says why); the call still fails.
+        if (r == XR_ERROR_SESSION_LOST || r == XR_ERROR_INSTANCE_LOST) lost = true;
+        if (r == XR_ERROR_SESSION_LOST) finish(fmt::format("the session was lost ({} answered XR_ERROR_SESSION_LOST)", call));
+        if (r == XR_ERROR_INSTANCE_LOST) finish(fmt::format("the runtime went away ({} answered XR_ERROR_INSTANCE_LOST)", call));
+        throw Error(fmt::format("xr: {}", call), result_name(instance, r));
     }
     TimeNs to_monotonic(XrTime t) const {
         if (to_timespec) {
@@ -154,6 +159,7 @@ struct Session::Impl {
         } else if (s == XR_SESSION_STATE_EXITING) {
             finish(exit_requested ? "the session ended as asked" : "the runtime ended the session (EXITING)");
         } else if (s == XR_SESSION_STATE_LOSS_PENDING) {
+            lost = true;
             finish("the runtime is losing the session (LOSS_PENDING): the device went away");
         }
     }
@@ -330,6 +336,7 @@ SessionState Session::state() const { return impl_->state; }
 bool Session::running() const { return impl_->running; }
 bool Session::done() const { return impl_->done; }
 std::string Session::done_reason() const { return impl_->done_reason; }
+bool Session::lost() const { return impl_->lost; }
 const std::vector<SessionState>& Session::history() const { return impl_->history; }
 std::uint64_t Session::validation_errors() const { return impl_->validation_errors; }
 std::uint64_t Session::layers_refused() const { return impl_->layers_refused; }
@@ -346,6 +353,7 @@ void Session::poll_events() {
                 m.set_state(reinterpret_cast<const XrEventDataSessionStateChanged&>(ev).state);
                 break;
             case XR_TYPE_EVENT_DATA_INSTANCE_LOSS_PENDING:
+                m.lost = true;
                 m.finish("the runtime is going away (instance loss pending)");
                 break;
             case XR_TYPE_EVENT_DATA_EVENTS_LOST:
@@ -562,6 +570,17 @@ std::unique_ptr<Swapchain> Session::make_swapchain(int width, int height, bool s
             "xrEnumerateSwapchainImages");
     for (const auto& i : imgs) s->images_.push_back(i.image);
     return s;
+}
+
+LayerMode usable_layers(const Session& s, LayerMode wanted) {
+    return wanted == LayerMode::Equirect && !s.equirect() ? LayerMode::Projection : wanted;
+}
+
+HmdProfile provisional_profile(const Session& s) {
+    const auto [w, h] = s.recommended_eye_size();
+    HmdProfile p = HmdProfile::pinhole(w, h, 0.5 * w, 0.5 * w - 0.5, 0.5 * h - 0.5);
+    p.name = "openxr";
+    return p;
 }
 
 Swapchain::~Swapchain() {

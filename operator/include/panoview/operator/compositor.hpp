@@ -99,6 +99,10 @@ public:
     void toggle_overlay(std::uint32_t bit) { cfg_.overlays ^= bit; }
     std::uint32_t overlays() const { return cfg_.overlays; }
     renderer::ViewMode mode() const { return cfg_.mode; }
+    /// The next frame()'s picture is seen at this time (an OpenXR runtime's predicted
+    /// display time): its latency records take it as the photon time rather than the
+    /// GPU's present.
+    void expect_photon_at(TimeNs t) { next_photon_ns_ = t; }
     /// The display's refresh as its pacer measures it (an OpenXR runtime's frame period):
     /// the splice time box follows it unless one was configured. Out-of-range values are
     /// ignored.
@@ -126,6 +130,7 @@ private:
         DisplayLatency rec;
         YprDeg rendered_raw;  ///< the view rendered, before recentring (for the photon error)
         std::uint64_t render_mark = 0, present_mark = 0;
+        TimeNs photon_ns = -1;  ///< given by expect_photon_at; -1: the present
         std::vector<InflightEye> eyes;
     };
     void resolve();
@@ -147,6 +152,7 @@ private:
     int first_eye_ = 0;
     double splice_cost_ms_ = 0;  ///< running estimate for the time box
     bool budget_follows_refresh_ = true;
+    TimeNs next_photon_ns_ = -1;
     std::optional<SafetyGuard> guard_;  ///< from the robot description, once known
     double yaw_offset_ = 0;
     bool warm_up_pending_ = false;

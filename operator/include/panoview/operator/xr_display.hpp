@@ -24,16 +24,27 @@
 
 namespace panoview::op {
 
-/// The head as the runtime located it for the frame being made.
+/// The head as the runtime locates it for the frame being made: sampled as late as the
+/// compositor samples any pose (after the splices), for that frame's predicted display
+/// time. Without a frame, or where the runtime has no orientation, the last one holds.
 class XrHeadPose : public PoseSource {
 public:
+    explicit XrHeadPose(xr::Session& session) : session_(session) {}
     std::string name() const override { return "OpenXR head"; }
-    YprDeg sample(TimeNs) override { return ypr_; }
+    YprDeg sample(TimeNs now) override;
     /// The runtime predicted it for the display time already.
     bool predictable() const override { return false; }
-    void set(const YprDeg& y) { ypr_ = y; }
+    /// The frame whose display time sample() locates for.
+    void for_frame(const xr::FrameTiming& t) { frame_ = t; }
+    /// The pose sample() last located (OpenXR's axes) and when.
+    const std::optional<xr::XrPoseData>& located() const { return located_; }
+    TimeNs located_ns() const { return located_ns_; }
 
 private:
+    xr::Session& session_;
+    std::optional<xr::FrameTiming> frame_;
+    std::optional<xr::XrPoseData> located_;
+    TimeNs located_ns_ = -1;
     YprDeg ypr_;
 };
 
@@ -56,7 +67,7 @@ struct XrFrameInfo {
     xr::LayerMode layers = xr::LayerMode::Projection;  ///< what this frame submitted
     std::optional<std::array<xr::View, 2>> views;
     YprDeg head;                  ///< the pose rendered and commanded
-    TimeNs pose_located_ns = 0;   ///< when the runtime was asked for it
+    TimeNs pose_located_ns = -1;  ///< when the runtime was asked for it
     bool rendered = false;        ///< layers were submitted (shouldRender, views known)
 };
 
@@ -66,6 +77,7 @@ struct XrSummary {
     std::uint64_t atlas_texels_copied = 0;  ///< equirect mode: into swapchain images, all eyes
     std::vector<std::string> states;
     std::string end;  ///< why it ended
+    bool lost = false;  ///< the session or the runtime was lost (not asked to end)
     xr::LayerMode layers = xr::LayerMode::Projection;
     /// Per frame: from locating the pose to its predicted display (the runtime's
     /// prediction horizon: the view is rendered for when it is seen), and from xrWaitFrame's

@@ -99,6 +99,9 @@ public:
     bool done() const;
     /// Why done(), for the log.
     std::string done_reason() const;
+    /// Done because the session or the runtime was lost (LOSS_PENDING, instance loss,
+    /// XR_ERROR_SESSION_LOST or XR_ERROR_INSTANCE_LOST), not because it was asked to end.
+    bool lost() const;
     /// Ask the runtime to end the session (it goes STOPPING, then EXITING).
     void request_exit();
     /// The state changes seen, in order (tests).
@@ -130,6 +133,13 @@ public:
 private:
     std::unique_ptr<Impl> impl_;
 };
+
+/// The layer mode the session can give: equirect only where the runtime enabled equirect2
+/// (op::XrDisplay falls back the same way, and says so).
+LayerMode usable_layers(const Session& s, LayerMode wanted);
+/// A distortion-free profile of the runtime's recommended size, 90 deg wide: what a
+/// renderer starts with until the first frame locates the views (xr::layout_views).
+HmdProfile provisional_profile(const Session& s);
 
 /// A runtime's swapchain of GL textures. acquire() waits for the next image and returns
 /// its GL name, to be written and then release()d before end_frame.
