@@ -5,6 +5,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/gl/gl.hpp"
@@ -14,7 +18,10 @@
 #include "panoview/io/recording.hpp"
 #include "panoview/operator/openhmd_pose.hpp"
 #include "panoview/io/camera_yaml.hpp"
+#include "panoview/operator/display_loop.hpp"
 #include "panoview/operator/replay.hpp"
+#include "panoview/operator/xr_display.hpp"
+#include "panoview/xr/session.hpp"
 #include "panoview/operator/view_recorder.hpp"
 #include "panoview/robot/import.hpp"
 #include "paths.hpp"
@@ -43,6 +50,8 @@ struct ReplayCliOptions {
     std::vector<std::string> overlays{"footprint"};
     double seconds = 0;
     bool new_schedule = false;
+    std::string xr = "none";             ///< "openxr": watch the recording in a headset
+    std::string xr_layers = "projection";
 };
 
 void write_export(renderer::PanoramaRenderer& r, const fs::path& dir) {
@@ -58,12 +67,86 @@ void write_export(renderer::PanoramaRenderer& r, const fs::path& dir) {
                  dir.string(), 100 * res.coverage[0], 100 * res.coverage[1]);
 }
 
+// The recording watched in a headset through an OpenXR runtime: its frames arrive as they
+// were captured (today's clock, same spacing), the operator looks around freely, and the
+// runtime paces and shows it as the live path does (op::XrDisplay). summary.json in --out.
+void run_replay_xr(const ReplayCliOptions& o, const io::Recording& rec) {
+    gl::HeadlessContext ctx;
+    spdlog::info("replay: GL driver ({}): {}", ctx.platform(), ctx.info().summary());
+    xr::LayerMode layers = xr::parse_layer_mode(o.xr_layers);
+    xr::SessionOptions so;
+    so.want_equirect = layers == xr::LayerMode::Equirect;
+    xr::Session session(ctx, so);
+    layers = xr::usable_layers(session, layers);
+    const HmdProfile hmd = xr::provisional_profile(session);
+    renderer::RendererConfig rcfg;
+    rcfg.shader_dir = shader_dir();
+    rcfg.atlas = parse_atlas_size(o.atlas_size);
+    rcfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
+    renderer::PanoramaRenderer r(rcfg, rec.cameras, hmd);
+    op::XrHeadPose pose(session);
+    op::CompositorConfig ccfg;
+    ccfg.mode = o.mode.empty() ? renderer::ViewMode::Panoramic : renderer::parse_view_mode(o.mode);
+    ccfg.overlays = renderer::parse_overlays(o.overlays);
+    ccfg.render_view = layers == xr::LayerMode::Projection;
+    op::Compositor comp(r, nullptr, pose, ccfg);
+    std::unique_ptr<op::XrDisplay> xd;
+    op::DisplayLoopConfig dcfg;
+    if (layers == xr::LayerMode::Equirect)
+        dcfg.on_status = [&xd](const Image& panel) {
+            if (xd) xd->set_status(panel);
+        };
+    op::DisplayLoop display(r, comp, nullptr, nullptr, nullptr, dcfg);
+    op::XrDisplayConfig xc;
+    xc.layers = layers;
+    // In capture order (a recording's index is in arrival order, the eyes interleaved).
+    std::vector<io::FrameRecord> frames = rec.frames;
+    std::stable_sort(frames.begin(), frames.end(), [](const io::FrameRecord& a, const io::FrameRecord& b) {
+        return a.stamp.capture_time_ns < b.stamp.capture_time_ns;
+    });
+    const TimeNs t0 = frames.empty() ? 0 : frames.front().stamp.capture_time_ns;
+    const TimeNs length = frames.empty() ? 0 : frames.back().stamp.capture_time_ns - t0;
+    const TimeNs until = o.seconds > 0 ? std::min<TimeNs>(length, TimeNs(o.seconds * 1e9)) : length;
+    // From the first frame the runtime asks for (a runtime can take seconds to start): the
+    // recording at its pace, then a second to look at its last frame.
+    std::stop_source done;
+    std::size_t next = 0;
+    std::uint64_t unreadable = 0;
+    TimeNs start = -1;
+    xc.on_submitted = [&](const op::XrFrameInfo&) {
+        const TimeNs now = monotonic_now_ns();
+        if (start < 0) start = now;
+        for (; next < frames.size() && frames[next].stamp.capture_time_ns - t0 <= std::min(now - start, until); ++next) {
+            try {
+                StampedFrame f = io::Recording::load_frame(frames[next]);
+                f.stamp.capture_time_ns += start - t0;
+                comp.push(f);
+            } catch (const Error& e) {
+                ++unreadable;
+                spdlog::warn("replay: {}", e.what());
+            }
+        }
+        if (now - start > until + 1'000'000'000) done.request_stop();
+    };
+    xd = std::make_unique<op::XrDisplay>(r, comp, display, pose, session, xc);
+    const op::XrSummary xs = xd->run(done.get_token());
+    spdlog::info("replay: {} of {} frames in the headset, {} spliced, {} unreadable", next, rec.frames.size(),
+                 r.stats().frames_spliced, unreadable);
+    fs::create_directories(o.out);
+    nlohmann::json j{{"frames_fed", next}, {"frames_spliced", r.stats().frames_spliced}, {"frames_unreadable", unreadable}};
+    j["xr"] = nlohmann::json::parse(xs.json());
+    j["xr"]["runtime"] = session.runtime_name();
+    std::ofstream(o.out / "summary.json") << j.dump(2) << '\n';
+    if (xs.lost) throw Error("replay", "the OpenXR session ended early: " + xs.end);
+}
+
 void run_replay(const ReplayCliOptions& o) {
     const io::Recording rec = io::Recording::load(o.recording);
     spdlog::info("replay: {}: {} frames, {} display frames, {} head states{}", o.recording.string(), rec.frames.size(),
                  rec.hmd_poses.size(), rec.head_states.size(),
                  rec.problems.empty() ? "" : fmt::format(", {} problems (the good part plays)", rec.problems.size()));
     for (std::size_t i = 0; i < rec.problems.size() && i < 20; ++i) spdlog::warn("replay: {}", rec.problems[i]);
+    if (o.xr == "openxr") return run_replay_xr(o, rec);
 
     const HmdProfile hmd = !o.hmd.empty() ? io::load_hmd_profile(hmd_profile_path(o.hmd))
                            : rec.hmd      ? *rec.hmd
@@ -173,6 +256,12 @@ void add_replay_commands(CLI::App& app) {
     add_stereo_path_option(c, o->stereo_path);
     c->add_option("--overlay", o->overlays, "footprint, age, none")->delimiter(',')->capture_default_str();
     c->add_option("--seconds", o->seconds, "only the first N seconds of the recording (0 = all)")->capture_default_str();
+    c->add_option("--xr", o->xr, "none, or openxr: watch it in a headset, frames at their recorded pace (docs/openxr.md)")
+        ->check(CLI::IsMember({"none", "openxr"}))
+        ->capture_default_str();
+    c->add_option("--xr-layers", o->xr_layers, "--xr openxr: projection or equirect")
+        ->check(CLI::IsMember({"projection", "equirect"}))
+        ->capture_default_str();
     c->callback([o] { run_replay(*o); });
 
     // panoview import yarp|video: what robots already record, as a recording.

@@ -278,13 +278,34 @@ foreach(case ProjectionLayersShowTheHeadlessRenderersPicture EquirectLayersHoldT
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env
             $<TARGET_FILE:test_openxr_monado> --gtest_filter=OpenXr.${case})
   # Any error Monado logs (its validation of every call) fails the test.
+  # One Monado at a time: the runtime's state folder is one per machine.
   set_tests_properties(interop.openxr.${case} PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77 TIMEOUT 120
+    RESOURCE_LOCK openxr_runtime
     FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR")
 endforeach()
 add_test(NAME interop.openxr.cli_sim_both_layer_modes
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DSRC=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openxr.cmake)
 set_tests_properties(interop.openxr.cli_sim_both_layer_modes PROPERTIES LABELS "interop;gl;net" TIMEOUT 300
+  RESOURCE_LOCK openxr_runtime
   SKIP_REGULAR_EXPRESSION "SKIPPED: no Monado")
 add_test(NAME openxr.missing_runtime_is_named COMMAND test_openxr_monado --gtest_filter=OpenXrWithoutRuntime.*)
 set_tests_properties(openxr.missing_runtime_is_named PROPERTIES LABELS "gl")
+# A session the runtime loses (a test API layer between panoview and Monado queues
+# LOSS_PENDING and fails the frame calls with XR_ERROR_SESSION_LOST after some frames).
+find_package(OpenXR REQUIRED CONFIG)
+add_library(panoview_xr_lose_session MODULE xr/lose_session_layer/lose_session_layer.cpp)
+target_link_libraries(panoview_xr_lose_session PRIVATE OpenXR::headers)
+set_target_properties(panoview_xr_lose_session PROPERTIES CXX_VISIBILITY_PRESET hidden)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/xr_layers/XrApiLayer_panoview_lose_session.json CONTENT
+"{\"file_format_version\": \"1.0.0\", \"api_layer\": {\"name\": \"XR_APILAYER_PANOVIEW_lose_session\",
+ \"library_path\": \"$<TARGET_FILE:panoview_xr_lose_session>\", \"api_version\": \"1.0\",
+ \"implementation_version\": \"1\", \"description\": \"panoview's tests: loses the session after some frames\"}}
+")
+add_test(NAME interop.openxr.cli_lost_session_is_survived
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+          -DLAYERS=${CMAKE_CURRENT_BINARY_DIR}/xr_layers -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_openxr_lost.cmake)
+set_tests_properties(interop.openxr.cli_lost_session_is_survived PROPERTIES LABELS "interop;gl;net" TIMEOUT 300
+  RESOURCE_LOCK openxr_runtime
+  SKIP_REGULAR_EXPRESSION "SKIPPED: no Monado")
+add_dependencies(test_openxr_monado panoview_xr_lose_session)

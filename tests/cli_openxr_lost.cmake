@@ -1,0 +1,31 @@
+# The runtime loses the session mid-run (tests/xr/lose_session_layer between panoview and
+# Monado): panoview ends the run cleanly, says why, writes its summary, and exits with an
+# error naming the loss — no crash, no hang.
+set(dir "${OUT}/cli_openxr_lost")
+file(REMOVE_RECURSE "${dir}")
+set(ENV{XR_API_LAYER_PATH} "${LAYERS}")
+set(ENV{XR_ENABLE_API_LAYERS} "XR_APILAYER_PANOVIEW_lose_session")
+set(ENV{PANOVIEW_XR_LOSE_AFTER} "15")
+execute_process(COMMAND bash "${SRC}/tests/xr/with_monado.sh" "${OUT}/openxr_env" "${PANOVIEW}" sim --xr openxr
+  --headless --no-warm-up --no-video --record-every 0 --duration 120 --out "${dir}"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 77)
+  message(STATUS "${out}")
+  return()
+endif()
+message(STATUS "exit ${rc}")
+if(NOT rc EQUAL 1)
+  message(FATAL_ERROR "a lost session should end the run with an error (exit 1), got ${rc}:\n${out}${err}")
+endif()
+string(REGEX REPLACE "[ \n]+" " " flat "${err}")
+if(NOT flat MATCHES "the OpenXR session ended early: the runtime is losing the session \\(LOSS_PENDING\\)")
+  message(FATAL_ERROR "the error does not name the loss:\n${err}")
+endif()
+file(READ "${dir}/summary.json" j)
+string(JSON lost GET "${j}" xr lost)
+string(JSON n GET "${j}" xr frames_submitted)
+string(JSON states GET "${j}" xr states)
+message(STATUS "lost after ${n} frames; ${states}")
+if(NOT lost OR NOT states MATCHES "LOSS_PENDING" OR n LESS 10)
+  message(FATAL_ERROR "summary.json does not tell of the loss:\n${j}")
+endif()
