@@ -64,7 +64,17 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     // A window (full screen on the HMD's monitor, or a desk window), or headless.
     std::unique_ptr<gl::Window> window;
     std::unique_ptr<gl::HeadlessContext> headless;
-    if (o.window && !use_xr) {
+    if (o.window && use_xr) {
+        // Desktop runtimes (SteamVR) bind to a window's GLX context; the window mirrors
+        // what goes to the headset, without vsync (the runtime paces the loop).
+        gl::Window::Options wo;
+        wo.width = 960;
+        wo.height = 540;
+        wo.vsync = false;
+        wo.title = "panoview operator (OpenXR mirror): " + desc.robot_name;
+        window = std::make_unique<gl::Window>(wo);
+        spdlog::info("operator: GL driver (window, OpenXR over GLX): {}", window->info().summary());
+    } else if (o.window) {
         gl::Window::Options wo;
         wo.width = hmd.panel_width_px();
         wo.height = hmd.panel_height_px();
@@ -102,7 +112,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
         xr::SessionOptions so;
         so.want_equirect = xr_layers == xr::LayerMode::Equirect;
         so.validation = o.xr_validation;
-        xr_session = std::make_unique<xr::Session>(*headless, so);
+        xr_session = window ? std::make_unique<xr::Session>(*window, so) : std::make_unique<xr::Session>(*headless, so);
         xr_layers = xr::usable_layers(*xr_session, xr_layers);
         hmd = xr::provisional_profile(*xr_session);
     }
@@ -185,6 +195,11 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     dcfg.on_view = o.on_view;
     dcfg.view_every = o.view_every;
     std::unique_ptr<op::XrDisplay> xr_display;
+    dcfg.window_mirrors = use_xr;
+    if (use_xr)
+        dcfg.on_recentre = [&xr_display] {
+            if (xr_display) xr_display->request_recentre();
+        };
     if (use_xr && xr_layers == xr::LayerMode::Equirect) {
         // Nothing is rendered to record: the runtime draws the view.
         if (dcfg.record_every > 0) spdlog::info("operator: --xr-layers equirect renders no view: nothing recorded");

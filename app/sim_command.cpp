@@ -74,10 +74,11 @@ void add_sim_command(CLI::App& app, std::stop_token stop) {
         s.op.link.jitter_ms = s.robot.link.jitter_ms;
         s.op.robot_link = s.robot.link;
         if (s.no_video) s.op.video.clear();
-        // Windowed when there is a display, headless when there is none.
+        // Windowed when there is a display, headless when there is none (an OpenXR run binds
+        // headless unless --window asks for the GLX binding).
         const char* display = std::getenv("DISPLAY");
         if (s.headless) s.op.window = false;
-        else if (!s.op.window && display && *display) s.op.window = s.op.window_fallback = true;
+        else if (!s.op.window && s.op.xr == "none" && display && *display) s.op.window = s.op.window_fallback = true;
         if (!s.op.video.empty()) fs::create_directories(s.op.video.parent_path().empty() ? fs::path(".") : s.op.video.parent_path());
         run_sim(s, stop);
     });

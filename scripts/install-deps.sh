@@ -8,8 +8,9 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   # headless GL: Mesa's EGL (surfaceless) + llvmpipe, libepoxy as the loader
   libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
-  # windows (GLFW), and Xvfb so windowed runs are tested without a display
-  libglfw3-dev xvfb xauth
+  # windows (GLFW; X11 and Xrandr headers for its native access, the OpenXR GLX binding), and
+  # Xvfb so windowed runs are tested without a display
+  libglfw3-dev libx11-dev libxrandr-dev xvfb xauth
   # head tracking: OpenHMD (a real DK2 or its null device)
   libopenhmd-dev
   # today's headsets: the OpenXR loader and headers (the runtime is the user's: docs/openxr.md),

@@ -273,7 +273,7 @@ panoview_test(test_xr LABEL pure SOURCES xr/test_xr_views.cpp LIBS panoview::xr)
 add_executable(test_openxr_monado xr/test_openxr_monado.cpp)
 target_link_libraries(test_openxr_monado PRIVATE panoview_test_support GTest::gtest_main panoview::operator panoview::xr)
 foreach(case ProjectionLayersShowTheHeadlessRenderersPicture EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged
-             BadLayerValuesNeverReachTheRuntime)
+             BadLayerValuesNeverReachTheRuntime RecentringTurnsTheAppSpaceToTheHeadsHeading)
   add_test(NAME interop.openxr.${case}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env
             $<TARGET_FILE:test_openxr_monado> --gtest_filter=OpenXr.${case})
@@ -289,6 +289,15 @@ add_test(NAME interop.openxr.cli_sim_both_layer_modes
 set_tests_properties(interop.openxr.cli_sim_both_layer_modes PROPERTIES LABELS "interop;gl;net" TIMEOUT 300
   RESOURCE_LOCK openxr_runtime
   SKIP_REGULAR_EXPRESSION "SKIPPED: no Monado")
+if(PANOVIEW_XVFB_RUN)
+  # The desktop (GLX) binding under Xvfb: handed over, and refused by name by a Monado
+  # built without GLX.
+  add_test(NAME interop.openxr.window_binding_handed_over
+    COMMAND ${PANOVIEW_XVFB_RUN} -a -s "-screen 0 1280x720x24" bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh
+            ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env $<TARGET_FILE:test_openxr_monado> --gtest_filter=OpenXrDesktop.*)
+  set_tests_properties(interop.openxr.window_binding_handed_over PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77
+    TIMEOUT 120 RESOURCE_LOCK openxr_runtime)
+endif()
 add_test(NAME openxr.missing_runtime_is_named COMMAND test_openxr_monado --gtest_filter=OpenXrWithoutRuntime.*)
 set_tests_properties(openxr.missing_runtime_is_named PROPERTIES LABELS "gl")
 # A session the runtime loses (a test API layer between panoview and Monado queues

@@ -48,7 +48,7 @@ struct DisplayLoop::Impl {
     }
 
     bool window_fits() const {
-        return window && window->width() == cfg.panel_width_px && window->height() == cfg.panel_height_px;
+        return window && !cfg.window_mirrors && window->width() == cfg.panel_width_px && window->height() == cfg.panel_height_px;
     }
 
     // A copied-back picture goes to the in-process viewer and, on its cadence, the recorder.
@@ -80,7 +80,7 @@ struct DisplayLoop::Impl {
             if (key == 'M')
                 comp.set_mode(comp.mode() == renderer::ViewMode::Panoramic ? renderer::ViewMode::Direct
                                                                           : renderer::ViewMode::Panoramic);
-            if (key == 'R') comp.recentre();
+            if (key == 'R') cfg.on_recentre ? cfg.on_recentre() : comp.recentre();
             if (key == 'W') comp.request_warm_up();
             if (key == 'F') comp.toggle_overlay(renderer::kOverlayFootprint);
             if (key == 'A') comp.toggle_overlay(renderer::kOverlayAgeTint);

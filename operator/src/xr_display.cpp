@@ -74,6 +74,7 @@ struct XrDisplay::Impl {
     std::unique_ptr<xr::Swapchain> quad;
     Image status;
     bool status_changed = false;
+    bool recentre = false;
     std::uint64_t n = 0;
 
     Impl(renderer::PanoramaRenderer& r_, Compositor& c, DisplayLoop& d, XrHeadPose& p, xr::Session& s, XrDisplayConfig cf)
@@ -160,6 +161,8 @@ XrDisplay::XrDisplay(renderer::PanoramaRenderer& r, Compositor& comp, DisplayLoo
     : impl_(std::make_unique<Impl>(r, comp, display, pose, session, std::move(cfg))) {}
 XrDisplay::~XrDisplay() = default;
 
+void XrDisplay::request_recentre() { impl_->recentre = true; }
+
 void XrDisplay::set_status(const Image& panel) {
     impl_->status = panel;
     impl_->status_changed = true;
@@ -212,6 +215,10 @@ XrSummary XrDisplay::run(std::stop_token stop) {
                     spdlog::info("xr: the runtime displays at {:.1f} Hz", hz);
                     m.comp.set_refresh_hz(hz);
                 }
+            }
+            if (m.recentre) {
+                m.session.recentre(t);
+                m.recentre = false;
             }
             XrFrameInfo info;
             info.index = m.n;
@@ -277,6 +284,13 @@ XrSummary XrDisplay::run(std::stop_token stop) {
                 ++s.frames_not_rendered;
             }
             m.session.end_frame(t, layers);
+            // The OpenXR stages, beside the compositor's own in the latency log.
+            const TimeNs ended = monotonic_now_ns();
+            auto& log = m.comp.latency();
+            log.stage("xr wait->display", t.waited_ns, t.predicted_display_ns);
+            if (render) log.stage("xr pose->display", info.pose_located_ns, t.predicted_display_ns);
+            log.stage("xr wait->end frame", t.waited_ns, ended);
+            log.stage("xr end frame->display", ended, t.predicted_display_ns);
             info.rendered = render;
             s.frame_work_ms.push_back(double(monotonic_now_ns() - t.waited_ns) * 1e-6);
             ++s.frames_submitted;

@@ -4,8 +4,9 @@ add_library(panoview_gl STATIC
   src/gl_objects.cpp
   src/shader_compiler.cpp
   src/file_watcher.cpp
-  src/window.cpp)
+  src/window.cpp src/window_native.cpp)
 add_library(panoview::gl ALIAS panoview_gl)
 target_include_directories(panoview_gl PUBLIC include)
+find_package(X11 REQUIRED)  # the window's native objects (window_native.cpp)
 target_link_libraries(panoview_gl PUBLIC panoview::core
-  PRIVATE PkgConfig::EPOXY PkgConfig::GLFW panoview::shaderc spdlog::spdlog)
+  PRIVATE PkgConfig::EPOXY PkgConfig::GLFW X11::X11 panoview::shaderc spdlog::spdlog)

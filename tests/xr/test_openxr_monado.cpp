@@ -263,3 +263,57 @@ TEST_F(OpenXrWithoutRuntime, AMissingRuntimeIsNamed) {
     EXPECT_TRUE(test::fails_with([&] { xr::Session s(context(), {}); }, "no OpenXR runtime"));
     EXPECT_TRUE(test::fails_with([&] { xr::Session s(context(), {}); }, "XR_RUNTIME_JSON"));
 }
+
+// Recentring makes a new reference space turned to the head's heading: at the same
+// display time, the head then looks straight ahead (yaw 0), its pitch and roll kept.
+// And a session without equirect2 falls back to projection layers.
+TEST_F(OpenXr, RecentringTurnsTheAppSpaceToTheHeadsHeading) {
+    xr::SessionOptions o = options();
+    o.want_equirect = false;
+    xr::Session session(context(), o);
+    EXPECT_FALSE(session.equirect());
+    EXPECT_EQ(xr::usable_layers(session, xr::LayerMode::Equirect), xr::LayerMode::Projection);
+    for (int i = 0; i < 200 && !session.running(); ++i) {
+        session.poll_events();
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(session.running());
+    xr::FrameTiming t = session.begin_frame();
+    session.end_frame(t, {});
+    t = session.begin_frame();
+    const auto before = session.locate_head(t);
+    ASSERT_TRUE(before);
+    session.recentre(t);
+    const auto after = session.locate_head(t);
+    ASSERT_TRUE(after);
+    const YprDeg b = xr::ypr_from_xr(before->orientation), a = xr::ypr_from_xr(after->orientation);
+    // (The simulated HMD barely turns: its heading is a fraction of a degree; the maths
+    // is tested at large angles in test_xr_views.)
+    EXPECT_NEAR(a.yaw, 0, 0.01) << "before: yaw " << b.yaw;
+    EXPECT_NEAR(a.pitch, b.pitch, 0.05);
+    EXPECT_NEAR(a.roll, b.roll, 0.05);
+    EXPECT_LT(after->position_m.norm(), 1e-3);  // the head is the new origin
+    session.end_frame(t, {});
+    EXPECT_EQ(session.validation_errors(), 0u);
+}
+
+// The desktop binding: a window's GLX objects go to the runtime through
+// XrGraphicsBindingOpenGLXlibKHR. The Monado built here has no GLX support, so it must
+// refuse the session, and the error must name the call; the window's objects are checked
+// on the way. (Run under Xvfb; a runtime with GLX, such as SteamVR, takes the session.)
+TEST(OpenXrDesktop, TheWindowBindingIsHandedOverAndARefusalNamed) {
+    if (!std::getenv("DISPLAY") || !std::getenv("XR_RUNTIME_JSON")) GTEST_SKIP() << "needs an X display and a runtime";
+    gl::Window::Options wo;
+    wo.width = 320;
+    wo.height = 180;
+    wo.vsync = false;
+    gl::Window window(wo);
+    const gl::Window::NativeGlx n = window.native_glx();
+    EXPECT_NE(n.x_display, nullptr);
+    EXPECT_NE(n.glx_context, nullptr);
+    EXPECT_NE(n.glx_fbconfig, nullptr);
+    EXPECT_NE(n.glx_drawable, 0u);
+    EXPECT_NE(n.visual_id, 0u);
+    const std::string e = test::error_message([&] { xr::Session s(window, {}); });
+    EXPECT_NE(e.find("xr: xrCreateSession: XR_ERROR_"), std::string::npos) << e;
+}

@@ -109,6 +109,19 @@ TEST(XrViews, BadLayerValuesAreCaughtBeforeTheRuntime) {
     EXPECT_NO_THROW(xr::check_quad(q));
 }
 
+// Recentring's heading: the yaw alone, whatever the pitch and roll with it.
+TEST(XrViews, TheHeadingIsTheTurnAboutUpAlone) {
+    EXPECT_NEAR(rad_to_deg(xr::heading_rad(about(Vec3::UnitY(), 30))), 30, 1e-9);
+    EXPECT_NEAR(rad_to_deg(xr::heading_rad(about(Vec3::UnitY(), -120))), -120, 1e-9);
+    const Eigen::Quaterniond q = about(Vec3::UnitY(), 30) * about(Vec3::UnitX(), 25) * about(Vec3::UnitZ(), -10);
+    EXPECT_NEAR(rad_to_deg(xr::heading_rad(q)), 30, 1e-9);
+    EXPECT_NEAR(xr::ypr_from_xr(q).yaw, 30, 1e-9);  // panoview's yaw agrees
+    // Undoing it leaves the pitch and roll: the view straight ahead.
+    const YprDeg rest = xr::ypr_from_xr(about(Vec3::UnitY(), -30) * q);
+    EXPECT_NEAR(rest.yaw, 0, 1e-9);
+    EXPECT_NEAR(rest.pitch, 25, 1e-9);
+}
+
 TEST(XrViews, LayerModesByName) {
     EXPECT_EQ(xr::parse_layer_mode("projection"), xr::LayerMode::Projection);
     EXPECT_EQ(xr::parse_layer_mode("equirect"), xr::LayerMode::Equirect);

@@ -1,5 +1,6 @@
-// OpenXR calls. The binding types need EGL's (XrGraphicsBindingEGLMNDX): this file and
-// the GL layer are the only places that see EGL (docs/architecture.md).
+// OpenXR calls. The binding types need EGL's (XrGraphicsBindingEGLMNDX) and X11/GLX's
+// (XrGraphicsBindingOpenGLXlibKHR): this file and the GL layer are the only places that
+// see them (docs/architecture.md); the objects themselves come from the GL layer.
 #include "panoview/xr/session.hpp"
 
 #include <spdlog/spdlog.h>
@@ -7,8 +8,11 @@
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
+#include <GL/glx.h>
+#include <X11/Xlib.h>
 #define XR_USE_GRAPHICS_API_OPENGL
 #define XR_USE_PLATFORM_EGL
+#define XR_USE_PLATFORM_XLIB
 #define XR_USE_TIMESPEC
 #include <openxr/openxr.h>
 #include <openxr/openxr_platform.h>
@@ -174,6 +178,18 @@ struct Session::Impl {
 };
 
 Session::Session(const gl::HeadlessContext& gl, const SessionOptions& opts) : impl_(std::make_unique<Impl>()) {
+    const gl::HeadlessContext::NativeEgl egl = gl.native();
+    open(opts, &egl, nullptr);
+}
+
+Session::Session(const gl::Window& window, const SessionOptions& opts) : impl_(std::make_unique<Impl>()) {
+    const gl::Window::NativeGlx glx = window.native_glx();
+    open(opts, nullptr, &glx);
+}
+
+void Session::open(const SessionOptions& opts, const void* egl_native, const void* glx_native) {
+    const auto* egl_handles = static_cast<const gl::HeadlessContext::NativeEgl*>(egl_native);
+    const auto* glx_handles = static_cast<const gl::Window::NativeGlx*>(glx_native);
     Impl& m = *impl_;
     // Extensions and layers on offer. A failure here means there is no runtime at all.
     std::uint32_t n = 0;
@@ -189,10 +205,14 @@ Session::Session(const gl::HeadlessContext& gl, const SessionOptions& opts) : im
         return std::any_of(exts.begin(), exts.end(), [&](const XrExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
     };
     std::vector<const char*> want;
-    for (const char* required : {XR_KHR_OPENGL_ENABLE_EXTENSION_NAME, XR_MNDX_EGL_ENABLE_EXTENSION_NAME}) {
-        if (!has(required))
-            throw Error("xr: extensions", fmt::format("the runtime lacks {}, which headless OpenGL needs", required));
-        want.push_back(required);
+    if (!has(XR_KHR_OPENGL_ENABLE_EXTENSION_NAME))
+        throw Error("xr: extensions", "the runtime lacks XR_KHR_opengl_enable: it takes no OpenGL application");
+    want.push_back(XR_KHR_OPENGL_ENABLE_EXTENSION_NAME);
+    if (egl_handles) {
+        if (!has(XR_MNDX_EGL_ENABLE_EXTENSION_NAME))
+            throw Error("xr: extensions", "the runtime lacks XR_MNDX_egl_enable, which headless OpenGL needs (a window "
+                                          "binds through GLX instead: --window)");
+        want.push_back(XR_MNDX_EGL_ENABLE_EXTENSION_NAME);
     }
     if (opts.want_equirect && has(XR_KHR_COMPOSITION_LAYER_EQUIRECT2_EXTENSION_NAME)) {
         want.push_back(XR_KHR_COMPOSITION_LAYER_EQUIRECT2_EXTENSION_NAME);
@@ -282,14 +302,23 @@ Session::Session(const gl::HeadlessContext& gl, const SessionOptions& opts) : im
                                                     XR_VERSION_MAJOR(req.minApiVersionSupported),
                                                     XR_VERSION_MINOR(req.minApiVersionSupported)));
 
-        const gl::HeadlessContext::NativeEgl egl = gl.native();
-        XrGraphicsBindingEGLMNDX binding{XR_TYPE_GRAPHICS_BINDING_EGL_MNDX};
-        binding.getProcAddress = reinterpret_cast<PFNEGLGETPROCADDRESSPROC>(egl.get_proc_address);
-        binding.display = static_cast<EGLDisplay>(egl.display);
-        binding.config = egl.config ? static_cast<EGLConfig>(egl.config) : EGL_NO_CONFIG_KHR;
-        binding.context = static_cast<EGLContext>(egl.context);
+        XrGraphicsBindingEGLMNDX egl{XR_TYPE_GRAPHICS_BINDING_EGL_MNDX};
+        XrGraphicsBindingOpenGLXlibKHR xlib{XR_TYPE_GRAPHICS_BINDING_OPENGL_XLIB_KHR};
         XrSessionCreateInfo sci{XR_TYPE_SESSION_CREATE_INFO};
-        sci.next = &binding;
+        if (egl_handles) {
+            egl.getProcAddress = reinterpret_cast<PFNEGLGETPROCADDRESSPROC>(egl_handles->get_proc_address);
+            egl.display = static_cast<EGLDisplay>(egl_handles->display);
+            egl.config = egl_handles->config ? static_cast<EGLConfig>(egl_handles->config) : EGL_NO_CONFIG_KHR;
+            egl.context = static_cast<EGLContext>(egl_handles->context);
+            sci.next = &egl;
+        } else {
+            xlib.xDisplay = static_cast<Display*>(glx_handles->x_display);
+            xlib.visualid = glx_handles->visual_id;
+            xlib.glxFBConfig = static_cast<GLXFBConfig>(glx_handles->glx_fbconfig);
+            xlib.glxDrawable = GLXDrawable(glx_handles->glx_drawable);
+            xlib.glxContext = static_cast<GLXContext>(glx_handles->glx_context);
+            sci.next = &xlib;
+        }
         sci.systemId = m.system;
         m.check(xrCreateSession(m.instance, &sci, &m.session), "xrCreateSession");
 
@@ -439,9 +468,7 @@ void Session::recentre(const FrameTiming& t) {
         return;
     }
     // The heading: the head's forward (-z) projected on LOCAL's floor plane (x, z).
-    const Eigen::Quaterniond q = from_xr(loc.pose).orientation;
-    const Vec3 fwd = q * Vec3(0, 0, -1);
-    const double heading = std::atan2(-fwd.x(), -fwd.z());  // about +y, 0 straight ahead
+    const double heading = heading_rad(from_xr(loc.pose).orientation);
     XrReferenceSpaceCreateInfo rs{XR_TYPE_REFERENCE_SPACE_CREATE_INFO};
     rs.referenceSpaceType = XR_REFERENCE_SPACE_TYPE_LOCAL;
     const Eigen::Quaterniond turn(Eigen::AngleAxisd(heading, Vec3::UnitY()));

@@ -31,6 +31,11 @@ Eigen::Quaterniond xr_from_ypr(const YprDeg& ypr) {
     return Eigen::Quaterniond(R).normalized();
 }
 
+double heading_rad(const Eigen::Quaterniond& q_xr) {
+    const Vec3 fwd = q_xr.normalized() * Vec3(0, 0, -1);
+    return std::atan2(-fwd.x(), -fwd.z());
+}
+
 bool valid_pose(const XrPoseData& p) {
     const auto& q = p.orientation.coeffs();
     return q.allFinite() && p.position_m.allFinite() && std::abs(q.norm() - 1.0) < 1e-3;

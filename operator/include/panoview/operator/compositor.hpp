@@ -87,6 +87,7 @@ public:
     /// End of the run: waits for the GPU once and completes every record it can.
     void finish();
     const LatencyLog& latency() const { return log_; }
+    LatencyLog& latency() { return log_; }
     /// Record the run (docs/recording.md): every frame as received with the display frame
     /// that spliced it, head states, poses, commands, clock estimates. Null stops it.
     void set_recorder(io::RecordingWriter* w) { rec_ = w; }

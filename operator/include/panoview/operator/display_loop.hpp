@@ -42,6 +42,12 @@ struct DisplayLoopConfig {
     /// Every new status panel (RGBA, straight alpha, top row first; empty when switched
     /// off), besides its drawing by the renderer: an OpenXR quad layer shows it.
     std::function<void(const Image&)> on_status;
+    /// The window only mirrors the output (an OpenXR runtime shows the picture): the
+    /// renderer always draws into its output texture, never straight into the window.
+    bool window_mirrors = false;
+    /// R recentres through this instead of the compositor (an OpenXR runtime recentres
+    /// with a reference space, so that its layers agree).
+    std::function<void()> on_recentre;
 };
 
 struct DisplaySummary {

@@ -81,6 +81,9 @@ public:
     double recent(const std::string& name) const;
     const std::map<std::string, std::uint64_t>& lost() const { return lost_; }
 
+    /// A stage measured by whoever paces the display (an OpenXR runtime's frame timing):
+    /// `to - from` into the series `name`; skipped where either time is unknown (< 0).
+    void stage(const std::string& name, TimeNs from, TimeNs to) { add(name, from, to); }
     /// A human summary, one line per series.
     std::string format_summary() const;
     /// The same as JSON (summary.json: tests and the evaluation read it).

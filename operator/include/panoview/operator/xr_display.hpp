@@ -98,6 +98,8 @@ public:
     XrSummary run(std::stop_token stop);
     /// The status panel to show (DisplayLoopConfig::on_status feeds it).
     void set_status(const Image& panel);
+    /// Recentre at the next frame (xr::Session::recentre; DisplayLoopConfig::on_recentre).
+    void request_recentre();
     const xr::Swapchain* projection_swapchain() const;
     const xr::Swapchain* equirect_swapchain(Eye e) const;
     /// The views' layout last rendered (projection mode).

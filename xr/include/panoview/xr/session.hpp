@@ -14,6 +14,7 @@
 
 #include "panoview/core/clock.hpp"
 #include "panoview/gl/gl.hpp"
+#include "panoview/gl/window.hpp"
 #include "panoview/xr/views.hpp"
 
 namespace panoview::xr {
@@ -78,6 +79,9 @@ public:
     /// (current on this thread). Throws panoview::Error naming a missing runtime, a missing
     /// extension or layer, or the call the runtime refused.
     Session(const gl::HeadlessContext& gl, const SessionOptions& opts);
+    /// The same on a window's GLX context (XR_KHR_opengl_enable's Xlib binding): what
+    /// desktop runtimes such as SteamVR take. The window must outlive the session.
+    Session(const gl::Window& window, const SessionOptions& opts);
     ~Session();
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
@@ -131,6 +135,7 @@ public:
     struct Impl;
 
 private:
+    void open(const SessionOptions& opts, const void* egl, const void* glx);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -31,6 +31,10 @@ const Mat3& rep_from_xr();
 YprDeg ypr_from_xr(const Eigen::Quaterniond& q_xr);
 /// The OpenXR orientation of a panoview one (the inverse of ypr_from_xr).
 Eigen::Quaterniond xr_from_ypr(const YprDeg& ypr);
+/// The heading of an OpenXR orientation: the turn about OpenXR's up (+y) that brings
+/// straight ahead (-z) under where it looks, whatever its pitch and roll (radians, left
+/// positive). What recentring undoes.
+double heading_rad(const Eigen::Quaterniond& q_xr);
 /// Whether a pose from a runtime (or about to go to one) is usable: finite, and a unit
 /// quaternion within 1e-3.
 bool valid_pose(const XrPoseData& p);

@@ -2,6 +2,7 @@
 // A window with a GL 4.5 core context through GLFW: how an extended-mode HMD such as the
 // DK2 is driven (full screen on the HMD's monitor), and a desk window for tuning. Works
 // under Xvfb. Like HeadlessContext, it makes its context current on the creating thread.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -42,6 +43,18 @@ public:
     Image read_back_buffer() const;
     void swap();
     static std::vector<std::string> monitor_names();
+    /// The X11 objects behind the window's GLX context, for an OpenXR runtime's Xlib
+    /// binding (XR_KHR_opengl_enable), untyped so that no X11 or GLX header leaves this
+    /// layer: Display*, the GLX frame-buffer config, its visual, the GLX window and
+    /// context. Throws where GLFW is not on X11 with GLX.
+    struct NativeGlx {
+        void* x_display = nullptr;
+        void* glx_fbconfig = nullptr;
+        std::uint32_t visual_id = 0;
+        std::uint64_t glx_drawable = 0;
+        void* glx_context = nullptr;
+    };
+    NativeGlx native_glx() const;
 
 private:
     void* window_ = nullptr;
