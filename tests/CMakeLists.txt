@@ -270,6 +270,8 @@ endif()
 # OpenXR: the pure view and layer maths, and the session against Monado (the real runtime
 # from ../shared/peers, scripts/peers.sh) with the Khronos validation layer.
 panoview_test(test_xr LABEL pure SOURCES xr/test_xr_views.cpp LIBS panoview::xr)
+set(PANOVIEW_MONADO_GLX_PREFIX "/opt/panoview-peers/monado-glx" CACHE PATH
+  "Monado built with GLX (scripts/peers.sh): the OpenXR window-binding test's runtime")
 add_executable(test_openxr_monado xr/test_openxr_monado.cpp)
 target_link_libraries(test_openxr_monado PRIVATE panoview_test_support GTest::gtest_main panoview::operator panoview::xr)
 foreach(case ProjectionLayersShowTheHeadlessRenderersPicture EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged
@@ -294,9 +296,18 @@ if(PANOVIEW_XVFB_RUN)
   # built without GLX.
   add_test(NAME interop.openxr.window_binding_handed_over
     COMMAND ${PANOVIEW_XVFB_RUN} -a -s "-screen 0 1280x720x24" bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh
-            ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env $<TARGET_FILE:test_openxr_monado> --gtest_filter=OpenXrDesktop.*)
+            ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env $<TARGET_FILE:test_openxr_monado>
+            --gtest_filter=OpenXrDesktop.TheWindowBindingIsHandedOverAndARefusalNamed)
   set_tests_properties(interop.openxr.window_binding_handed_over PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77
     TIMEOUT 120 RESOURCE_LOCK openxr_runtime)
+  # And taken, by the Monado variant built with GLX (scripts/peers.sh).
+  add_test(NAME interop.openxr.window_binding_submits_frames
+    COMMAND ${CMAKE_COMMAND} -E env PANOVIEW_MONADO_PREFIX=${PANOVIEW_MONADO_GLX_PREFIX}
+            ${PANOVIEW_XVFB_RUN} -a -s "-screen 0 1280x720x24" bash ${CMAKE_CURRENT_SOURCE_DIR}/xr/with_monado.sh
+            ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env $<TARGET_FILE:test_openxr_monado>
+            --gtest_filter=OpenXrDesktop.AWindowSessionSubmitsProjectionFrames)
+  set_tests_properties(interop.openxr.window_binding_submits_frames PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77
+    TIMEOUT 120 RESOURCE_LOCK openxr_runtime FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR")
 endif()
 add_test(NAME openxr.missing_runtime_is_named COMMAND test_openxr_monado --gtest_filter=OpenXrWithoutRuntime.*)
 set_tests_properties(openxr.missing_runtime_is_named PROPERTIES LABELS "gl")

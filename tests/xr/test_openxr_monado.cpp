@@ -317,3 +317,53 @@ TEST(OpenXrDesktop, TheWindowBindingIsHandedOverAndARefusalNamed) {
     const std::string e = test::error_message([&] { xr::Session s(window, {}); });
     EXPECT_NE(e.find("xr: xrCreateSession: XR_ERROR_"), std::string::npos) << e;
 }
+
+// The desktop binding end to end, against a Monado built with GLX (scripts/peers.sh builds
+// that variant too): the session on a window's GLX context reaches FOCUSED, frames go out
+// with projection layers, and the picture in the swapchain is the renderer's output.
+TEST(OpenXrDesktop, AWindowSessionSubmitsProjectionFrames) {
+    if (!std::getenv("DISPLAY") || !std::getenv("XR_RUNTIME_JSON")) GTEST_SKIP() << "needs an X display and a runtime";
+    gl::Window::Options wo;
+    wo.width = 320;
+    wo.height = 180;
+    wo.vsync = false;
+    gl::Window window(wo);
+    xr::Session session(window, {});
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, false), test::icub_camera(1, false)};
+    renderer::PanoramaRenderer r(GlTest::config(1024, 512), cams, xr::provisional_profile(session));
+    op::XrHeadPose pose(session);
+    op::CompositorConfig ccfg;
+    op::Compositor comp(r, nullptr, pose, ccfg);
+    op::DisplayLoopConfig dcfg;
+    dcfg.status = false;
+    dcfg.window_mirrors = true;
+    op::DisplayLoop display(r, comp, nullptr, &window, nullptr, dcfg);
+    op::XrDisplayConfig xcfg;
+    xcfg.until_frames = 8;
+    xcfg.until_spliced = 2;
+    xcfg.duration_ns = 60'000'000'000;  // a deadline only
+    bool pushed = false;
+    Image shown, output;
+    std::unique_ptr<op::XrDisplay> xd;
+    xcfg.on_submitted = [&](const op::XrFrameInfo& info) {
+        if (!pushed) {
+            const auto& K = cams[0].intrinsics;
+            for (int e = 0; e < 2; ++e)
+                comp.push(GlTest::frame(Eye(e), monotonic_now_ns(), {}, test::smooth_texture(K.width, K.height, 3 + e)));
+            pushed = true;
+        }
+        if (!info.rendered) return;
+        const xr::Swapchain* sc = xd->projection_swapchain();
+        shown = gl::read_texture_rgba8(sc->images()[sc->last_released()], sc->width(), sc->height());
+        output = renderer::GlAccess::output(r).read_rgba8();
+    };
+    xd = std::make_unique<op::XrDisplay>(r, comp, display, pose, session, xcfg);
+    const op::XrSummary s = xd->run({});
+    EXPECT_GE(s.frames_submitted, 8u);
+    EXPECT_EQ(s.layers_refused, 0u);
+    EXPECT_EQ(s.validation_errors, 0u);
+    EXPECT_NE(std::find(s.states.begin(), s.states.end(), "FOCUSED"), s.states.end()) << s.json();
+    EXPECT_EQ(s.end, "the session ended as asked");
+    ASSERT_FALSE(shown.pixels.empty());
+    EXPECT_TRUE(same_picture(shown, output, "glx_projection", 0, 0.0));
+}
