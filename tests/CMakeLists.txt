@@ -283,7 +283,7 @@ foreach(case ProjectionLayersShowTheHeadlessRenderersPicture EquirectLayersHoldT
   # One Monado at a time: the runtime's state folder is one per machine.
   set_tests_properties(interop.openxr.${case} PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77 TIMEOUT 120
     RESOURCE_LOCK openxr_runtime
-    FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR")
+    FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR;XR_ERROR_[A-Z_]+: xr")
 endforeach()
 add_test(NAME interop.openxr.cli_sim_both_layer_modes
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DSRC=${PROJECT_SOURCE_DIR}
@@ -307,7 +307,7 @@ if(PANOVIEW_XVFB_RUN)
             ${PANOVIEW_TEST_OUTPUT_DIR}/openxr_env $<TARGET_FILE:test_openxr_monado>
             --gtest_filter=OpenXrDesktop.AWindowSessionSubmitsProjectionFrames)
   set_tests_properties(interop.openxr.window_binding_submits_frames PROPERTIES LABELS "interop;gl" SKIP_RETURN_CODE 77
-    TIMEOUT 120 RESOURCE_LOCK openxr_runtime FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR")
+    TIMEOUT 120 RESOURCE_LOCK openxr_runtime FAIL_REGULAR_EXPRESSION "ERROR \\[;VALID_ERROR;XR_ERROR_[A-Z_]+: xr")
 endif()
 add_test(NAME openxr.missing_runtime_is_named COMMAND test_openxr_monado --gtest_filter=OpenXrWithoutRuntime.*)
 set_tests_properties(openxr.missing_runtime_is_named PROPERTIES LABELS "gl")
