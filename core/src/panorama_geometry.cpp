@@ -118,4 +118,16 @@ Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double rad
     return fp;
 }
 
+TexelRect bounding_rect(const std::vector<TexelRect>& rects) {
+    if (rects.empty()) return {};
+    int x0 = rects.front().x0, y0 = rects.front().y0, x1 = x0, y1 = y0;
+    for (const TexelRect& r : rects) {
+        x0 = std::min(x0, r.x0);
+        y0 = std::min(y0, r.y0);
+        x1 = std::max(x1, r.x0 + r.w);
+        y1 = std::max(y1, r.y0 + r.h);
+    }
+    return {x0, y0, x1 - x0, y1 - y0};
+}
+
 }  // namespace panoview

@@ -119,16 +119,8 @@ struct XrDisplay::Impl {
             const std::vector<TexelRect> fresh = r.take_atlas_changes(Eye(e));
             for (auto& p : pending[e]) {
                 p.insert(p.end(), fresh.begin(), fresh.end());
-                if (p.size() > 32) {  // a union is cheaper to copy than many rectangles
-                    int x0 = a.width, y0 = a.height, x1 = 0, y1 = 0;
-                    for (const TexelRect& t : p) {
-                        x0 = std::min(x0, t.x0);
-                        y0 = std::min(y0, t.y0);
-                        x1 = std::max(x1, t.x0 + t.w);
-                        y1 = std::max(y1, t.y0 + t.h);
-                    }
-                    p.assign(1, TexelRect{x0, y0, x1 - x0, y1 - y0});
-                }
+                // A union is cheaper to copy than many rectangles.
+                if (p.size() > 32) p.assign(1, bounding_rect(p));
             }
             const auto [index, tex] = equirect[e]->acquire();
             const gl::Texture2D& atlas = renderer::GlAccess::atlas(r, Eye(e));

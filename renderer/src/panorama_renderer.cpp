@@ -195,18 +195,8 @@ void PanoramaRenderer::Impl::note_change(EyeAtlas& s, const TexelRect& r) {
     // A reader that lags (or none) must not grow this without bound: past a few dozen
     // rectangles, their union is cheaper to copy than to track.
     constexpr std::size_t kMaxRects = 32;
-    if (s.changes.size() < kMaxRects) {
-        s.changes.push_back(r);
-        return;
-    }
-    int x0 = r.x0, y0 = r.y0, x1 = r.x0 + r.w, y1 = r.y0 + r.h;
-    for (const TexelRect& c : s.changes) {
-        x0 = std::min(x0, c.x0);
-        y0 = std::min(y0, c.y0);
-        x1 = std::max(x1, c.x0 + c.w);
-        y1 = std::max(y1, c.y0 + c.h);
-    }
-    s.changes.assign(1, TexelRect{x0, y0, x1 - x0, y1 - y0});
+    s.changes.push_back(r);
+    if (s.changes.size() > kMaxRects) s.changes.assign(1, bounding_rect(s.changes));
 }
 
 const gl::Program& PanoramaRenderer::Impl::program(const std::string& key) {

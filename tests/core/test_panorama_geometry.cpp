@@ -165,3 +165,12 @@ TEST(PanoramaGeometry, FootprintOverAPoleSpansAllLongitudes) {
     EXPECT_EQ(rects[0].w, a.width);
     EXPECT_EQ(rects[0].y0, 0);
 }
+
+TEST(PanoramaGeometry, BoundingRectHoldsEveryRectangle) {
+    EXPECT_EQ(bounding_rect({}).area(), 0);
+    const TexelRect b = bounding_rect({{10, 20, 5, 5}, {100, 2, 10, 4}, {40, 60, 1, 1}});
+    EXPECT_EQ(b.x0, 10);
+    EXPECT_EQ(b.y0, 2);
+    EXPECT_EQ(b.x0 + b.w, 110);
+    EXPECT_EQ(b.y0 + b.h, 61);
+}

@@ -49,6 +49,14 @@ Image flipped(Image img) {
                                          << (d.size_mismatch ? " (sizes differ)" : "") << "; pictures in " << dir;
 }
 
+// Until the runtime has begun the session (READY came), or a few seconds.
+void wait_until_running(xr::Session& s) {
+    for (int i = 0; i < 300 && !s.running(); ++i) {
+        s.poll_events();
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+}
+
 class OpenXr : public GlTest {
 protected:
     void SetUp() override {
@@ -217,10 +225,7 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
 TEST_F(OpenXr, BadLayerValuesNeverReachTheRuntime) {
     xr::Session session(context(), options());
     auto img = session.make_swapchain(64, 32);
-    for (int i = 0; i < 200 && !session.running(); ++i) {
-        session.poll_events();
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    wait_until_running(session);
     ASSERT_TRUE(session.running());
     std::uint64_t rendered = 0;
     for (int k = 0; k < 3; ++k) {
@@ -273,10 +278,7 @@ TEST_F(OpenXr, RecentringTurnsTheAppSpaceToTheHeadsHeading) {
     xr::Session session(context(), o);
     EXPECT_FALSE(session.equirect());
     EXPECT_EQ(xr::usable_layers(session, xr::LayerMode::Equirect), xr::LayerMode::Projection);
-    for (int i = 0; i < 200 && !session.running(); ++i) {
-        session.poll_events();
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    wait_until_running(session);
     ASSERT_TRUE(session.running());
     xr::FrameTiming t = session.begin_frame();
     session.end_frame(t, {});

@@ -13,6 +13,7 @@
 #include <array>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "panoview/core/camera_model.hpp"
 
@@ -54,6 +55,10 @@ struct TexelRect {
     int x0 = 0, y0 = 0, w = 0, h = 0;
     long long area() const { return static_cast<long long>(w) * h; }
 };
+
+/// The smallest rectangle holding every one of `rects` (all zero for none): where many
+/// small changes are cheaper to copy as one.
+TexelRect bounding_rect(const std::vector<TexelRect>& rects);
 
 /// At most two rectangles; fixed size so the per-frame path allocates nothing.
 struct Footprint {
