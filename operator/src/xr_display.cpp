@@ -162,6 +162,7 @@ void XrDisplay::set_status(const Image& panel) {
 const xr::Swapchain* XrDisplay::projection_swapchain() const { return impl_->projection.get(); }
 const xr::Swapchain* XrDisplay::equirect_swapchain(Eye e) const { return impl_->equirect[int(e)].get(); }
 const std::optional<xr::ViewLayout>& XrDisplay::layout() const { return impl_->layout; }
+const xr::Swapchain* XrDisplay::quad_swapchain() const { return impl_->quad.get(); }
 
 XrSummary XrDisplay::run(std::stop_token stop) {
     Impl& m = *impl_;

@@ -176,7 +176,11 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     op::Compositor comp(r, nullptr, pose, ccfg);
     op::DisplayLoopConfig dcfg;
     std::unique_ptr<op::XrDisplay> xd;
-    dcfg.on_status = [&](const Image& panel) { if (xd) xd->set_status(panel); };
+    Image panel_shown;
+    dcfg.on_status = [&](const Image& panel) {
+        if (xd) xd->set_status(panel);
+        panel_shown = panel;
+    };
     op::DisplayLoop display(r, comp, nullptr, nullptr, nullptr, dcfg);
     op::XrDisplayConfig xcfg;
     xcfg.layers = xr::LayerMode::Equirect;
@@ -184,7 +188,9 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     xcfg.until_spliced = 12;
     xcfg.duration_ns = 60'000'000'000;  // a deadline only
     std::size_t pushed = 0;
-    xcfg.on_submitted = [&](const op::XrFrameInfo&) {
+    Image panel_at_last_render;  // what the quad layer got (only rendered frames refresh it)
+    xcfg.on_submitted = [&](const op::XrFrameInfo& info) {
+        if (info.rendered) panel_at_last_render = panel_shown;
         // A frame pair arrives each refresh, as from a network, captured now.
         for (int k = 0; k < 2 && pushed < scene.frames.size(); ++k) {
             StampedFrame f = scene.frames[pushed++];
@@ -217,6 +223,14 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     const xr::Swapchain* sc = xd->equirect_swapchain(Eye::Left);
     const Image held = flipped(gl::read_texture_rgba8(sc->images()[sc->last_released()], sc->width(), sc->height()));
     EXPECT_TRUE(same_picture(held, atlas_left, "equirect_left", 0, 0.0));
+    // The status panel went out as a quad layer: its image holds the last panel.
+    const xr::Swapchain* quad = xd->quad_swapchain();
+    ASSERT_NE(quad, nullptr) << "no quad layer for the status panel";
+    ASSERT_FALSE(panel_at_last_render.pixels.empty());
+    EXPECT_EQ(quad->width(), panel_at_last_render.width);
+    EXPECT_EQ(quad->height(), panel_at_last_render.height);
+    const Image quad_held = flipped(gl::read_texture_rgba8(quad->images()[quad->last_released()], quad->width(), quad->height()));
+    EXPECT_TRUE(same_picture(quad_held, panel_at_last_render, "equirect_status_quad", 0, 0.0));
 }
 
 // Bad values never reach the runtime: a negative radius (Monado would take it) and a NaN

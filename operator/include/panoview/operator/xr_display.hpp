@@ -102,6 +102,8 @@ public:
     void request_recentre();
     const xr::Swapchain* projection_swapchain() const;
     const xr::Swapchain* equirect_swapchain(Eye e) const;
+    /// The status panel's quad layer image (equirect mode, once a panel was set).
+    const xr::Swapchain* quad_swapchain() const;
     /// The views' layout last rendered (projection mode).
     const std::optional<xr::ViewLayout>& layout() const;
 
