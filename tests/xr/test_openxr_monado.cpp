@@ -37,6 +37,24 @@ Image flipped(Image img) {
     return img;
 }
 
+// The image a swapchain shows next (its last released), read back top row first.
+Image shown_image(const xr::Swapchain& sc) {
+    return flipped(gl::read_texture_rgba8(sc.images()[sc.last_released()], sc.width(), sc.height()));
+}
+
+// A run that went as asked: at least `frames` submitted, nothing refused or reported,
+// FOCUSED reached, and the session ended (EXITING) because panoview asked.
+void expect_clean_run(const op::XrSummary& s, std::uint64_t frames) {
+    EXPECT_GE(s.frames_submitted, frames);
+    EXPECT_EQ(s.validation_errors, 0u);
+    EXPECT_EQ(s.layers_refused, 0u);
+    EXPECT_FALSE(s.lost);
+    EXPECT_NE(std::find(s.states.begin(), s.states.end(), "FOCUSED"), s.states.end()) << s.json();
+    ASSERT_FALSE(s.states.empty());
+    EXPECT_EQ(s.states.back(), "EXITING") << s.json();
+    EXPECT_EQ(s.end, "the session ended as asked");
+}
+
 // As golden images are compared: per-test tolerance; on failure both pictures written.
 ::testing::AssertionResult same_picture(const Image& actual, const Image& expected, const std::string& name, int max_abs,
                                         double max_mean) {
@@ -122,19 +140,13 @@ TEST_F(OpenXr, ProjectionLayersShowTheHeadlessRenderersPicture) {
         if (!info.rendered) return;
         const xr::Swapchain* sc = xd->projection_swapchain();
         ASSERT_NE(sc, nullptr);
-        shown = flipped(gl::read_texture_rgba8(sc->images()[sc->last_released()], sc->width(), sc->height()));
+        shown = shown_image(*sc);
         last = info;
     };
     xd = std::make_unique<op::XrDisplay>(r, comp, display, pose, session, xcfg);
     const op::XrSummary s = xd->run({});
 
-    EXPECT_GE(s.frames_submitted, 8u);
-    EXPECT_EQ(s.validation_errors, 0u);
-    EXPECT_EQ(s.layers_refused, 0u);
-    EXPECT_NE(std::find(s.states.begin(), s.states.end(), "FOCUSED"), s.states.end()) << s.json();
-    ASSERT_FALSE(s.states.empty());
-    EXPECT_EQ(s.states.back(), "EXITING") << s.json();
-    EXPECT_EQ(s.end, "the session ended as asked");
+    expect_clean_run(s, 8);
     EXPECT_EQ(r.stats().frames_spliced, scene.frames.size());
     // The runtime predicts the pose for the display time: ahead of when it was located
     // (a frame late on a busy machine may have none left, so not every frame).
@@ -201,10 +213,7 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     xd = std::make_unique<op::XrDisplay>(r, comp, display, pose, session, xcfg);
     const op::XrSummary s = xd->run({});
     EXPECT_EQ(s.layers, xr::LayerMode::Equirect);
-    EXPECT_GE(s.frames_submitted, 12u);
-    EXPECT_EQ(s.validation_errors, 0u);
-    EXPECT_EQ(s.layers_refused, 0u);
-    EXPECT_EQ(s.states.back(), "EXITING");
+    expect_clean_run(s, 12);
     ASSERT_EQ(r.stats().frames_spliced, scene.frames.size());
 
     const long long atlas = 1024LL * 512;
@@ -221,7 +230,7 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     // last frame spliced, one more frame per image brings every image up to date.
     const Image atlas_left = r.read_atlas(Eye::Left);
     const xr::Swapchain* sc = xd->equirect_swapchain(Eye::Left);
-    const Image held = flipped(gl::read_texture_rgba8(sc->images()[sc->last_released()], sc->width(), sc->height()));
+    const Image held = shown_image(*sc);
     EXPECT_TRUE(same_picture(held, atlas_left, "equirect_left", 0, 0.0));
     // The status panel went out as a quad layer: its image holds the last panel.
     const xr::Swapchain* quad = xd->quad_swapchain();
@@ -229,7 +238,7 @@ TEST_F(OpenXr, EquirectLayersHoldTheAtlasAndCopyOnlyWhatChanged) {
     ASSERT_FALSE(panel_at_last_render.pixels.empty());
     EXPECT_EQ(quad->width(), panel_at_last_render.width);
     EXPECT_EQ(quad->height(), panel_at_last_render.height);
-    const Image quad_held = flipped(gl::read_texture_rgba8(quad->images()[quad->last_released()], quad->width(), quad->height()));
+    const Image quad_held = shown_image(*quad);
     EXPECT_TRUE(same_picture(quad_held, panel_at_last_render, "equirect_status_quad", 0, 0.0));
 }
 
@@ -370,16 +379,12 @@ TEST(OpenXrDesktop, AWindowSessionSubmitsProjectionFrames) {
         }
         if (!info.rendered) return;
         const xr::Swapchain* sc = xd->projection_swapchain();
-        shown = gl::read_texture_rgba8(sc->images()[sc->last_released()], sc->width(), sc->height());
-        output = renderer::GlAccess::output(r).read_rgba8();
+        shown = shown_image(*sc);
+        output = flipped(renderer::GlAccess::output(r).read_rgba8());
     };
     xd = std::make_unique<op::XrDisplay>(r, comp, display, pose, session, xcfg);
     const op::XrSummary s = xd->run({});
-    EXPECT_GE(s.frames_submitted, 8u);
-    EXPECT_EQ(s.layers_refused, 0u);
-    EXPECT_EQ(s.validation_errors, 0u);
-    EXPECT_NE(std::find(s.states.begin(), s.states.end(), "FOCUSED"), s.states.end()) << s.json();
-    EXPECT_EQ(s.end, "the session ended as asked");
+    expect_clean_run(s, 8);
     ASSERT_FALSE(shown.pixels.empty());
     EXPECT_TRUE(same_picture(shown, output, "glx_projection", 0, 0.0));
 }
