@@ -5,6 +5,7 @@ add_library(panoview_core STATIC
   src/camera_model.cpp
   src/hmd_profile.cpp
   src/panorama_geometry.cpp
+  src/depth.cpp
   src/series.cpp
   src/safety_guard.cpp)
 add_library(panoview::core ALIAS panoview_core)

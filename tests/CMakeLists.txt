@@ -29,7 +29,7 @@ endfunction()
 
 panoview_test(test_core LABEL pure
   SOURCES core/test_orientation.cpp core/test_orientation_predictor.cpp core/test_camera_model.cpp core/test_hmd_lens.cpp
-          core/test_panorama_geometry.cpp core/test_safety_guard.cpp core/test_log_limiter.cpp
+          core/test_panorama_geometry.cpp core/test_safety_guard.cpp core/test_log_limiter.cpp core/test_depth.cpp
   LIBS panoview::io OpenCV::core OpenCV::calib3d)
 # The renderer's CPU algorithms: pure, no GL.
 panoview_test(test_renderer_cpu LABEL pure

@@ -50,7 +50,7 @@ Vec3 direction_for_camera_pixel(const PlacedCamera& pc, const Vec2& px, double r
     return sphere_direction(pc.centre_rel_m, ray, radius);
 }
 
-Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius, int pad) {
+Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius, int pad, double near_radius) {
     const CameraIntrinsics& K = pc.camera->intrinsics;
     // Sample the image border densely: the footprint's extremes in lat and lon lie on
     // it unless a pole is inside the image, which is tested separately.
@@ -67,18 +67,26 @@ Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double rad
     const Vec3 centre_dir = direction_for_camera_pixel(pc, {K.cx, K.cy}, radius);
     const double lon0 = lon_lat_from_direction(centre_dir).x();
     double lat_min = 1e9, lat_max = -1e9, dlon_min = 1e9, dlon_max = -1e9;
-    for (const Vec2& px : border) {
-        const Vec2 ll = lon_lat_from_direction(direction_for_camera_pixel(pc, px, radius));
-        lat_min = std::min(lat_min, ll.y());
-        lat_max = std::max(lat_max, ll.y());
-        double d = ll.x() - lon0;  // longitude relative to the centre, unwrapped
-        d = std::remainder(d, 2 * kPi);
-        dlon_min = std::min(dlon_min, d);
-        dlon_max = std::max(dlon_max, d);
-    }
+    // With depth, a surface may lie anywhere from near_radius to the sphere: parallax moves
+    // its texels by up to the camera's offset seen from near_radius, so both bound it.
+    const bool with_near = near_radius > 0 && (radius <= 0 || near_radius < radius);
+    const double radii[2] = {radius, near_radius};
+    for (int k = 0; k < (with_near ? 2 : 1); ++k)
+        for (const Vec2& px : border) {
+            const Vec2 ll = lon_lat_from_direction(direction_for_camera_pixel(pc, px, radii[k]));
+            lat_min = std::min(lat_min, ll.y());
+            lat_max = std::max(lat_max, ll.y());
+            double d = ll.x() - lon0;  // longitude relative to the centre, unwrapped
+            d = std::remainder(d, 2 * kPi);
+            dlon_min = std::min(dlon_min, d);
+            dlon_max = std::max(dlon_max, d);
+        }
     auto inside_image = [&](const Vec3& dir) {
-        const auto px = camera_pixel_for_direction(pc, dir, radius);
-        return px && px->x() >= -0.5 && px->y() >= -0.5 && px->x() <= W && px->y() <= H;
+        for (int k = 0; k < (with_near ? 2 : 1); ++k) {
+            const auto px = camera_pixel_for_direction(pc, dir, radii[k]);
+            if (px && px->x() >= -0.5 && px->y() >= -0.5 && px->x() <= W && px->y() <= H) return true;
+        }
+        return false;
     };
     const bool north = inside_image(Vec3::UnitZ());
     const bool south = inside_image(-Vec3::UnitZ());

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "panoview/core/clock.hpp"
+#include "panoview/core/depth.hpp"
 #include "panoview/core/hmd_profile.hpp"
 #include "panoview/core/image.hpp"
 #include "panoview/core/orientation.hpp"
@@ -39,6 +40,9 @@ struct StampedFrame {
     std::shared_ptr<const Image> image;  ///< shared: queues and recorders hold it without copies
     FrameTimes times;
     std::shared_ptr<const EncodedImage> encoded;  ///< the wire bytes, when it came over a link
+    /// The surface's range per pixel (docs/depth.md), when the robot side knows it (its
+    /// stereo matcher, or the simulator's truth); none: the panorama's sphere.
+    std::shared_ptr<const DepthImage> depth;
 };
 
 }  // namespace panoview
