@@ -34,6 +34,10 @@ const uint kWholeViewport = 0x80000000u;
 // coordinates; its interpolated cells are seen at every corner.
 layout(std430, binding = BINDING_GRID_CAMERA) readonly buffer GridCamera { vec4 grid_camera[]; };
 #endif
+#if defined(DEPTH) && defined(INTERPOLATED_LOOKUP)
+// Per vertex two vec4: the green ray's parallax polynomial (a.xy, b.xy), (c.xy, d.xy).
+layout(std430, binding = BINDING_GRID_DEPTH) readonly buffer GridDepth { vec4 grid_depth[]; };
+#endif
 #define LENS_GRID_VARYING out
 #include "lens_grid_varyings.inc.glsl"
 
@@ -96,6 +100,12 @@ void main() {
         v_bend_p = corner == 1 ? -D[0] : corner == 2 ? D[1] - D[0] - D[2] : vec2(0.0);
         v_bend_q = corner == 2 ? -D[2] : vec2(0.0);
     }
+#endif
+#ifdef DEPTH
+    v_depth_a = grid_depth[2u * k].xy;
+    v_depth_b = grid_depth[2u * k].zw;
+    v_depth_c = grid_depth[2u * k + 1u].xy;
+    v_depth_d = grid_depth[2u * k + 1u].zw;
 #endif
 #ifdef OVERLAY_FOOTPRINT
     v_cam_px = grid_camera[k].xy;

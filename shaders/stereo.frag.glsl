@@ -22,12 +22,18 @@
 //                      covered atlas (renderer/cpu/atlas_coverage.hpp), so no unseen-grid blend
 //   QUADRATIC_BLOCKS   with INTERPOLATED_LOOKUP (panoramic): merged blocks bend their
 //                      interpolated coordinates quadratically (lens_grid.vert.glsl)
+//   DEPTH              panoramic: each lookup moves from the proxy sphere to the surface the
+//                      atlas's inverse range names, seen from where the eye is now
+//                      (docs/depth.md; core/depth.cpp's view_direction_with_depth)
 #include "bindings.inc.glsl"
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
 #include "stamp.inc.glsl"
 #include "hmd_lens.inc.glsl"
 #include "eye_pass_block.inc.glsl"
+#ifdef DEPTH
+#include "depth.inc.glsl"
+#endif
 
 layout(location = 0) out vec4 out_color;
 #define LENS_GRID_VARYING in
@@ -36,6 +42,36 @@ layout(location = 0) out vec4 out_color;
 layout(binding = BINDING_STEREO_ATLAS_COLOR) uniform sampler2D atlas_color;   // linear, repeats across the seam
 layout(binding = BINDING_STEREO_ATLAS_STAMP) uniform usampler2D atlas_stamp;  // nearest
 layout(binding = BINDING_STEREO_NEWEST_FRAME) uniform sampler2D newest_frame;  // linear, clamped
+#ifdef DEPTH
+layout(binding = BINDING_STEREO_ATLAS_DEPTH) uniform sampler2D atlas_depth;  // inverse range 1/m, linear
+
+float inverse_range_at(vec2 uv) { return trusted_inverse_range(textureLod(atlas_depth, uv, 0.0).r, pass.depth.y); }
+
+// The green ray's inverse range by fixed-point iteration from the sphere's direction:
+// look up w where the ray is now, move to where the ray is 1/w from the centre. Two
+// lookups (view_direction_with_depth's iterations = 2). Updates dir.
+float surface_inverse_range(vec3 ray, inout vec3 dir) {
+    float w = 0.0;
+    for (int i = 0; i < 2; ++i) {
+        w = inverse_range_at(atlas_uv(dir));
+        dir = sphere_direction(pass.eye_origin.xyz, ray, w > 0.0 ? 1.0 / w : 0.0);
+    }
+    return w;
+}
+#if defined(INTERPOLATED_LOOKUP) && !defined(UNSEEN_ONLY)
+// The same on interpolated coordinates: the vertices' parallax polynomial stands in for
+// the ray (renderer/cpu/depth_parallax.hpp). Returns the move from the sphere's uv.
+vec2 surface_shift(vec2 uv) {
+    const float w_r = pass.depth.x;
+    vec2 shift = parallax_shift(inverse_range_at(uv) - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    return parallax_shift(inverse_range_at(uv + shift) - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+}
+#endif
+#if !defined(INTERPOLATED_LOOKUP)
+// The green ray's inverse range, found by its first lookup, reused by red and blue.
+float view_w = -1.0;
+#endif
+#endif
 
 vec3 world_ray(vec2 tangent) {
     // REP-103 eye ray: x forward, y left (tangent x is to the right), z up.
@@ -66,6 +102,12 @@ vec4 view_sample(vec3 ray, out vec3 dir) {
     return vec4(textureLod(newest_frame, (px + 0.5) / pass.newest.k3_size.yz, 0.0).rgb, direct_cover(edge));
 #else
     dir = sphere_direction(pass.eye_origin.xyz, ray, pass.eye_origin.w);
+#if defined(DEPTH) && !defined(INTERPOLATED_LOOKUP)
+    if (view_w < 0.0)
+        view_w = surface_inverse_range(ray, dir);
+    else
+        dir = sphere_direction(pass.eye_origin.xyz, ray, view_w > 0.0 ? 1.0 / view_w : 0.0);
+#endif
     return textureLod(atlas_color, atlas_uv(dir), 0.0);
 #endif
 }
@@ -87,7 +129,18 @@ void main() {
 #if defined(INTERPOLATED_LOOKUP) || defined(INTERPOLATED_DIRECTION)
 #ifdef INTERPOLATED_DIRECTION
     vec3 dir = normalize(v_dir_g);
+#if defined(DEPTH) && !defined(UNSEEN_ONLY)
+    // The rays from where the eye is, through the sphere points the vertices give.
+    const vec3 eye = pass.eye_origin.xyz;
+    const float radius = pass.eye_origin.w;
+    const float w = surface_inverse_range(normalize(radius * dir - eye), dir);
+    const float r_w = w > 0.0 ? 1.0 / w : 0.0;
+    vec2 uv_g = atlas_uv(dir);
+    vec2 uv_r = atlas_uv(sphere_direction(eye, radius * normalize(v_dir_r) - eye, r_w));
+    vec2 uv_b = atlas_uv(sphere_direction(eye, radius * normalize(v_dir_b) - eye, r_w));
+#else
     vec2 uv_g = atlas_uv(dir), uv_r = atlas_uv(v_dir_r), uv_b = atlas_uv(v_dir_b);
+#endif
 #else
 #ifdef QUADRATIC_BLOCKS
     // precise: the same arithmetic whatever else the variant computes (an unseen cell's
@@ -96,6 +149,14 @@ void main() {
     precise vec2 uv_g = v_uv_g + bend, uv_r = v_uv_r + bend, uv_b = v_uv_b + bend;
 #else
     vec2 uv_g = v_uv_g, uv_r = v_uv_r, uv_b = v_uv_b;
+#endif
+#if defined(DEPTH) && !defined(UNSEEN_ONLY)
+    {
+        const vec2 shift = surface_shift(uv_g);
+        uv_g += shift;
+        uv_r += shift;
+        uv_b += shift;
+    }
 #endif
 #endif
 #ifdef UNSEEN_ONLY

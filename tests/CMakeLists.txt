@@ -34,6 +34,7 @@ panoview_test(test_core LABEL pure
 # The renderer's CPU algorithms: pure, no GL.
 panoview_test(test_renderer_cpu LABEL pure
   SOURCES renderer/cpu/test_lens_grid.cpp renderer/cpu/test_direct_lens_grid.cpp renderer/cpu/test_atlas_coverage.cpp
+          renderer/cpu/test_depth_parallax.cpp
   LIBS panoview::renderer_cpu panoview::io)
 panoview_test(test_io LABEL pure
   SOURCES io/test_camera_yaml.cpp io/test_frame_index.cpp io/test_hmd_profile.cpp io/test_recording.cpp

@@ -16,12 +16,14 @@ namespace panoview::renderer {
 struct UploadSlot {
     gl::Buffer pbo;
     gl::Texture2D texture;
+    gl::Texture2D depth;  ///< the frame's range image (R16ui, mm), when it had one (RendererConfig::depth)
     gl::Fence fence;
 };
 
 struct EyeAtlas {
     gl::Texture2D atlas_color;
     gl::Texture2D atlas_stamp;
+    gl::Texture2D atlas_depth;  ///< inverse range per texel (R16f, 1/m), with RendererConfig::depth
     AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
     AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
     std::vector<UploadSlot> slots;

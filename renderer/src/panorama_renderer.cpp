@@ -91,6 +91,11 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
             if (c.extrinsics.t_head_eye_m.norm() * 2 >= cfg_.sphere_radius_m)
                 throw Error("renderer", "sphere radius must be at least twice the eye offset");
     }
+    if (cfg_.depth) {
+        if (!(cfg_.sphere_radius_m > 0)) throw Error("renderer", "depth needs a sphere radius > 0 (its texels' fallback)");
+        if (!(cfg_.depth_near_m > 0) || !(cfg_.depth_near_m * 2 <= cfg_.sphere_radius_m))
+            throw Error("renderer", "depth's nearest trusted range must be in (0, half the sphere radius]");
+    }
     if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
     if (cfg_.lens_grid_cell_px < 4 || cfg_.lens_grid_cell_px > 512)
         throw Error("renderer", "lens grid cell size must be 4..512 pixels");
@@ -108,13 +113,22 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
         s.atlas_color = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rgba8);
         s.atlas_color.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
         s.atlas_stamp = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::Rg32ui);
+        if (cfg_.depth) {
+            // Half floats: 1/m from 1/65 km to 1/0.25 m with 11 bits of precision, linearly
+            // filtered by the stereo pass (an edge's blend is a surface between the two).
+            s.atlas_depth = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::R16f);
+            s.atlas_depth.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
+        }
         s.coverage = AtlasCoverage(cfg_.atlas);
         s.full = AtlasCoverage(cfg_.atlas);
         const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
         for (int i = 0; i < cfg_.frame_slots; ++i) {
             UploadSlot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
-                      gl::Texture2D(K.width, K.height, gl::TexFormat::Rgba8), gl::Fence()};
+                      gl::Texture2D(K.width, K.height, gl::TexFormat::Rgba8), gl::Texture2D(), gl::Fence()};
             slot.texture.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
+            // A range image's texture is made at its size when one comes; until then an
+            // unknown 1x1 one is bound.
+            if (cfg_.depth) slot.depth = gl::Texture2D(1, 1, gl::TexFormat::R16ui);
             s.slots.push_back(std::move(slot));
         }
         s.r2_limit = calibrated_r2_limit(K);
@@ -128,7 +142,7 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
 void PanoramaRenderer::Impl::build_programs() {
     // Every variant now: a broken shader is reported at start, and no program is built
     // in the display loop when the operator switches an overlay or the mode.
-    program(splice_program_key());
+    program(splice_program_key(cfg_.depth));
     for (const std::string& k : stereo_.stereo_program_keys()) program(k);
     program("hud");
     if (cfg_.warm_up_programs) warm_up_draws(true);
@@ -183,6 +197,7 @@ void PanoramaRenderer::Impl::clear() {
     for (auto& s : eyes_) {
         s.atlas_color.clear_zero();
         s.atlas_stamp.clear_zero();
+        if (cfg_.depth) s.atlas_depth.clear_float(float(1.0 / cfg_.sphere_radius_m));  // the sphere everywhere
         s.coverage.clear();
         s.full.clear();
         s.newest_slot = -1;
@@ -268,6 +283,14 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
                eye_name(f.stamp.eye) + " camera is " + std::to_string(cam.intrinsics.width) + "x" +
                std::to_string(cam.intrinsics.height));
     if (img.pixels.size() != img.row_bytes() * img.height) reject("image buffer size does not match its header");
+    // A range image that does not fit its frame is a bad frame (the robot side sent
+    // nonsense), not a frame to splice without depth.
+    int depth_factor = 0;
+    if (f.depth) {
+        const std::string problem = depth_image_problem(*f.depth, img.width, img.height);
+        if (!problem.empty()) reject(problem);
+        depth_factor = depth_downscale(*f.depth, img.width, img.height);
+    }
 
     EyeAtlas& s = eyes_[e];
     // Upload through a persistent-mapped PBO ring; skip the slot showing the newest frame.
@@ -284,9 +307,18 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     SpliceMarks marks;
     marks.uploaded_ns = monotonic_now_ns();
 
+    double depth_scale = 0;
+    if (cfg_.depth && depth_factor > 0) {
+        const DepthImage& d = *f.depth;
+        if (slot.depth.width() != d.width || slot.depth.height() != d.height)
+            slot.depth = gl::Texture2D(d.width, d.height, gl::TexFormat::R16ui);  // (the slot's fence was waited for)
+        slot.depth.upload_u16(d.range_mm.data(), d.range_mm.size());
+        depth_scale = 1.0 / depth_factor;
+    }
+
     const PlacedCamera pc = place_camera(cam, f.stamp.head);
-    const Footprint footprint =
-        splice_pass_.dispatch(program(splice_program_key()), s, slot, pc, f.stamp.capture_time_ns, cfg_, stats_);
+    const Footprint footprint = splice_pass_.dispatch(program(splice_program_key(cfg_.depth)), s, slot, pc,
+                                                      f.stamp.capture_time_ns, cfg_, stats_, depth_scale);
     slot.fence.insert();
     marks.spliced_mark = timeline_.mark();
     // Submit now: the GPU starts on the splice while the CPU prepares the next one, and a
@@ -298,8 +330,17 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     // covered from now on, whatever arrives later. After the flush: the GPU splices
     // meanwhile (0.2 ms of CPU per frame here).
     for (const TexelRect& r : footprint) note_change(s, r);
-    if (cfg_.skip_covered_blend)
-        for (const TexelRect& r : footprint) s.full.mark_inside(pc, cfg_.sphere_radius_m, s.r2_limit, cfg_.feather_px, r);
+    if (cfg_.skip_covered_blend) {
+        // With depth a texel takes its colour up to f |c| (1/near - 1/radius) pixels from
+        // where the sphere puts it (c: the camera's offset from the centre): only texels
+        // that much further inside are surely at full weight.
+        const double parallax_px =
+            depth_scale > 0 ? std::max(cam.intrinsics.fx, cam.intrinsics.fy) * pc.centre_rel_m.norm() *
+                                  (1.0 / cfg_.depth_near_m - 1.0 / cfg_.sphere_radius_m) * 1.1
+                            : 0.0;
+        for (const TexelRect& r : footprint)
+            s.full.mark_inside(pc, cfg_.sphere_radius_m, s.r2_limit, cfg_.feather_px + parallax_px, r);
+    }
     ++stats_.frames_spliced;
     if (s.newest_slot < 0 || f.stamp.capture_time_ns >= s.newest_stamp.capture_time_ns) {
         s.newest_slot = slot_index;
@@ -312,6 +353,8 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
 
 void PanoramaRenderer::Impl::render(const ViewParams& v) {
     if (!v.hmd.is_finite()) throw Error("render", "HMD orientation contains NaN or inf");
+    if (!v.head_position_m.allFinite() || v.head_position_m.norm() > 0.5)
+        throw Error("render", "head position must be finite and within 0.5 m of the centred one");
     stereo_.draw(v, no_attributes_, [this] { bind_target(); });
     if (status_panel_.on()) status_panel_.draw(program("hud"), hmd_, no_attributes_);
     gl::Framebuffer::bind_default();
@@ -340,6 +383,11 @@ Image PanoramaRenderer::Impl::read_atlas(Eye eye) const { return eyes_[int(eye)]
 
 std::vector<std::uint32_t> PanoramaRenderer::Impl::read_atlas_stamps(Eye eye) const {
     return eyes_[int(eye)].atlas_stamp.read_rg32ui();
+}
+
+std::vector<float> PanoramaRenderer::Impl::read_atlas_depth(Eye eye) const {
+    if (!cfg_.depth) return {};
+    return eyes_[int(eye)].atlas_depth.read_floats();
 }
 
 ShaderBackend parse_shader_backend(const std::string& s) {
@@ -390,6 +438,7 @@ std::vector<OutputPicture> PanoramaRenderer::drain_output_readbacks() {
 Image PanoramaRenderer::read_output() const { return impl_->read_output(); }
 Image PanoramaRenderer::read_atlas(Eye eye) const { return impl_->read_atlas(eye); }
 std::vector<std::uint32_t> PanoramaRenderer::read_atlas_stamps(Eye eye) const { return impl_->read_atlas_stamps(eye); }
+std::vector<float> PanoramaRenderer::read_atlas_depth(Eye eye) const { return impl_->read_atlas_depth(eye); }
 const RendererConfig& PanoramaRenderer::config() const { return impl_->cfg_; }
 const HmdProfile& PanoramaRenderer::hmd() const { return impl_->hmd_; }
 const CameraModel& PanoramaRenderer::camera(Eye e) const { return impl_->cameras_[int(e)]; }

@@ -4,7 +4,7 @@
 
 namespace panoview::renderer {
 
-std::string splice_program_key() { return "splice"; }
+std::string splice_program_key(bool depth) { return depth ? "splice+DEPTH" : "splice"; }
 
 std::string stereo_program_key(const ProgramVariant& v) {
     std::string k = "stereo";
@@ -18,18 +18,20 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (v.direct && v.border && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+DIRECT_BORDER";
     if (!v.direct && v.covered && !v.unseen && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+COVERED";
     if (!v.direct && v.quadratic && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+QUADRATIC_BLOCKS";
+    if (!v.direct && v.depth) k += "+DEPTH";
     return k;
 }
 
 std::vector<gl::ShaderSource> program_sources(const std::string& key) {
     using gl::ShaderStage;
     if (key == "splice") return {{"splice.comp.glsl", ShaderStage::Compute, {}}};
+    if (key == "splice+DEPTH") return {{"splice.comp.glsl", ShaderStage::Compute, {{"DEPTH", "1"}}}};
     if (key == "hud") return {{"fullscreen.vert.glsl", ShaderStage::Vertex, {}}, {"hud.frag.glsl", ShaderStage::Fragment, {}}};
     if (key.rfind("stereo", 0) == 0) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
                               "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER", "COVERED",
-                              "QUADRATIC_BLOCKS"})
+                              "QUADRATIC_BLOCKS", "DEPTH"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
@@ -48,6 +50,7 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
                 if (quadratic && (lookup != L::Coordinates || !set.quadratic_blocks)) continue;
                 ProgramVariant v{false, chromatic, footprint, age, lookup};
                 v.quadratic = quadratic;
+                v.depth = set.depth;
                 out.push_back(v);
                 if (lookup != L::PerPixel && set.unseen_cells) {
                     ProgramVariant unseen = v;
@@ -77,9 +80,17 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
 }
 
 std::vector<std::string> all_program_keys() {
-    std::vector<std::string> keys{splice_program_key(), "hud"};
-    for (bool chromatic : {false, true})
-        for (const ProgramVariant& v : stereo_variants(chromatic)) keys.push_back(stereo_program_key(v));
+    std::vector<std::string> keys{splice_program_key(false), splice_program_key(true), "hud"};
+    for (bool depth : {false, true})
+        for (bool chromatic : {false, true}) {
+            VariantSet set;
+            set.depth = depth;
+            for (const ProgramVariant& v : stereo_variants(chromatic, set)) {
+                // Direct mode's variants have no depth: listed once.
+                if (depth && v.direct) continue;
+                keys.push_back(stereo_program_key(v));
+            }
+        }
     return keys;
 }
 

@@ -46,6 +46,7 @@ struct PanoramaRenderer::Impl {
     Image read_output() const;
     Image read_atlas(Eye eye) const;
     std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
+    std::vector<float> read_atlas_depth(Eye eye) const;
     std::optional<FrameStamp> newest(Eye e) const;
 
     const gl::Program& program(const std::string& key);

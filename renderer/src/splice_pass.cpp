@@ -8,19 +8,28 @@ namespace panoview::renderer {
 SplicePass::SplicePass() : block_(sizeof(SpliceBlock), gl::Buffer::Usage::Dynamic) {}
 
 Footprint SplicePass::dispatch(const gl::Program& program, EyeAtlas& eye, const UploadSlot& slot, const PlacedCamera& pc,
-                               TimeNs capture_time_ns, const RendererConfig& cfg, RendererStats& stats) {
+                               TimeNs capture_time_ns, const RendererConfig& cfg, RendererStats& stats, double depth_scale) {
     SpliceBlock block{};
     block.cam = make_camera_block(pc, cfg.sphere_radius_m, cfg.feather_px, eye.r2_limit, true);
     block.atlas_size[0] = cfg.atlas.width;
     block.atlas_size[1] = cfg.atlas.height;
     store_stamp(capture_time_ns, block.stamp);
+    block.depth[0] = float(depth_scale);
+    block.depth[1] = float(cfg.depth_near_m);
+    block.depth[2] = cfg.depth && depth_scale > 0 ? 1.0f : 0.0f;
     program.use();
     // The shader's local size, whatever a reloaded splice.comp.glsl declares.
     const std::array<int, 3> group = program.work_group_size();
     eye.atlas_color.bind_image(BINDING_SPLICE_ATLAS_COLOR, gl::Access::ReadWrite);
     eye.atlas_stamp.bind_image(BINDING_SPLICE_ATLAS_STAMP, gl::Access::ReadWrite);
     slot.texture.bind_sampler(BINDING_SPLICE_FRAME);
-    const Footprint footprint = atlas_footprint(cfg.atlas, pc, cfg.sphere_radius_m);
+    if (cfg.depth) {
+        eye.atlas_depth.bind_image(BINDING_SPLICE_ATLAS_DEPTH, gl::Access::Write);
+        // (A frame without depth reads nothing from it; something valid is bound anyway.)
+        (depth_scale > 0 ? slot.depth : eye.slots[0].depth).bind_sampler(BINDING_SPLICE_FRAME_DEPTH);
+    }
+    // With depth, a surface as near as trusted lands further out than the sphere's texels.
+    const Footprint footprint = atlas_footprint(cfg.atlas, pc, cfg.sphere_radius_m, 2, depth_scale > 0 ? cfg.depth_near_m : 0.0);
     for (const TexelRect& r : footprint) {
         block.rect[0] = r.x0;
         block.rect[1] = r.y0;

@@ -12,8 +12,10 @@ public:
     SplicePass();
     /// Dispatches `program` over the footprint of `pc` in `eye`'s atlas, reading `slot`'s
     /// texture; marks the coverage written and counts the texels. Returns the footprint.
+    /// With cfg.depth, `depth_scale` > 0 says the slot holds the frame's range image at that
+    /// many depth pixels per image pixel (0: the frame has none).
     Footprint dispatch(const gl::Program& program, EyeAtlas& eye, const UploadSlot& slot, const PlacedCamera& pc,
-                       TimeNs capture_time_ns, const RendererConfig& cfg, RendererStats& stats);
+                       TimeNs capture_time_ns, const RendererConfig& cfg, RendererStats& stats, double depth_scale = 0);
 
 private:
     gl::Buffer block_;  ///< SpliceBlock

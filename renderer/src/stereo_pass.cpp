@@ -4,6 +4,8 @@
 // newest frame head-locked through its fixed grid.
 #include "stereo_pass.hpp"
 
+#include "panoview/renderer/cpu/depth_parallax.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -69,7 +71,8 @@ std::vector<std::string> StereoPass::stereo_program_keys() const {
     std::vector<std::string> keys;
     for (const ProgramVariant& v :
          stereo_variants(ctx_.hmd.has_aberration(), {ctx_.cfg.stereo_path == StereoPath::LensGrid, ctx_.cfg.skip_unseen_cells,
-                                                 ctx_.cfg.direct_lens_grid, ctx_.cfg.skip_covered_blend, ctx_.cfg.lens_grid_quadratic}))
+                                                 ctx_.cfg.direct_lens_grid, ctx_.cfg.skip_covered_blend, ctx_.cfg.lens_grid_quadratic,
+                                                 ctx_.cfg.depth}))
         keys.push_back(stereo_program_key(v));
     return keys;
 }
@@ -119,6 +122,7 @@ void StereoPass::build_lens_grids() {
         g.vertices = gl::Buffer(2 * vertices * sizeof(LensGridVertex), gl::Buffer::Usage::PersistentWrite);
         g.cells = gl::Buffer(2 * cells * sizeof(std::uint32_t), gl::Buffer::Usage::PersistentWrite);
         g.camera = gl::Buffer(2 * vertices * 4 * sizeof(float), gl::Buffer::Usage::PersistentWrite);
+        if (ctx_.cfg.depth) g.depth = gl::Buffer(2 * vertices * 8 * sizeof(float), gl::Buffer::Usage::PersistentWrite);
     }
 }
 
@@ -143,6 +147,18 @@ void StereoPass::prepare_eye_grid(int e, EyeGridJob& job) {
     LensGridFrame& f = grid_frames_[e];
     if (interpolate) {
         grids_[e].update_vertices(R_world_view, origin, ctx_.cfg.sphere_radius_m, f);
+        if (ctx_.cfg.depth) {
+            // Each vertex's parallax polynomial (renderer/cpu/depth_parallax.hpp), and how far
+            // a surface may move its lookup (for the cells' coverage tests below).
+            const ParallaxFit fit(ctx_.cfg.sphere_radius_m, ctx_.cfg.depth_near_m);
+            std::vector<float>& coeffs = grid_depth_[e];
+            std::vector<float>& reach = grid_reach_[e];
+            coeffs.resize(8 * f.vertices.size());
+            reach.resize(2 * f.vertices.size());
+            for (std::size_t k = 0; k < f.vertices.size(); ++k)
+                fit.coefficients(origin, grids_[e].vertex_direction(int(k)), &coeffs[8 * k], &reach[2 * k]);
+            std::memcpy(gs.depth.mapped() + e * eye_vertices * 8 * sizeof(float), coeffs.data(), coeffs.size() * sizeof(float));
+        }
         const std::uint8_t* regions = nullptr;
         if (outline) {
             // The outline's camera pixels, once per grid vertex (not per drawn vertex in
@@ -198,9 +214,25 @@ void StereoPass::prepare_eye_grid(int e, EyeGridJob& job) {
     const bool test_covered = ctx_.cfg.skip_covered_blend && interpolate && !s.full.empty();
     std::vector<std::uint8_t>& flags = grid_cell_flags_[e];
     flags.resize(f.vertices.size());
+    // With depth a lookup may move from the sphere's coordinates by its corners' reach.
+    auto cell_box = [&](std::uint32_t c) {
+        LensGridBox b = lens_grid_cell_box(grids_[e], f, c);
+        if (ctx_.cfg.depth && interpolate) {
+            const std::uint32_t k = lens_grid_cell_vertex(c), n = std::uint32_t(lens_grid_cell_span(c));
+            const std::uint32_t m = n * std::uint32_t(grids_[e].stride());
+            const std::vector<float>& reach = grid_reach_[e];
+            float du = 0, dv = 0;
+            for (std::uint32_t q : {k, k + n, k + m, k + m + n}) {
+                du = std::max(du, reach[2 * q]);
+                dv = std::max(dv, reach[2 * q + 1]);
+            }
+            b.u0 -= du, b.u1 += du, b.v0 -= dv, b.v1 += dv;
+        }
+        return b;
+    };
     if (test_unseen || test_covered)
         for (std::uint32_t c : f.interpolated) {
-            const LensGridBox b = lens_grid_cell_box(grids_[e], f, c);
+            const LensGridBox b = cell_box(c);
             flags[lens_grid_cell_vertex(c)] =
                 std::uint8_t((!test_unseen || cell_may_see_content(b, false, s.coverage) ? kMaySee : 0) |
                              (test_covered && s.full.all(b.u0, b.u1, b.v0, b.v1) ? kCovered : 0));
@@ -217,8 +249,7 @@ void StereoPass::prepare_eye_grid(int e, EyeGridJob& job) {
     const std::size_t dir_seen =
         test_unseen ? std::size_t(std::partition(f.direction.begin(), f.direction.end(),
                                                  [&](std::uint32_t c) {
-                                                     return cell_may_see_content(lens_grid_cell_box(grids_[e], f, c), true,
-                                                                                 s.coverage);
+                                                     return cell_may_see_content(cell_box(c), true, s.coverage);
                                                  }) -
                                   f.direction.begin())
                     : f.direction.size();
@@ -305,6 +336,7 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
     const bool direct = v.mode == ViewMode::Direct;
     const bool footprint = (v.overlays & kOverlayFootprint) != 0;
     ProgramVariant variant{direct, ctx_.hmd.has_aberration(), footprint, (v.overlays & kOverlayAgeTint) != 0};
+    variant.depth = ctx_.cfg.depth && !direct;
     const gl::Program& exact_prog = ctx_.program(stereo_program_key(variant));
     // Not in direct mode: that draws the newest frame, not the atlas, through its own grid.
     const bool interpolate = ctx_.cfg.stereo_path == StereoPath::LensGrid && !direct;
@@ -393,8 +425,11 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
         // placed as if the head were at rest, so it is drawn straight in front of the eye.
         const Mat3 R_world_view = direct ? R_calib : Mat3(R_world_hmd * R_calib);
         store_mat3(R_world_view, b.R_world_view);
+        // The eye where the robot's camera would be with its head at the operator's pose and
+        // position (the view follows the robot's stereo baseline, docs/depth.md).
         const Vec3 origin = direct ? Vec3::Zero()
-                                   : Vec3(R_world_hmd * cam.extrinsics.t_head_eye_m - cam.extrinsics.t_head_eye_m);
+                                   : Vec3(R_world_hmd * cam.extrinsics.t_head_eye_m - cam.extrinsics.t_head_eye_m +
+                                          v.head_position_m);
         b.eye_origin[0] = float(origin.x());
         b.eye_origin[1] = float(origin.y());
         b.eye_origin[2] = float(origin.z());
@@ -416,6 +451,10 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
         b.viewport[3] = float(ctx_.hmd.eye_height_px);
         b.grid[0] = grids_[e].stride();
         b.grid[1] = int(e * eye_vertices);
+        if (ctx_.cfg.depth) {
+            b.depth[0] = float(1.0 / ctx_.cfg.sphere_radius_m);
+            b.depth[1] = float(1.0 / ctx_.cfg.depth_near_m);
+        }
         std::memcpy(ubo.data() + e * eye_ubo_stride_, &b, sizeof(b));
 
         eye_jobs_[e] = {R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, &gs, eye_vertices, {0, 0}};
@@ -484,8 +523,10 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
     gs.vertices.bind_storage(BINDING_GRID_VERTICES);
     gs.cells.bind_storage(BINDING_GRID_CELLS);
     gs.camera.bind_storage(BINDING_GRID_CAMERA);
+    if (ctx_.cfg.depth) gs.depth.bind_storage(BINDING_GRID_DEPTH);
     for (int e = 0; e < 2; ++e) {
         const EyeAtlas& s = ctx_.eyes[e];
+        if (ctx_.cfg.depth) s.atlas_depth.bind_sampler(BINDING_STEREO_ATLAS_DEPTH);
         gl::viewport(e * ctx_.hmd.eye_width_px, 0, ctx_.hmd.eye_width_px, ctx_.hmd.eye_height_px);
         eye_ubo_.bind_uniform_range(BINDING_EYE_PASS_BLOCK, e * eye_ubo_stride_, sizeof(EyePassBlock));
         s.atlas_color.bind_sampler(BINDING_STEREO_ATLAS_COLOR);
@@ -519,6 +560,11 @@ void StereoPass::warm_up(bool fresh_buffers, const gl::VertexArray& no_attribute
     gs.vertices.bind_storage(BINDING_GRID_VERTICES);
     gs.cells.bind_storage(BINDING_GRID_CELLS);
     gs.camera.bind_storage(BINDING_GRID_CAMERA);
+    if (ctx_.cfg.depth) {
+        if (fresh_buffers) std::memset(gs.depth.mapped(), 0, 8 * sizeof(float));
+        gs.depth.bind_storage(BINDING_GRID_DEPTH);
+        s.atlas_depth.bind_sampler(BINDING_STEREO_ATLAS_DEPTH);
+    }
     for (const std::string& k : stereo_program_keys()) {
         ctx_.program(k).use();
         no_attributes.draw_triangles(0, 3);

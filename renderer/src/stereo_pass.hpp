@@ -56,6 +56,7 @@ private:
         gl::Buffer vertices;
         gl::Buffer cells;
         gl::Buffer camera;  ///< per vertex: the newest frame's camera pixel (xy) and seen (z), for the outline
+        gl::Buffer depth;   ///< per vertex: the green ray's parallax polynomial (8 floats), with depth
         gl::Fence fence;
     };
     /// One eye's lens-grid work for a frame: what draw() hands prepare_eye_grid(), and
@@ -95,6 +96,8 @@ private:
     std::array<std::vector<std::uint8_t>, 2> grid_regions_;     ///< reused, per eye: inside / outside / on the outline
     std::array<std::vector<std::uint8_t>, 2> grid_outline_;     ///< reused, per eye: kOutline* bits per vertex
     std::array<std::vector<std::uint8_t>, 2> grid_cell_flags_;  ///< reused, per eye: per cell head vertex, may see / covered
+    std::array<std::vector<float>, 2> grid_depth_;   ///< reused, per eye: parallax polynomials (8 floats per vertex)
+    std::array<std::vector<float>, 2> grid_reach_;   ///< reused, per eye: how far depth moves a vertex's lookup (u, v)
     std::array<EyeGridJob, 2> eye_jobs_;
     std::unique_ptr<Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;  ///< persistent-mapped, fenced: never written while drawn

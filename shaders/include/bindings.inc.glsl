@@ -14,15 +14,21 @@
 #define BINDING_SPLICE_ATLAS_COLOR 0  // image unit
 #define BINDING_SPLICE_ATLAS_STAMP 1  // image unit
 #define BINDING_SPLICE_FRAME 0        // texture unit
+// ... with DEPTH (docs/depth.md): the atlas's inverse range as an image, the frame's
+// range image as a texture.
+#define BINDING_SPLICE_ATLAS_DEPTH 2  // image unit
+#define BINDING_SPLICE_FRAME_DEPTH 1  // texture unit
 
 // The stereo pass: texture units ...
 #define BINDING_STEREO_ATLAS_COLOR 0
 #define BINDING_STEREO_ATLAS_STAMP 1
 #define BINDING_STEREO_NEWEST_FRAME 2
+#define BINDING_STEREO_ATLAS_DEPTH 3  // with DEPTH: the atlas's inverse range, linear
 // ... and the lens grid's storage buffers.
 #define BINDING_GRID_VERTICES 2
 #define BINDING_GRID_CELLS 3
 #define BINDING_GRID_CAMERA 4
+#define BINDING_GRID_DEPTH 5  // with DEPTH: each vertex's parallax polynomial
 
 // The status panel's texture unit.
 #define BINDING_HUD_TEXTURE 0

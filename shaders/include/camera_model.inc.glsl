@@ -20,10 +20,9 @@ vec2 distort_normalized(CameraBlock c, vec2 p) {
                 p.y * radial + c.k.z * (r2 + 2.0 * p.y * p.y) + 2.0 * c.k.w * p.x * p.y);
 }
 
-// Pixel of the camera that sees sphere direction `dir`; false when it is behind the
-// camera or outside the calibrated field (where the polynomial may fold back).
-bool camera_pixel(CameraBlock c, vec3 dir, out vec2 px) {
-    vec3 p = c.centre.w > 0.0 ? c.centre.w * dir - c.centre.xyz : dir;
+// Pixel of the camera that sees world vector `p` from its centre; false when it is
+// behind the camera or outside the calibrated field (where the polynomial may fold back).
+bool camera_pixel_from_centre(CameraBlock c, vec3 p, out vec2 px) {
     vec3 q = mat3(c.R_cam_world) * p;
     px = vec2(-1e9);
     if (q.z <= 1e-6) return false;
@@ -32,6 +31,11 @@ bool camera_pixel(CameraBlock c, vec3 dir, out vec2 px) {
     vec2 d = distort_normalized(c, n);
     px = c.focal_centre.xy * d + c.focal_centre.zw;
     return true;
+}
+
+// Pixel of the camera that sees sphere direction `dir` (camera_pixel_for_direction).
+bool camera_pixel(CameraBlock c, vec3 dir, out vec2 px) {
+    return camera_pixel_from_centre(c, c.centre.w > 0.0 ? c.centre.w * dir - c.centre.xyz : dir, px);
 }
 
 // Signed distance (pixels) from a pixel position to the image border; > 0 inside.

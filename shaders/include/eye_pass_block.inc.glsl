@@ -16,6 +16,7 @@ layout(std140, binding = BINDING_EYE_PASS_BLOCK) uniform EyePassBlock {
     LensBlock lens;      // this eye's lens
     vec4 viewport;       // x, y, w, h of the eye's viewport in the panel (pixels)
     ivec4 grid;          // lens grid (renderer/cpu/lens_grid.hpp): vertices per row, this eye's first vertex
+    vec4 depth;          // DEPTH: x 1/sphere radius (the sphere's inverse range), y 1/nearest range (w's upper clamp)
 } pass;
 
 #endif

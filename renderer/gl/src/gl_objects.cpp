@@ -41,6 +41,9 @@ FormatInfo format_info(TexFormat f) {
         case TexFormat::Rgba32f: return {GL_RGBA32F, GL_RGBA, GL_FLOAT};
         case TexFormat::Rg32f: return {GL_RG32F, GL_RG, GL_FLOAT};
         case TexFormat::Depth32f: return {GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT};
+        case TexFormat::R16f: return {GL_R16F, GL_RED, GL_FLOAT};
+        case TexFormat::R16ui: return {GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT};
+        case TexFormat::R32f: return {GL_R32F, GL_RED, GL_FLOAT};
     }
     return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE};
 }
@@ -174,6 +177,9 @@ std::size_t bytes_per_texel(TexFormat f) {
         case TexFormat::Rgba32f: return 16;
         case TexFormat::Rg32f: return 8;
         case TexFormat::Depth32f: return 4;
+        case TexFormat::R16f: return 2;
+        case TexFormat::R16ui: return 2;
+        case TexFormat::R32f: return 4;
     }
     return 4;
 }
@@ -260,6 +266,42 @@ void Texture2D::clear_zero() {
     const std::uint32_t zero[4] = {0, 0, 0, 0};
     glClearTexImage(id(), 0, fi.format, fi.type, zero);
     check("Texture2D::clear_zero");
+}
+
+void Texture2D::clear_float(float value) {
+    if (format_ != TexFormat::R16f && format_ != TexFormat::R32f)
+        throw Error("gl: Texture2D::clear_float", "needs a one-channel float texture");
+    glClearTexImage(id(), 0, GL_RED, GL_FLOAT, &value);
+    check("Texture2D::clear_float");
+}
+
+void Texture2D::upload_u16(const std::uint16_t* data, std::size_t count) {
+    if (format_ != TexFormat::R16ui || count != size_t(w_) * h_)
+        throw Error("gl: Texture2D::upload_u16", "needs an r16ui texture and one value per texel");
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
+    glTextureSubImage2D(id(), 0, 0, 0, w_, h_, GL_RED_INTEGER, GL_UNSIGNED_SHORT, data);
+    check("Texture2D::upload_u16");
+}
+
+void Texture2D::upload_r32f(const std::vector<float>& data) {
+    if (format_ != TexFormat::R32f || data.size() != size_t(w_) * h_)
+        throw Error("gl: Texture2D::upload_r32f", "needs an r32f texture and one float per texel");
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage2D(id(), 0, 0, 0, w_, h_, GL_RED, GL_FLOAT, data.data());
+    check("Texture2D::upload_r32f");
+}
+
+std::vector<float> Texture2D::read_floats() const {
+    if (format_ != TexFormat::R16f && format_ != TexFormat::R32f)
+        throw Error("gl: Texture2D::read_floats", "needs a one-channel float texture");
+    std::vector<float> v(static_cast<size_t>(w_) * h_);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTextureImage(id(), 0, GL_RED, GL_FLOAT, static_cast<GLsizei>(v.size() * 4), v.data());
+    check("Texture2D::read_floats");
+    return v;
 }
 
 Image Texture2D::read_rgba8() const {

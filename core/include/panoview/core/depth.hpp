@@ -55,7 +55,7 @@ std::uint16_t range_to_mm(double range_m, double near_m);
 /// Depth's limits: ranges nearer than near_m are not trusted (stereo cannot match them,
 /// and the atlas footprint is padded for this much parallax).
 struct DepthLimits {
-    double near_m = 0.2;
+    double near_m = 0.25;
 };
 
 /// The splice's answer for one atlas direction.

@@ -104,6 +104,14 @@ struct RendererConfig {
     bool direct_lens_grid = true;
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
+    /// The depth-aware panorama (docs/depth.md): each atlas keeps its texels' inverse range
+    /// (16 MB more per eye at 4096), frames bring range images (StampedFrame::depth), and
+    /// the stereo pass views each texel's surface from where the eye is. Frames without
+    /// depth, and texels without a consistent one, keep the sphere. Needs a sphere radius > 0.
+    bool depth = false;
+    /// Ranges nearer than this are not trusted: the view clamps to it, and the splice's
+    /// footprint is padded for this much parallax (core DepthLimits).
+    double depth_near_m = DepthLimits{}.near_m;
     /// Every program is built at start (a driver compiles most of it then); this also
     /// draws each once, hidden, for what a driver compiles only at a program's first draw
     /// with that draw's state (on llvmpipe a first frame takes 3.5 times as long without), so that nothing
@@ -113,6 +121,9 @@ struct RendererConfig {
 
 struct ViewParams {
     YprDeg hmd;                     ///< current HMD orientation
+    /// The operator's head position (world frame, metres) from where it was when the view
+    /// was centred: the eyes move with it (6-DoF headsets). Finite; small (|p| <= 0.5 m).
+    Vec3 head_position_m = Vec3::Zero();
     TimeNs display_time_ns = 0;     ///< for the age tint
     ViewMode mode = ViewMode::Panoramic;
     std::uint32_t overlays = kOverlayNone;
@@ -224,6 +235,8 @@ public:
     Image read_output() const;  ///< top row first, RGBA
     Image read_atlas(Eye eye) const;
     std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
+    /// The atlas's inverse range per texel (1/m, top row first); empty without depth.
+    std::vector<float> read_atlas_depth(Eye eye) const;
 
     const RendererConfig& config() const;
     const HmdProfile& hmd() const;

@@ -27,8 +27,9 @@ struct SpliceBlock {
     std::int32_t rect[4];
     std::int32_t atlas_size[4];
     std::uint32_t stamp[4];
+    float depth[4];  ///< DEPTH: depth pixels per image pixel, nearest trusted range (m), 1 if the frame has depth
 };
-static_assert(sizeof(SpliceBlock) == 192, "SpliceBlock must match std140");
+static_assert(sizeof(SpliceBlock) == 208, "SpliceBlock must match std140");
 
 enum Overlay : std::uint32_t {
     kOverlayNone = 0,
@@ -54,8 +55,9 @@ struct EyePassBlock {
     LensBlock lens;
     float viewport[4];
     std::int32_t grid[4];  ///< lens grid: vertices per row, this eye's first vertex
+    float depth[4];        ///< DEPTH: 1/sphere radius, 1/nearest trusted range
 };
-static_assert(sizeof(EyePassBlock) == 368, "EyePassBlock must match std140");
+static_assert(sizeof(EyePassBlock) == 384, "EyePassBlock must match std140");
 
 /// The status panel's block (shaders/hud.frag.glsl).
 struct HudBlock {

@@ -33,6 +33,9 @@ struct ProgramVariant {
     /// QUADRATIC_BLOCKS: panoramic interpolated cells, drawn for the lens grid's quadratic
     /// blocks (renderer/cpu/lens_grid.hpp; RendererConfig::lens_grid_quadratic).
     bool quadratic = false;
+    /// DEPTH: panoramic lookups move from the proxy sphere to the surface the atlas's
+    /// depth names (docs/depth.md; RendererConfig::depth).
+    bool depth = false;
 };
 
 /// Which of the renderer's optional cell kinds a variant list includes.
@@ -42,9 +45,11 @@ struct VariantSet {
     bool direct_grid = true;    ///< direct mode's grid (INTERPOLATED_LOOKUP, DIRECT_BORDER)
     bool covered_cells = true;  ///< cells that skip the unseen grid's blend (COVERED)
     bool quadratic_blocks = true;  ///< blocks that bend quadratically (QUADRATIC_BLOCKS) beside linear ones
+    bool depth = false;            ///< panoramic variants with DEPTH (instead of without)
 };
 
-std::string splice_program_key();
+/// The splice program; with `depth`, its DEPTH variant (writes the atlas's depth too).
+std::string splice_program_key(bool depth = false);
 std::string stereo_program_key(const ProgramVariant& v);
 /// Stages of a program by key; throws panoview::Error for an unknown key.
 std::vector<gl::ShaderSource> program_sources(const std::string& key);

@@ -94,7 +94,7 @@ private:
     void (*deleter_)(unsigned) = nullptr;
 };
 
-enum class TexFormat { Rgba8, Rg32ui, Rgba16f, Rgba32f, Rg32f, Depth32f };
+enum class TexFormat { Rgba8, Rg32ui, Rgba16f, Rgba32f, Rg32f, Depth32f, R16f, R16ui, R32f };
 enum class Filter { Nearest, Linear, Trilinear };
 enum class Wrap { ClampToEdge, RepeatXClampY, Repeat };
 enum class Access { Read, Write, ReadWrite };
@@ -148,6 +148,14 @@ public:
     /// Upload from a pixel buffer object at a byte offset (no client-memory stall).
     void upload_from(const Buffer& pbo, std::size_t offset, PixelFormat fmt, int width, int height);
     void clear_zero();
+    /// Every texel (of a one-channel float texture: R16f, R32f) to `value`.
+    void clear_float(float value);
+    /// Upload 16-bit unsigned values, one per texel, top row first as given (R16ui only).
+    void upload_u16(const std::uint16_t* data, std::size_t count);
+    /// Upload one float per texel, top row first as given (R32f only).
+    void upload_r32f(const std::vector<float>& data);
+    /// Read back one float per texel (R16f, R32f). Tests only: it stalls.
+    std::vector<float> read_floats() const;
     /// Read back as RGBA8 (Rgba8 textures only). Tests and export only: it stalls.
     Image read_rgba8() const;
     /// Read back raw 32-bit pairs (Rg32ui textures only).
