@@ -76,7 +76,7 @@ panoview_test(test_net LABEL net
 target_compile_definitions(test_net PRIVATE ASIO_STANDALONE)
 panoview_test(test_renderer LABEL gl
   SOURCES renderer/test_gl_layer.cpp renderer/test_splice.cpp renderer/test_stereo.cpp
-          renderer/test_shaders.cpp renderer/test_golden.cpp
+          renderer/test_shaders.cpp renderer/test_golden.cpp renderer/test_depth.cpp
   LIBS panoview::renderer OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::calib3d)
 # The GL tests check the binding points both languages read (shaders/include/bindings.inc.glsl).
 target_include_directories(test_renderer PRIVATE ${PANOVIEW_SHADER_DIR}/include)
