@@ -8,6 +8,7 @@ add_library(panoview_net STATIC
   src/reassembly.cpp
   src/fec.cpp
   src/jpeg_codec.cpp
+  src/depth_codec.cpp
   src/clock_sync.cpp
   src/link_emulator.cpp
   src/rate_control.cpp
@@ -28,4 +29,5 @@ endif()
 target_include_directories(panoview_net PUBLIC include)
 # Standalone Asio (Debian's libasio-dev), header-only.
 target_compile_definitions(panoview_net PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
-target_link_libraries(panoview_net PUBLIC panoview::core PRIVATE PkgConfig::TURBOJPEG PkgConfig::CM256CC spdlog::spdlog Threads::Threads)
+find_package(ZLIB REQUIRED)
+target_link_libraries(panoview_net PUBLIC panoview::core PRIVATE PkgConfig::TURBOJPEG PkgConfig::CM256CC ZLIB::ZLIB spdlog::spdlog Threads::Threads)

@@ -30,6 +30,8 @@ packages=(
   libasio-dev libturbojpeg0-dev
   # forward error correction of frame fragments (Cauchy Reed-Solomon over GF(256))
   libcm256cc-dev
+  # range images on the wire (deflated)
+  zlib1g-dev
   # the evaluation's plots (panoview eval)
   gnuplot-nox
   # tests and benchmarks; clang for the libFuzzer target of the packet decoder

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "endpoint_common.hpp"
+#include "panoview/net/depth_codec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
 #include "panoview/net/reassembly.hpp"
 
@@ -408,6 +409,18 @@ struct OperatorEndpoint::Impl {
                     frames.drop("undecodable image");
                     log.warn("jpeg", "operator: dropped an image: {}", err.what());
                     continue;
+                }
+                if (!e.depth_data.empty()) {
+                    // A range image that does not inflate is dropped, not the frame: the
+                    // frame is spliced on the sphere (docs/depth.md).
+                    try {
+                        f.depth = std::make_shared<DepthImage>(
+                            decode_depth(e.depth_data.data(), e.depth_data.size(), e.depth_width, e.depth_height));
+                    } catch (const Error& err) {
+                        frames.event("undecodable range image (spliced without)");
+                        log.warn("depth", "operator: a frame's range image is unusable, splicing it on the sphere: {}",
+                                 err.what());
+                    }
                 }
                 const TimeNs decoded = cfg.clock();
                 const TimeNs capture = clock.to_operator(e.stamp.capture_time_ns);

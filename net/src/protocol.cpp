@@ -345,11 +345,18 @@ void encode_frame(const FrameMessage& f, std::vector<std::uint8_t>& out) {
         w.u64(e.stamp.sequence);
         w.i64(e.stamp.capture_time_ns);
         put_ypr(w, e.stamp.head);
-        w.u8(std::uint8_t(e.encoding));
+        const bool depth = e.depth_width > 0 && e.depth_height > 0;
+        w.u8(std::uint8_t(std::uint8_t(e.encoding) | (depth ? kEncodingHasDepth : 0)));
         w.u16(e.width);
         w.u16(e.height);
         w.u32(std::uint32_t(e.data.size()));
         w.bytes(e.data.data(), e.data.size());
+        if (depth) {
+            w.u16(e.depth_width);
+            w.u16(e.depth_height);
+            w.u32(std::uint32_t(e.depth_data.size()));
+            w.bytes(e.depth_data.data(), e.depth_data.size());
+        }
     }
 }
 
@@ -367,7 +374,9 @@ DecodeStatus decode_frame(const std::uint8_t* p, std::size_t n, FrameMessage& f)
         e.stamp.sequence = r.u64();
         e.stamp.capture_time_ns = r.i64();
         e.stamp.head = get_ypr(r);
-        const std::uint8_t enc = r.u8();
+        const std::uint8_t enc_byte = r.u8();
+        const bool has_depth = (enc_byte & kEncodingHasDepth) != 0;
+        const std::uint8_t enc = std::uint8_t(enc_byte & ~kEncodingHasDepth);
         e.encoding = ImageEncoding(enc);
         e.width = r.u16();
         e.height = r.u16();
@@ -382,6 +391,21 @@ DecodeStatus decode_frame(const std::uint8_t* p, std::size_t n, FrameMessage& f)
         const std::uint8_t* d = r.view(size);  // checked against the bytes present: no blind allocation
         if (!d) return DecodeStatus::Truncated;
         e.data.assign(d, d + size);
+        e.depth_width = e.depth_height = 0;
+        e.depth_data.clear();
+        if (has_depth) {
+            e.depth_width = r.u16();
+            e.depth_height = r.u16();
+            const std::uint32_t dsize = r.u32();
+            if (!r.ok()) return DecodeStatus::Truncated;
+            // The range image divides its image by 1, 2 or 4 (core depth_downscale).
+            bool fits = false;
+            for (int f : {1, 2, 4}) fits = fits || (e.depth_width * f == e.width && e.depth_height * f == e.height);
+            if (!fits || dsize == 0) return DecodeStatus::BadValue;
+            const std::uint8_t* dd = r.view(dsize);
+            if (!dd) return DecodeStatus::Truncated;
+            e.depth_data.assign(dd, dd + dsize);
+        }
     }
     if (r.remaining() != 0) return DecodeStatus::LengthMismatch;
     // Two eyes in one message are two eyes, each with its own stamp (its own capture time).

@@ -5,6 +5,7 @@
 #include "endpoint_common.hpp"
 #include "panoview/net/fec.hpp"
 #include "panoview/net/fec_control.hpp"
+#include "panoview/net/depth_codec.hpp"
 #include "panoview/net/jpeg_codec.hpp"
 #include "panoview/net/quality_control.hpp"
 #include "panoview/net/rate_control.hpp"
@@ -386,6 +387,13 @@ void RobotEndpoint::send_frame(const StampedFrame& f) {
     } else {
         if (f.image->format != PixelFormat::Bgr8) throw Error("robot send_frame", "raw frames must be BGR8");
         e.data = f.image->pixels;
+    }
+    if (f.depth && !f.depth->empty()) {
+        const std::string problem = depth_image_problem(*f.depth, f.image->width, f.image->height);
+        if (!problem.empty()) throw Error("robot send_frame", problem);
+        encode_depth(*f.depth, e.depth_data);
+        e.depth_width = std::uint16_t(f.depth->width);
+        e.depth_height = std::uint16_t(f.depth->height);
     }
     msg.send_time_ns = I.cfg.clock();
     I.frames.latency("capture->send", msg.send_time_ns - e.stamp.capture_time_ns);

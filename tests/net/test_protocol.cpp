@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include "expect_error.hpp"
+
 #include <random>
 
+#include "panoview/net/depth_codec.hpp"
 #include "panoview/net/protocol.hpp"
 #include "panoview/net/wire.hpp"
 
@@ -214,6 +217,67 @@ TEST(Protocol, BadFrameMessagesAreRefused) {
     encode_frame(f, buf);
     buf[buf.size() - e.data.size() - 4] = 0x7f;
     EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Truncated);
+}
+
+// A range image rides with its frame: lossless through the codec, its size checked
+// against its image, nonsense refused by name (docs/protocol.md).
+TEST(Protocol, RangeImagesRoundTripWithTheirFrame) {
+    DepthImage d(320, 240);
+    for (int y = 0; y < d.height; ++y)
+        for (int x = 0; x < d.width; ++x) d.range_mm[std::size_t(y) * d.width + x] = std::uint16_t(x < 100 ? 0 : 400 + x + y);
+    FrameMessage f;
+    EncodedEye e;
+    e.stamp = {Eye::Right, 3, 100, {1, 2, 3}};
+    e.width = 640;
+    e.height = 480;
+    e.data.assign(50, 7);
+    encode_depth(d, e.depth_data);
+    EXPECT_LT(e.depth_data.size(), d.range_mm.size() * 2 / 4) << "smooth ranges deflate";
+    e.depth_width = 320;
+    e.depth_height = 240;
+    f.eyes = {e};
+    std::vector<std::uint8_t> buf;
+    encode_frame(f, buf);
+    FrameMessage g;
+    ASSERT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Ok);
+    ASSERT_EQ(g.eyes[0].depth_width, 320);
+    const DepthImage back = decode_depth(g.eyes[0].depth_data.data(), g.eyes[0].depth_data.size(), 320, 240);
+    EXPECT_EQ(back.range_mm, d.range_mm);
+    EXPECT_EQ(g.eyes[0].data, e.data);
+
+    // A frame without one decodes with none.
+    e.depth_width = e.depth_height = 0;
+    e.depth_data.clear();
+    f.eyes = {e};
+    encode_frame(f, buf);
+    ASSERT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Ok);
+    EXPECT_TRUE(g.eyes[0].depth_data.empty());
+
+    // A size that does not divide the image by 1, 2 or 4: refused.
+    encode_depth(d, e.depth_data);
+    e.depth_width = 300;
+    e.depth_height = 240;
+    f.eyes = {e};
+    encode_frame(f, buf);
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::BadValue);
+    // Its length beyond the message: truncated, nothing allocated.
+    e.depth_width = 320;
+    f.eyes = {e};
+    encode_frame(f, buf);
+    buf[buf.size() - e.depth_data.size() - 4] = 0x7f;
+    EXPECT_EQ(decode_frame(buf.data(), buf.size(), g), DecodeStatus::Truncated);
+
+    // The codec: bytes that are not zlib, or inflate to the wrong count, are named.
+    const std::vector<std::uint8_t> junk(100, 0x55);
+    EXPECT_TRUE(test::fails_with([&] { decode_depth(junk.data(), junk.size(), 320, 240); }, "not zlib"));
+    std::vector<std::uint8_t> small;
+    encode_depth(DepthImage(10, 10), small);
+    EXPECT_TRUE(test::fails_with([&] { decode_depth(small.data(), small.size(), 320, 240); }, "100 values, not 76800"));
+    std::vector<std::uint8_t> big;
+    encode_depth(DepthImage(640, 480), big);
+    EXPECT_TRUE(test::fails_with([&] { decode_depth(big.data(), big.size(), 320, 240); }, "more than"));
+    EXPECT_TRUE(test::fails_with([&] { decode_depth(small.data(), small.size(), 0, 240); }, "0x240"));
+    EXPECT_TRUE(test::fails_with([&] { decode_depth(small.data(), small.size(), 100000, 2); }, "100000x2"));
 }
 
 TEST(Protocol, RandomBytesNeverCrashTheDecoders) {

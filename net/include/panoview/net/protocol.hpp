@@ -174,11 +174,19 @@ DecodeStatus decode_header(const std::uint8_t* p, std::size_t n, Header& h);
 
 enum class ImageEncoding : std::uint8_t { Jpeg = 1, RawBgr = 2 };
 
+/// On the wire the encoding byte's top bit says a range image follows the image
+/// (docs/protocol.md): its size (u16 width, u16 height: the image's divided by 1, 2 or 4)
+/// and its deflated bytes (net/depth_codec.hpp).
+constexpr std::uint8_t kEncodingHasDepth = 0x80;
+
 struct EncodedEye {
     FrameStamp stamp;
     ImageEncoding encoding = ImageEncoding::Jpeg;
     std::uint16_t width = 0, height = 0;
     std::vector<std::uint8_t> data;
+    /// The range image, when the robot side sends one: 0 x 0 and empty otherwise.
+    std::uint16_t depth_width = 0, depth_height = 0;
+    std::vector<std::uint8_t> depth_data;
 };
 
 /// One eye frame, or two (one of each eye), each with its own stamp: capture times and
