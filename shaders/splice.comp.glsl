@@ -2,9 +2,9 @@
 // Splice one stamped eye frame into that eye's panorama atlas (docs/frames.md).
 // Dispatched over the frame's footprint only; each texel looks itself up in the camera.
 // DEPTH (docs/depth.md): each texel finds its surface in the frame's range image
-// (core/depth.cpp's splice_with_depth) instead of assuming the sphere, and the atlas keeps
-// its inverse range; a frame without depth, or a texel without a consistent one, gets
-// the sphere's.
+// (core/depth.cpp's splice_with_depth) from the one the atlas holds there, and the atlas
+// keeps its inverse range; a frame without depth, or a texel without a consistent one,
+// keeps the atlas's (the sphere's where nothing better was ever known).
 #include "bindings.inc.glsl"
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
@@ -20,32 +20,33 @@ layout(binding = BINDING_SPLICE_ATLAS_STAMP, rg32ui) uniform restrict uimage2D a
 layout(binding = BINDING_SPLICE_FRAME) uniform sampler2D frame;
 #ifdef DEPTH
 #include "depth.inc.glsl"
-layout(binding = BINDING_SPLICE_ATLAS_DEPTH, r16f) uniform restrict image2D atlas_depth;
+layout(binding = BINDING_SPLICE_ATLAS_DEPTH, r16f) uniform restrict image2D atlas_depth;  // read and written
 layout(binding = BINDING_SPLICE_FRAME_DEPTH) uniform usampler2D frame_depth;  // range mm, 0 unknown
 
-// The surface's distance from the sphere centre along `dir` (0: none found, the sphere),
-// and the camera pixel that sees it in px (left as the sphere's otherwise).
-float surface_radius(CameraBlock cam, vec3 dir, inout vec2 px) {
+// The surface's distance from the sphere centre along `dir`, from the frame's range image
+// starting at the texel's prior one (returned unchanged where none is found); px: the
+// camera pixel that sees it (where the prior one is seen otherwise).
+float surface_radius(CameraBlock cam, vec3 dir, float prior, inout vec2 px) {
     const vec4 depth = splice.depth;
-    if (depth.z <= 0.0) return 0.0;
+    if (depth.z <= 0.0) return prior;
     const ivec2 dsize = textureSize(frame_depth, 0);
-    float r = cam.centre.w;
+    float r = prior;
     for (int i = 0; i < 3; ++i) {
         vec2 q_px;
-        if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return 0.0;
+        if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return prior;
         const ivec2 d = clamp(ivec2(floor((q_px + 0.5) * depth.x)), ivec2(0), dsize - 1);
         const float range = float(texelFetch(frame_depth, d, 0).r) * 0.001;
-        if (range < depth.y) return 0.0;  // unknown (0) or nearer than trusted
+        if (range < depth.y) return prior;  // unknown (0) or nearer than trusted
         const float r_next = length(cam.centre.xyz + range * normalize(r * dir - cam.centre.xyz));
         const bool done = abs(r_next - r) <= 0.01 * r_next;
         r = r_next;
         if (done) {
-            if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return 0.0;
+            if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return prior;
             px = q_px;
             return r;
         }
     }
-    return 0.0;  // no consistent surface (an occlusion edge): the sphere
+    return prior;  // no consistent surface (an occlusion edge)
 }
 #endif
 
@@ -66,9 +67,13 @@ void main() {
 
     vec3 dir = atlas_direction(vec2(t) + 0.5, vec2(atlas_w, atlas_h));
     vec2 px;
-    if (!camera_pixel(cam, dir, px)) return;
 #ifdef DEPTH
-    const float radius = surface_radius(cam, dir, px);
+    // The texel's prior surface (the sphere's where nothing better is known).
+    const float prior = 1.0 / max(imageLoad(atlas_depth, t).r, 1e-4);
+    if (!camera_pixel_from_centre(cam, prior * dir - cam.centre.xyz, px)) return;
+    const float radius = surface_radius(cam, dir, prior, px);
+#else
+    if (!camera_pixel(cam, dir, px)) return;
 #endif
     float edge = image_edge_distance(cam, px);
     if (edge <= 0.0) return;
@@ -95,7 +100,6 @@ void main() {
 #ifdef DEPTH
     // The texel's depth is the frame's that gives most of its colour: a newer frame's
     // feathered edge leaves the depth under it.
-    if (newer && (w >= 0.5 || old.a < 0.5))
-        imageStore(atlas_depth, t, vec4(radius > 0.0 ? 1.0 / radius : 1.0 / cam.centre.w, 0.0, 0.0, 0.0));
+    if (newer && radius != prior && (w >= 0.5 || old.a < 0.5)) imageStore(atlas_depth, t, vec4(1.0 / radius, 0.0, 0.0, 0.0));
 #endif
 }

@@ -57,11 +57,12 @@ DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double ra
     DepthSplice out;
     const Vec3 d = dir.normalized();
     const Vec3& c = pc.centre_rel_m;
-    const auto sphere_px = camera_pixel_for_direction(pc, d, radius, r2_limit);
-    if (!sphere_px) return out;
+    const auto prior_px = camera_pixel_for_direction(pc, d, radius, r2_limit);
+    if (!prior_px) return out;
     out.seen = true;
-    out.px = *sphere_px;
+    out.px = *prior_px;
     out.radius_m = radius;
+    if (!range_at) return out;
     double r = radius;
     for (int i = 0; i < iterations; ++i) {
         const auto px = camera_pixel_for_direction(pc, d, r, r2_limit);

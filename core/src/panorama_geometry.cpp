@@ -67,11 +67,13 @@ Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double rad
     const Vec3 centre_dir = direction_for_camera_pixel(pc, {K.cx, K.cy}, radius);
     const double lon0 = lon_lat_from_direction(centre_dir).x();
     double lat_min = 1e9, lat_max = -1e9, dlon_min = 1e9, dlon_max = -1e9;
-    // With depth, a surface may lie anywhere from near_radius to the sphere: parallax moves
-    // its texels by up to the camera's offset seen from near_radius, so both bound it.
+    // With depth, a surface may lie anywhere from near_radius to infinitely far: parallax
+    // moves its texels by up to the camera's offset seen from near_radius, so the nearest,
+    // the sphere and infinity bound it.
     const bool with_near = near_radius > 0 && (radius <= 0 || near_radius < radius);
-    const double radii[2] = {radius, near_radius};
-    for (int k = 0; k < (with_near ? 2 : 1); ++k)
+    const double radii[3] = {radius, near_radius, 0.0};
+    const int n_radii = with_near ? 3 : 1;
+    for (int k = 0; k < n_radii; ++k)
         for (const Vec2& px : border) {
             const Vec2 ll = lon_lat_from_direction(direction_for_camera_pixel(pc, px, radii[k]));
             lat_min = std::min(lat_min, ll.y());
@@ -82,7 +84,7 @@ Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double rad
             dlon_max = std::max(dlon_max, d);
         }
     auto inside_image = [&](const Vec3& dir) {
-        for (int k = 0; k < (with_near ? 2 : 1); ++k) {
+        for (int k = 0; k < n_radii; ++k) {
             const auto px = camera_pixel_for_direction(pc, dir, radii[k]);
             if (px && px->x() >= -0.5 && px->y() >= -0.5 && px->x() <= W && px->y() <= H) return true;
         }

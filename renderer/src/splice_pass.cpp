@@ -24,12 +24,13 @@ Footprint SplicePass::dispatch(const gl::Program& program, EyeAtlas& eye, const 
     eye.atlas_stamp.bind_image(BINDING_SPLICE_ATLAS_STAMP, gl::Access::ReadWrite);
     slot.texture.bind_sampler(BINDING_SPLICE_FRAME);
     if (cfg.depth) {
-        eye.atlas_depth.bind_image(BINDING_SPLICE_ATLAS_DEPTH, gl::Access::Write);
+        eye.atlas_depth.bind_image(BINDING_SPLICE_ATLAS_DEPTH, gl::Access::ReadWrite);
         // (A frame without depth reads nothing from it; something valid is bound anyway.)
         (depth_scale > 0 ? slot.depth : eye.slots[0].depth).bind_sampler(BINDING_SPLICE_FRAME_DEPTH);
     }
-    // With depth, a surface as near as trusted lands further out than the sphere's texels.
-    const Footprint footprint = atlas_footprint(cfg.atlas, pc, cfg.sphere_radius_m, 2, depth_scale > 0 ? cfg.depth_near_m : 0.0);
+    // With depth, a surface (this frame's, or one the atlas already holds) may lie anywhere
+    // from the nearest trusted range to infinitely far, its texels beyond the sphere's.
+    const Footprint footprint = atlas_footprint(cfg.atlas, pc, cfg.sphere_radius_m, 2, cfg.depth ? cfg.depth_near_m : 0.0);
     for (const TexelRect& r : footprint) {
         block.rect[0] = r.x0;
         block.rect[1] = r.y0;

@@ -114,7 +114,9 @@ Scene builtin_room(const fs::path& dir, int* found) {
     const int floor_tex = photo("left01.jpg");
     s.add_quad({-3, 3.5, floor_z}, {7, 0, 0}, {0, -7, 0}, floor_tex, 4, 4);
     s.add_quad({4, 3.5, ceil_z}, {-7, 0, 0}, {0, -7, 0}, wall);
-    // Objects at 0.5 to 4 m, for real disparity and parallax.
+    // Objects at 0.3 to 4 m, for real disparity and parallax: the nearest where a hand
+    // holds a tool, low in the view at rest (docs/depth.md).
+    s.add_box({0.33, -0.07, -0.03}, {0.06, 0.06, 0.06}, photo("orange.jpg"));
     s.add_box({0.5, 0.12, -0.25}, {0.1, 0.1, 0.1}, photo("LinuxLogo.jpg"));
     s.add_box({1.0, -0.35, -0.35}, {0.25, 0.25, 0.25}, photo("chicky_512.png"));
     s.add_box({2.0, 0.7, -0.6}, {0.45, 0.45, 0.45}, photo("starry_night.jpg"));

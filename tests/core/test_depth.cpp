@@ -138,6 +138,12 @@ TEST(Depth, UnknownDepthFallsBackToTheSphere) {
         EXPECT_DOUBLE_EQ(s.radius_m, 3.0);
         EXPECT_NEAR((s.px - *sphere_px).norm(), 0, 1e-9);
     }
+    // A frame without depth keeps the texel's prior surface (what the atlas holds there).
+    const DepthSplice kept = splice_with_depth(pc, dir, 0.5, 1e9, {}, 0.2);
+    EXPECT_TRUE(kept.seen);
+    EXPECT_FALSE(kept.from_depth);
+    EXPECT_DOUBLE_EQ(kept.radius_m, 0.5);
+    EXPECT_NEAR((kept.px - *camera_pixel_for_direction(pc, dir, 0.5)).norm(), 0, 1e-9);
     // A range that flips between two surfaces at every step never converges: the sphere.
     int calls = 0;
     const DepthSplice s = splice_with_depth(pc, dir, 3.0, 1e9, [&](const Vec2&) { return (calls++ % 2) ? 0.3 : 4.0; }, 0.2);

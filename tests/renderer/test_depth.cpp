@@ -123,6 +123,10 @@ TEST_F(DepthRender, TheAtlasKeepsEachTexelsInverseRange) {
     const Vec2 t = atlas_pixel_from_direction(cfg.atlas, centre_point);
     EXPECT_NEAR(w[std::size_t(t.y()) * 1024 + std::size_t(t.x())], 1.0 / centre_point.norm(), 2e-3);
     EXPECT_NEAR(w[0], 1.0 / 3.0, 1e-3);  // never seen: the sphere
+    // A newer frame without depth (depth at a lower rate than frames) keeps what is known.
+    r.splice(frame(Eye::Left, 2, P, test::smooth_texture(640, 480, 3)));
+    const std::vector<float> kept = r.read_atlas_depth(Eye::Left);
+    EXPECT_EQ(kept[std::size_t(t.y()) * 1024 + std::size_t(t.x())], w[std::size_t(t.y()) * 1024 + std::size_t(t.x())]);
     EXPECT_TRUE(r.read_atlas_depth(Eye::Right).size() == w.size());
     PanoramaRenderer off(config(1024, 512), cams, dk2());
     EXPECT_TRUE(off.read_atlas_depth(Eye::Left).empty());

@@ -624,6 +624,25 @@ Framebuffer::Framebuffer(const Texture2D& color, const Texture2D& depth) {
         throw Error("gl: Framebuffer", "incomplete framebuffer (colour + depth)");
 }
 
+Framebuffer::Framebuffer(const Texture2D& color0, const Texture2D& color1, const Texture2D& depth) {
+    GLuint id = 0;
+    glCreateFramebuffers(1, &id);
+    h = Handle(id, [](unsigned i) { glDeleteFramebuffers(1, &i); });
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, color0.id(), 0);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT1, color1.id(), 0);
+    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, depth.id(), 0);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(id, 2, bufs);
+    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw Error("gl: Framebuffer", "incomplete framebuffer (two colours + depth)");
+}
+
+void Framebuffer::clear_attachment(int i, float value) const {
+    const float v[4] = {value, value, value, value};
+    glClearNamedFramebufferfv(h.id(), GL_COLOR, i, v);
+    check("Framebuffer::clear_attachment");
+}
+
 void Framebuffer::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, h.id()); }
 void Framebuffer::bind_default() { glBindFramebuffer(GL_FRAMEBUFFER, 0); }
 

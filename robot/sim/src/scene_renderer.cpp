@@ -16,6 +16,8 @@ struct EyeTarget {
     CameraIntrinsics pin;  ///< the oversized pinhole render
     gl::Texture2D color, depth, out, lut;
     gl::Framebuffer fb, out_fb;
+    gl::Texture2D range, range_out;  ///< with range: the pinhole's and the camera's (R32F, metres)
+    gl::Framebuffer range_out_fb;
 };
 
 // Clip space straight from OpenCV camera coordinates (x right, y down, z forward) for a
@@ -36,9 +38,9 @@ Eigen::Matrix4d clip_from_cv(const CameraIntrinsics& K, double n, double f) {
 
 struct SceneRenderer::Impl {
     std::array<CameraModel, 2> cams;
-    bool distort;
+    bool distort, with_range;
     gl::ShaderCompiler compiler;
-    gl::Program scene_prog, lens_prog;
+    gl::Program scene_prog, lens_prog, lens_range_prog;
     std::vector<gl::Mesh> meshes;
     std::vector<int> mesh_texture;
     std::vector<gl::Texture2D> textures;
@@ -46,13 +48,20 @@ struct SceneRenderer::Impl {
     gl::Buffer view_ubo{sizeof(SceneViewBlock), gl::Buffer::Usage::Dynamic};
     gl::VertexArray no_attributes;
 
-    Impl(const robot::Scene& scene, const std::array<CameraModel, 2>& c, const std::filesystem::path& dir, bool d, int ss)
-        : cams(c), distort(d), compiler(dir, gl::query_context_info().spirv ? gl::ShaderBackend::Spirv : gl::ShaderBackend::Glsl) {
+    Impl(const robot::Scene& scene, const std::array<CameraModel, 2>& c, const std::filesystem::path& dir, bool d, int ss,
+         bool range)
+        : cams(c), distort(d), with_range(range),
+          compiler(dir, gl::query_context_info().spirv ? gl::ShaderBackend::Spirv : gl::ShaderBackend::Glsl) {
         if (ss < 1 || ss > 4) throw Error("scene renderer", "supersampling must be 1..4");
-        scene_prog = compiler.build({{"scene.vert.glsl", gl::ShaderStage::Vertex, {}},
-                                     {"scene.frag.glsl", gl::ShaderStage::Fragment, {}}});
+        const std::vector<std::pair<std::string, std::string>> range_def =
+            range ? std::vector<std::pair<std::string, std::string>>{{"RANGE", "1"}} : std::vector<std::pair<std::string, std::string>>{};
+        scene_prog = compiler.build({{"scene.vert.glsl", gl::ShaderStage::Vertex, range_def},
+                                     {"scene.frag.glsl", gl::ShaderStage::Fragment, range_def}});
         lens_prog = compiler.build({{"fullscreen.vert.glsl", gl::ShaderStage::Vertex, {}},
                                     {"camera_lens.frag.glsl", gl::ShaderStage::Fragment, {}}});
+        if (range)
+            lens_range_prog = compiler.build({{"fullscreen.vert.glsl", gl::ShaderStage::Vertex, {}},
+                                              {"camera_lens.frag.glsl", gl::ShaderStage::Fragment, {{"RANGE", "1"}}}});
         for (const Image& img : scene.textures) {
             gl::Texture2D t(img.width, img.height, gl::TexFormat::Rgba8, gl::Texture2D::full_mip_levels(img.width, img.height));
             t.upload(img);
@@ -101,7 +110,15 @@ struct SceneRenderer::Impl {
             eye.color = gl::Texture2D(P.width, P.height, gl::TexFormat::Rgba8);
             eye.color.set_sampling(gl::Filter::Linear, gl::Wrap::ClampToEdge);
             eye.depth = gl::Texture2D(P.width, P.height, gl::TexFormat::Depth32f);
-            eye.fb = gl::Framebuffer(eye.color, eye.depth);
+            if (range) {
+                eye.range = gl::Texture2D(P.width, P.height, gl::TexFormat::R32f);
+                eye.range.set_sampling(gl::Filter::Nearest, gl::Wrap::ClampToEdge);
+                eye.fb = gl::Framebuffer(eye.color, eye.range, eye.depth);
+                eye.range_out = gl::Texture2D(K.width, K.height, gl::TexFormat::R32f);
+                eye.range_out_fb = gl::Framebuffer(eye.range_out);
+            } else {
+                eye.fb = gl::Framebuffer(eye.color, eye.depth);
+            }
             eye.out = gl::Texture2D(K.width, K.height, gl::TexFormat::Rgba8);
             eye.out_fb = gl::Framebuffer(eye.out);
             // The lens table, in GL row order (row 0 = the image's bottom row): for each
@@ -124,11 +141,15 @@ struct SceneRenderer::Impl {
 };
 
 SceneRenderer::SceneRenderer(const robot::Scene& scene, const std::array<CameraModel, 2>& cameras,
-                             const std::filesystem::path& shader_dir, bool distort, int supersample)
-    : impl_(std::make_unique<Impl>(scene, cameras, shader_dir, distort, supersample)) {}
+                             const std::filesystem::path& shader_dir, bool distort, int supersample, bool range)
+    : impl_(std::make_unique<Impl>(scene, cameras, shader_dir, distort, supersample, range)) {}
 SceneRenderer::~SceneRenderer() = default;
+bool SceneRenderer::renders_range() const { return impl_->with_range; }
 
-Image SceneRenderer::render(int e, const YprDeg& head) {
+Image SceneRenderer::render(int e, const YprDeg& head, DepthImage* range_out, int range_downscale) {
+    if (range_out && !impl_->with_range) throw Error("scene renderer", "built without range rendering");
+    if (range_out && range_downscale != 1 && range_downscale != 2 && range_downscale != 4)
+        throw Error("scene renderer", "range downscale must be 1, 2 or 4");
     if (e != 0 && e != 1) throw Error("scene renderer", "eye must be 0 or 1");
     if (!head.is_finite()) throw Error("scene renderer", "head orientation is not finite");
     Impl& I = *impl_;
@@ -143,12 +164,15 @@ Image SceneRenderer::render(int e, const YprDeg& head) {
     const Eigen::Matrix4f M = (clip_from_cv(eye.pin, 0.05, 50.0) * cv_from_world).cast<float>();
     SceneViewBlock block;
     std::copy_n(M.data(), 16, block.clip_from_world);  // Eigen is column-major, as std140 mat4
+    for (int i = 0; i < 3; ++i) block.camera_centre[i] = float(centre[i]);
+    block.camera_centre[3] = 1.0f;
     I.view_ubo.write(0, &block, sizeof block);
 
     eye.fb.bind();
     gl::viewport(0, 0, eye.pin.width, eye.pin.height);
     gl::depth_test(true);
     gl::clear_color_depth(0.02f, 0.02f, 0.02f, 1.0f);
+    if (I.with_range) eye.fb.clear_attachment(1, 0.0f);  // nothing seen: unknown
     I.scene_prog.use();
     I.view_ubo.bind_uniform(BINDING_SCENE_VIEW_BLOCK);
     for (size_t i = 0; i < I.meshes.size(); ++i) {
@@ -162,8 +186,30 @@ Image SceneRenderer::render(int e, const YprDeg& head) {
     eye.color.bind_sampler(BINDING_CAMERA_LENS_PINHOLE);
     eye.lut.bind_sampler(BINDING_CAMERA_LENS_LUT);
     I.no_attributes.draw_triangles(3);
+    if (I.with_range) {
+        eye.range_out_fb.bind();
+        I.lens_range_prog.use();
+        eye.range.bind_sampler(BINDING_CAMERA_LENS_PINHOLE);
+        eye.lut.bind_sampler(BINDING_CAMERA_LENS_LUT);
+        I.no_attributes.draw_triangles(3);
+    }
     gl::Framebuffer::bind_default();
     gl::check("scene render");
+    if (range_out) {
+        const std::vector<float> r = eye.range_out.read_floats();  // GL rows bottom-up
+        const int W = cam.intrinsics.width, H = cam.intrinsics.height, f = range_downscale;
+        *range_out = DepthImage(W / f, H / f);
+        for (int y = 0; y < range_out->height; ++y)
+            for (int x = 0; x < range_out->width; ++x) {
+                double nearest = 0;
+                for (int dy = 0; dy < f; ++dy)
+                    for (int dx = 0; dx < f; ++dx) {
+                        const double v = r[std::size_t(H - 1 - (y * f + dy)) * W + std::size_t(x * f + dx)];
+                        if (v > 0 && (nearest == 0 || v < nearest)) nearest = v;
+                    }
+                range_out->range_mm[std::size_t(y) * range_out->width + x] = range_to_mm(nearest, 0.01);
+            }
+    }
 
     const Image rgba = eye.out.read_rgba8();  // GL rows bottom-up
     Image out(rgba.width, rgba.height, PixelFormat::Bgr8);

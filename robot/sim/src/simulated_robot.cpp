@@ -8,7 +8,7 @@ namespace panoview::sim {
 
 SimulatedRobot::SimulatedRobot(const SimConfig& cfg, const robot::Scene& scene, const std::filesystem::path& dir,
                                TimeNs start)
-    : cfg_(cfg), head_(cfg.guard, cfg.mechanics, cfg.encoders, start), renderer_(scene, cfg.cameras, dir, cfg.distort),
+    : cfg_(cfg), head_(cfg.guard, cfg.mechanics, cfg.encoders, start), renderer_(scene, cfg.cameras, dir, cfg.distort, 2, cfg.true_depth),
       next_exposure_(start) {
     if (!(cfg_.fps > 0 && cfg_.fps <= 240)) throw Error("simulated robot", "frame rate must be in (0, 240]");
 }
@@ -46,7 +46,13 @@ void SimulatedRobot::advance_to(TimeNs now, std::vector<StampedFrame>& frames,
         for (int e = 0; e < 2; ++e) {
             StampedFrame f;
             f.stamp = {Eye(e), sequence_, t, encoder_reading_at(t)};
-            f.image = std::make_shared<Image>(renderer_.render(e, actual));
+            if (cfg_.true_depth) {
+                auto depth = std::make_shared<DepthImage>();
+                f.image = std::make_shared<Image>(renderer_.render(e, actual, depth.get()));
+                f.depth = std::move(depth);
+            } else {
+                f.image = std::make_shared<Image>(renderer_.render(e, actual));
+            }
             frames.push_back(std::move(f));
         }
         ++sequence_;

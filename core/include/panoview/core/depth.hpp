@@ -67,14 +67,16 @@ struct DepthSplice {
 };
 
 /// The splice pass's DEPTH variant for atlas direction `dir`: the surface point r * dir is
-/// found by fixed-point iteration from the sphere (r = sphere_radius_m): project it into the
+/// found by fixed-point iteration from the texel's prior surface (`prior_radius_m`: what
+/// the atlas holds there, the sphere's radius where nothing is known): project it into the
 /// placed camera, read the range there (`range_at`, metres, <= 0 unknown), put the point
 /// that far along that pixel's ray, take its distance from the centre as the next r. It
 /// converges where depth is smooth (the camera sits centimetres from the centre, the
-/// surface decimetres or more away); where it does not within `iterations` (an occlusion
-/// edge), or the range is unknown, the texel falls back to the sphere. sphere_radius_m must
-/// be > 0.
-DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double sphere_radius_m, double r2_limit,
+/// surface decimetres or more away). Where it does not within `iterations` (an occlusion
+/// edge), the range is unknown, or the frame has no depth (`range_at` empty), the texel
+/// keeps its prior surface: the sphere where nothing better was ever known, and no
+/// flicker when depth comes with only some frames. prior_radius_m must be > 0.
+DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double prior_radius_m, double r2_limit,
                               const std::function<double(const Vec2& px)>& range_at, double near_m,
                               int iterations = 3);
 

@@ -74,7 +74,7 @@ struct Footprint {
 /// Texels a frame can touch, padded by `pad` texels: one rectangle, two where it
 /// straddles the +-180 degree seam, full-width rows where it covers a pole. With
 /// near_radius_m > 0 (a depth-aware splice) also every texel a surface between that
-/// distance and the sphere can land on.
+/// distance and infinitely far can land on.
 Footprint atlas_footprint(const AtlasSize& a, const PlacedCamera& pc, double radius_m, int pad = 2,
                           double near_radius_m = 0);
 

@@ -31,7 +31,7 @@ struct Scene {
 };
 
 /// The built-in room (docs/robot.md): walls of real photographs from Debian's opencv-doc
-/// sample data (`photo_dir`), a tiled floor, and objects from 0.5 to 4 m. Where a photo is
+/// sample data (`photo_dir`), a tiled floor, and objects from 0.3 to 4 m. Where a photo is
 /// missing a labelled procedural texture stands in and `photos_found` says how many were used.
 Scene builtin_room(const std::filesystem::path& photo_dir, int* photos_found = nullptr);
 std::filesystem::path default_photo_dir();

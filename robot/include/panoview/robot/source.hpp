@@ -27,6 +27,8 @@ struct RobotConfig {
     std::array<CameraModel, 2> cameras;
     double fps = 30;
     bool distort = true;  ///< simulated images carry the cameras' lens distortion
+    /// The simulator attaches each eye frame's true range image (--depth true, docs/depth.md).
+    bool true_depth = false;
     double warm_up_fraction = 0.9;          ///< how far towards each corner of the safe range
     TimeNs warm_up_dwell_ns = 400'000'000;  ///< pause at each waypoint
 };

@@ -249,6 +249,10 @@ public:
     Framebuffer() = default;
     explicit Framebuffer(const Texture2D& color);
     Framebuffer(const Texture2D& color, const Texture2D& depth);
+    /// Two colour attachments (fragment outputs 0 and 1) and a depth buffer.
+    Framebuffer(const Texture2D& color0, const Texture2D& color1, const Texture2D& depth);
+    /// Clears colour attachment `i` of this framebuffer (bound or not) to `value` in every channel.
+    void clear_attachment(int i, float value) const;
     void bind() const;
     static void bind_default();
 
