@@ -45,7 +45,7 @@ panoview_test(test_robot LABEL pure
           robot/test_frame_dump.cpp
   LIBS panoview::robot OpenCV::core)
 panoview_test(test_sim LABEL gl
-  SOURCES robot/sim/test_sim.cpp
+  SOURCES robot/sim/test_sim.cpp robot/sim/test_sim_depth.cpp
   LIBS panoview::sim panoview::renderer panoview::io panoview::eval)
 panoview_test(test_operator LABEL gl
   SOURCES operator/test_compositor.cpp operator/test_status_text.cpp operator/test_display_loop.cpp
