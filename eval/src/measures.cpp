@@ -20,11 +20,11 @@ BetaOff beta_off(const YprDeg& shown, const YprDeg& truth) {
 }
 
 double beta_with_parallax(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
-                          bool direct, double radius_m, double depth_m) {
+                          bool direct, double radius_m, double depth_m, const Vec3& head_position_m) {
     const Vec3 t = cam.extrinsics.t_head_eye_m;
     const Vec3 axis = rotation_from_ypr(cam.extrinsics.R_head_eye_deg) * Vec3(1, 0, 0);
     const Mat3 Rt = rotation_from_ypr(truth), Rh = rotation_from_ypr(hmd);
-    const Vec3 eye_now = Rh * t - t;
+    const Vec3 eye_now = Rh * t - t + head_position_m;
     const Vec3 u = Rt * axis;
     const Vec3 belongs = depth_m > 0 ? Vec3(Rt * t - t + depth_m * u - eye_now) : u;
     Vec3 drawn;
@@ -36,6 +36,24 @@ double beta_with_parallax(const CameraModel& cam, const YprDeg& truth, const Ypr
         drawn = radius_m * sphere_direction(Rs * t - t, Rs * axis, radius_m) - eye_now;
     }
     return rad_to_deg(angle_between(drawn, belongs));
+}
+
+double beta_with_depth(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
+                       double radius_m, double depth_m, double estimated_m, const Vec3& head_position_m) {
+    if (!(estimated_m > 0)) return beta_with_parallax(cam, truth, shown, hmd, false, radius_m, depth_m, head_position_m);
+    const Vec3 t = cam.extrinsics.t_head_eye_m;
+    const Vec3 axis = rotation_from_ypr(cam.extrinsics.R_head_eye_deg) * Vec3(1, 0, 0);
+    const Mat3 Rt = rotation_from_ypr(truth), Rh = rotation_from_ypr(hmd), Rs = rotation_from_ypr(shown);
+    const Vec3 eye_now = Rh * t - t + head_position_m;
+    const Vec3 belongs = depth_m > 0 ? Vec3(Rt * t - t + depth_m * (Rt * axis) - eye_now) : Vec3(Rt * axis);
+    // The splice takes the pixel's range along the ray of the camera where the stamp says
+    // it was: the point goes that far from there.
+    const Vec3 drawn = Rs * t - t + estimated_m * (Rs * axis) - eye_now;
+    return rad_to_deg(angle_between(drawn, belongs));
+}
+
+Vec3 head_sway_m(double t_s) {
+    return {0.03 * std::sin(2 * kPi * t_s / 3.1), 0.10 * std::sin(2 * kPi * t_s / 4.3), 0.02 * std::sin(2 * kPi * t_s / 5.7)};
 }
 
 TimeNs look_back_ns(const Track& hmd, TimeNs t, const YprDeg& looks, double tolerance_deg, TimeNs step_ns,

@@ -30,6 +30,7 @@ struct RobotServer::Impl {
     robot::RobotSource& source;
     RobotServerConfig cfg;
     std::unique_ptr<net::RobotEndpoint> endpoint;
+    std::unique_ptr<robot::StereoDepth> stereo;  ///< with cfg.stereo_depth
 
     // Commands arrive on the network thread; the loop applies the newest one.
     std::mutex mu;
@@ -44,6 +45,11 @@ struct RobotServer::Impl {
         d.cameras = source.cameras();
         d.frame_rate_hz = source.frame_rate_hz();
         d.encoder_rate_hz = source.encoder_rate_hz();
+        if (cfg.stereo_depth) {
+            stereo = std::make_unique<robot::StereoDepth>(d.cameras, *cfg.stereo_depth);
+            spdlog::info("robot: stereo depth on ({:.1f} mm baseline, ranges from {:.2f} m)", 1000 * stereo->baseline_m(),
+                         cfg.stereo_depth->near_m);
+        }
         endpoint = std::make_unique<net::RobotEndpoint>(cfg.endpoint);
         warm_up_requested = cfg.warm_up;
         endpoint->on_head_command([this](const net::HeadCommand& c) {
@@ -96,6 +102,7 @@ RobotServerSummary RobotServer::run(std::stop_token stop) {
         }
     };
     const auto cameras = src.cameras();
+    robot::StereoDepth* stereo = m.stereo.get();
     while (!stop.stop_requested() && (m.cfg.duration_ns <= 0 || monotonic_now_ns() - start < m.cfg.duration_ns)) {
         const TimeNs now = monotonic_now_ns();
         const bool connected = endpoint.operator_connected();
@@ -132,6 +139,9 @@ RobotServerSummary RobotServer::run(std::stop_token stop) {
         frames.clear();
         states.clear();
         survive("source", [&] { src.advance_to(now, frames, states); });
+        // Stereo depth for the newest pair (the matcher's own time: it is the robot side's
+        // work, not the operator's).
+        if (stereo) survive("stereo depth", [&] { sum.depth_pairs += std::uint64_t(stereo->attach(frames)); });
         if (m.cfg.on_truth)
             if (const auto truth = src.true_head()) m.cfg.on_truth(truth->time_ns, truth->ypr);
         for (const auto& f : frames) {

@@ -73,6 +73,29 @@ TEST(BetaOff, ParallaxIsExactOnTheSphereAndGrowsNearer) {
     EXPECT_NEAR(beta_with_parallax(cam, truth, truth, hmd, true, 3.0, 0.0), 20, 1e-6);
 }
 
+// The depth-aware panorama: with the true range, exact from any eye position, the head
+// turned and stepped; with a range 2 % off, a small error; unknown, the sphere's.
+TEST(BetaWithDepth, TrueRangeIsExactFromAnywhere) {
+    CameraModel cam;
+    cam.intrinsics = CameraIntrinsics::ideal(640, 480, 60);
+    cam.extrinsics.t_head_eye_m = Vec3(0.054, 0.034, 0.082);
+    const YprDeg truth{5, -3, 0}, hmd{25, 5, 0};
+    const Vec3 step(0.02, 0.1, -0.01);
+    for (double depth : {0.3, 0.5, 1.0, 3.0}) {
+        EXPECT_NEAR(beta_with_depth(cam, truth, truth, hmd, 3.0, depth, depth, step), 0, 1e-6) << depth;
+        EXPECT_GT(beta_with_parallax(cam, truth, truth, hmd, false, 3.0, depth, step), depth < 1 ? 1.0 : 0.0) << depth;
+        EXPECT_DOUBLE_EQ(beta_with_depth(cam, truth, truth, hmd, 3.0, depth, 0.0, step),
+                         beta_with_parallax(cam, truth, truth, hmd, false, 3.0, depth, step));
+    }
+    const double off = beta_with_depth(cam, truth, truth, hmd, 3.0, 0.5, 0.51, step);
+    EXPECT_GT(off, 0.01);
+    EXPECT_LT(off, 0.5);
+    // The stamp's own error is not depth's to fix: 2 deg off stays about 2 deg off.
+    EXPECT_NEAR(beta_with_depth(cam, YprDeg{10, 0, 0}, YprDeg{12, 0, 0}, YprDeg{10, 0, 0}, 3.0, 3.0, 3.0), 2, 0.1);
+    // The sway stays within +-10 cm sideways.
+    for (double t = 0; t < 30; t += 0.37) EXPECT_LE(std::abs(head_sway_m(t).y()), 0.1 + 1e-12);
+}
+
 TEST(LookBack, FindsWhenTheOperatorLookedThere) {
     const Track hmd = yaw_ramp(30, 3);  // 30 deg/s
     // At t = 2 s the image shows where the head was 300 ms earlier.

@@ -42,8 +42,22 @@ BetaOff beta_off(const YprDeg& shown, const YprDeg& truth);
 /// at the stamped pose `shown` onto that eye's sphere of radius_m (centred where the eye
 /// sits with the head at rest: each eye's panorama is its own). The eyes sit
 /// off the neck's rotation centre, so the sphere is right only for points on it.
+/// `head_position_m`: the operator's head displaced from where the view was centred (a 6-DoF
+/// headset), which moves the eye it views from.
 double beta_with_parallax(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
-                          bool direct, double radius_m, double depth_m);
+                          bool direct, double radius_m, double depth_m, const Vec3& head_position_m = Vec3::Zero());
+
+/// The same for the depth-aware panorama (docs/depth.md): the splice puts the point at the
+/// range its depth source gave (`estimated_m`, from the stamped pose's camera along its
+/// axis; <= 0 unknown: the sphere, as beta_with_parallax), and the view sees it from the
+/// operator's eye.
+double beta_with_depth(const CameraModel& cam, const YprDeg& truth, const YprDeg& shown, const YprDeg& hmd,
+                       double radius_m, double depth_m, double estimated_m, const Vec3& head_position_m = Vec3::Zero());
+
+/// The evaluation's head translation (an assumption, docs/evaluation.md): a seated operator's
+/// sway, world frame, metres: +-10 cm sideways (period 4.3 s), +-3 cm forward (3.1 s),
+/// +-2 cm up (5.7 s), incommensurate with each other and with the turns.
+Vec3 head_sway_m(double t_s);
 
 /// The perceived-latency search: the most recent time at or before `t` (searched back in
 /// `step_ns` steps, within `horizon_ns` and the track's start) when the track was within

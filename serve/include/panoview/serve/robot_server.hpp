@@ -14,6 +14,7 @@
 
 #include "panoview/net/endpoints.hpp"
 #include "panoview/robot/source.hpp"
+#include "panoview/robot/stereo_depth.hpp"
 
 namespace panoview::serve {
 
@@ -35,6 +36,10 @@ struct RobotServerConfig {
     /// In-process users (the evaluation): the source's true head orientation, each pass,
     /// with the time it is true at (RobotSource::true_head).
     std::function<void(TimeNs, const YprDeg&)> on_truth;
+    /// Stereo matching of each pair the source gives (--depth stereo, docs/depth.md): its
+    /// range images go with the frames. A source whose cameras are no stereo pair is refused
+    /// at construction.
+    std::optional<robot::StereoDepthConfig> stereo_depth;
 };
 
 /// The sweep a source's configuration asks for, or none where it has no head.
@@ -46,6 +51,7 @@ struct RobotServerSummary {
     std::array<std::uint64_t, 2> frames{0, 0};  ///< eye frames the source produced, per eye
     std::uint64_t head_commands = 0;
     std::uint64_t errors = 0;  ///< errors survived (source, frames, head states)
+    std::uint64_t depth_pairs = 0;  ///< stereo pairs matched (with stereo_depth)
     double seconds = 0;
     /// Empty when the run served an operator and had frames to serve; else why not.
     std::string failure() const;
