@@ -58,6 +58,10 @@ struct RobotOptions {
     /// configuration's.
     double encoder_noise_deg = -1;
     double encoder_quantum_deg = -1;
+    /// Range images with the frames (docs/depth.md): off, stereo (the pair matched here),
+    /// true (the simulator's own).
+    std::string depth = "off";
+    int depth_every = 1;  ///< --depth stereo: match every Nth pair
     net::LinkConfig link;
 };
 
@@ -94,6 +98,8 @@ struct OperatorOptions {
     fs::path record;  ///< --render: record the run here (docs/recording.md)
     std::string atlas_size = "4096x2048";
     std::string stereo_path = "auto";  ///< renderer::StereoPath
+    std::string depth = "off";         ///< not off: the depth-aware panorama (whatever depth the robot sends)
+    double sway_cm = 0;                ///< scripted motions: the head sways this far sideways (6-DoF)
     std::string xr = "none";            ///< "openxr": an OpenXR runtime drives the display (docs/openxr.md)
     std::string xr_layers = "projection";  ///< xr::LayerMode
     bool xr_validation = false;         ///< load the Khronos validation layer

@@ -120,6 +120,7 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
     rcfg.shader_dir = shader_dir();
     rcfg.atlas = parse_atlas_size(o.atlas_size);
     rcfg.stereo_path = renderer::parse_stereo_path(o.stereo_path);
+    rcfg.depth = parse_depth_mode(o.depth) != DepthMode::Off;
     renderer::PanoramaRenderer r(rcfg, desc.cameras, hmd);
     if (o.hot_reload) r.enable_hot_reload();
     const TimeNs start = monotonic_now_ns();
@@ -139,8 +140,13 @@ void run_operator_display(const OperatorOptions& o, net::OperatorEndpoint& link,
         pose = std::move(headset);
     } else if (!o.track.empty())
         pose = std::make_unique<op::TrackPose>(o.track, start);
-    else
-        pose = std::make_unique<op::ScriptedMotion>(op::ScriptedMotion::parse_kind(o.motion), o.amplitude_deg, o.period_s, start);
+    else {
+        auto m = std::make_unique<op::ScriptedMotion>(op::ScriptedMotion::parse_kind(o.motion), o.amplitude_deg, o.period_s, start);
+        m->set_sway(o.sway_cm / 100.0);
+        pose = std::move(m);
+    }
+    if (o.sway_cm != 0 && (use_xr || o.desk || o.openhmd || !o.track.empty()))
+        throw Error("--sway", "sways the scripted motions only");
     op::CompositorConfig ccfg;
     ccfg.mode = renderer::parse_view_mode(o.mode);
     ccfg.command_hz = o.command_hz;
@@ -349,6 +355,9 @@ void add_display_options(CLI::App* c, OperatorOptions& o, const std::string& p) 
         ->check(CLI::Range(1.0, 1000.0));
     c->add_option("--mode", o.mode, p + "panoramic or direct")->capture_default_str();
     c->add_option("--motion", o.motion, p + "still, horizontal, vertical, freeform, step")->capture_default_str();
+    c->add_option("--sway", o.sway_cm, p + "the scripted head also sways this many cm sideways (a seated operator, 6-DoF)")
+        ->check(CLI::Range(0.0, 30.0))
+        ->capture_default_str();
     c->add_option("--amplitude", o.amplitude_deg, p + "motion amplitude (degrees)")->capture_default_str();
     c->add_option("--period", o.period_s, p + "motion period (seconds)")->capture_default_str();
     c->add_option("--track", o.track, p + "HMD track CSV (time_ms,yaw,pitch,roll) instead of a motion");
@@ -392,6 +401,11 @@ void add_operator_command(CLI::App& app, std::stop_token stop) {
     oc->add_option("--dump", o->dump, "write received frames as a frame directory (for panoview render)");
     oc->add_option("--render", o->render_dir, "the display loop: render at the HMD's refresh, files into this directory");
     add_display_options(oc, *o, "--render: ");
+    oc->add_option("--depth", o->depth,
+                   "--render: off (the panorama's sphere), or stereo / true: the depth-aware panorama, with the range "
+                   "images the robot sends")
+        ->check(CLI::IsMember({"off", "stereo", "true"}))
+        ->capture_default_str();
     add_link_options(oc, o->link, "operator -> robot");
     oc->callback([o, stop] { run_operator(*o, stop); });
 }

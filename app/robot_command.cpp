@@ -44,6 +44,7 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
         if (o.encoder_noise_deg >= 0) r.config.encoders.noise_deg = o.encoder_noise_deg;
         if (o.encoder_quantum_deg >= 0) r.config.encoders.quantum_deg = o.encoder_quantum_deg;
         r.config.encoders.validate("robot: encoders");
+        r.config.true_depth = parse_depth_mode(o.depth) == DepthMode::True;
         r.source = std::make_unique<sim::SimulatedRobot>(r.config, scene, shader_dir(), start);
     } else if (o.source == "video") {
         robot::VideoSourceConfig v = o.video;
@@ -79,6 +80,8 @@ Robot make_robot(const RobotOptions& o, TimeNs start) {
     } else {
         throw Error("--source", "unknown source '" + o.source + "' (sim, yarp, frames or video)");
     }
+    if (o.source != "sim" && parse_depth_mode(o.depth) == DepthMode::True)
+        throw Error("--depth", "true depth is the simulator's (--source sim); a camera pair gives --depth stereo");
     return r;
 }
 
@@ -121,6 +124,12 @@ void run_robot(const RobotOptions& o, std::stop_token stop) {
     cfg.sweep = serve::make_sweep(*r.source, r.config);
     cfg.on_listening = o.on_listening;
     cfg.on_truth = o.on_truth;
+    if (parse_depth_mode(o.depth) == DepthMode::Stereo) {
+        if (o.depth_every < 1) throw Error("--depth-every", "must be at least 1");
+        robot::StereoDepthConfig sd;
+        sd.every = o.depth_every;
+        cfg.stereo_depth = sd;
+    }
     serve::RobotServer server(*r.source, cfg);
     const auto summary = server.run(stop);
     // The exit status tells the truth: a run that served nobody, or had nothing to serve.
@@ -147,6 +156,12 @@ void add_stream_options(CLI::App* c, RobotOptions& r) {
                 "skip frames instead of queueing them when the link is slower than the cameras")
         ->capture_default_str();
     c->add_option("--robot-config,--config", r.config, "robot description JSON (default assets/robots/icub.json)");
+    c->add_option("--depth", r.depth,
+                  "range images with the frames: off, stereo (each stereo pair matched here) or true (the simulator's)")
+        ->check(CLI::IsMember({"off", "stereo", "true"}))
+        ->capture_default_str();
+    c->add_option("--depth-every", r.depth_every, "--depth stereo: match every Nth pair (the frames between keep the last)")
+        ->capture_default_str();
 }
 
 void add_robot_command(CLI::App& app, std::stop_token stop) {

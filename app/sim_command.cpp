@@ -73,6 +73,7 @@ void add_sim_command(CLI::App& app, std::stop_token stop) {
         s.op.link.delay_ms = s.robot.link.delay_ms;
         s.op.link.jitter_ms = s.robot.link.jitter_ms;
         s.op.robot_link = s.robot.link;
+        s.op.depth = s.robot.depth;  // the operator draws with the depth the robot sends
         if (s.no_video) s.op.video.clear();
         // Windowed when there is a display, headless when there is none (an OpenXR run binds
         // headless unless --window asks for the GLX binding).

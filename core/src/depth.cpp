@@ -86,6 +86,10 @@ DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double ra
     return out;  // no consistent surface along dir (an occlusion edge): the sphere
 }
 
+Vec3 seated_sway_m(double t_s, double a) {
+    return {0.3 * a * std::sin(2 * kPi * t_s / 3.1), a * std::sin(2 * kPi * t_s / 4.3), 0.2 * a * std::sin(2 * kPi * t_s / 5.7)};
+}
+
 Vec3 view_direction_with_depth(const Vec3& eye, const Vec3& ray, double radius,
                                const std::function<double(const Vec3&)>& inverse_range_at, double near_m,
                                int iterations) {

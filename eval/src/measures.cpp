@@ -1,5 +1,7 @@
 #include "panoview/eval/measures.hpp"
 
+#include "panoview/core/depth.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -52,9 +54,7 @@ double beta_with_depth(const CameraModel& cam, const YprDeg& truth, const YprDeg
     return rad_to_deg(angle_between(drawn, belongs));
 }
 
-Vec3 head_sway_m(double t_s) {
-    return {0.03 * std::sin(2 * kPi * t_s / 3.1), 0.10 * std::sin(2 * kPi * t_s / 4.3), 0.02 * std::sin(2 * kPi * t_s / 5.7)};
-}
+Vec3 head_sway_m(double t_s) { return seated_sway_m(t_s, 0.10); }
 
 TimeNs look_back_ns(const Track& hmd, TimeNs t, const YprDeg& looks, double tolerance_deg, TimeNs step_ns,
                     TimeNs horizon_ns) {

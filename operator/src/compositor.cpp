@@ -190,6 +190,11 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
 
     renderer::ViewParams v;
     v.hmd = shown;
+    // The head's position in the view's frame (recentring turned the view by the yaw
+    // offset); one that is not a position, or beyond arm's length, is not drawn.
+    Vec3 pos = Eigen::AngleAxisd(-deg_to_rad(yaw_offset_), Vec3::UnitZ()) * pose_.position(now);
+    if (!pos.allFinite() || pos.norm() > 0.5) pos = Vec3::Zero();
+    v.head_position_m = pos;
     v.mode = cfg_.mode;
     v.overlays = cfg_.overlays;
     v.display_time_ns = now;

@@ -1,5 +1,7 @@
 #include "panoview/operator/pose_source.hpp"
 
+#include "panoview/core/depth.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -25,6 +27,11 @@ ScriptedMotion::Kind ScriptedMotion::parse_kind(const std::string& s) {
 std::string ScriptedMotion::name() const {
     const char* k[] = {"still", "horizontal", "vertical", "freeform", "step"};
     return std::string(k[int(kind_)]) + (kind_ == Kind::Step ? " turns" : " sweep");
+}
+
+Vec3 ScriptedMotion::position(TimeNs now) {
+    if (sway_m_ == 0) return Vec3::Zero();
+    return seated_sway_m(double(now - start_) * 1e-9, sway_m_);
 }
 
 YprDeg ScriptedMotion::sample(TimeNs now) {

@@ -89,6 +89,12 @@ Vec3 view_direction_with_depth(const Vec3& eye, const Vec3& ray, double sphere_r
                                const std::function<double(const Vec3& dir)>& inverse_range_at, double near_m,
                                int iterations = 2);
 
+/// A seated operator's head sway (world frame, metres): +-amplitude sideways (period
+/// 4.3 s), 0.3 of it forward (3.1 s) and 0.2 of it up (5.7 s), incommensurate with each
+/// other and with the scripted turns: the translation the evaluation and the scripted
+/// motions assume (docs/depth.md).
+Vec3 seated_sway_m(double t_s, double amplitude_m);
+
 /// Where the ray from `eye` in direction `ray` is `r_m` from the sphere centre, as a unit
 /// direction from the centre (sphere_direction with radius r_m; r_m <= 0: infinitely far).
 inline Vec3 direction_at_range(const Vec3& eye, const Vec3& ray, double r_m) { return sphere_direction(eye, ray, r_m); }

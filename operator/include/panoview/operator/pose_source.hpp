@@ -27,6 +27,9 @@ public:
     /// compositor predicts only then. Mouse and keyboard jump (an arrow key turns 5 deg at
     /// once), and a jump extrapolated overshoots.
     virtual bool predictable() const { return true; }
+    /// The head's position (world frame, metres) from where the view was centred, for
+    /// sources that know it (6-DoF): the eyes move with it (docs/depth.md). Others: none.
+    virtual Vec3 position(TimeNs) { return Vec3::Zero(); }
 };
 
 class ScriptedMotion : public PoseSource {
@@ -42,11 +45,15 @@ public:
     std::string name() const override;
     YprDeg sample(TimeNs now) override;
     std::optional<YprDeg> truth(TimeNs t) override { return sample(t); }
+    /// A seated operator's sway (core seated_sway_m) of this amplitude (0: none, the default).
+    void set_sway(double amplitude_m) { sway_m_ = amplitude_m; }
+    Vec3 position(TimeNs now) override;
 
 private:
     Kind kind_;
     double amplitude_, period_;
     TimeNs start_;
+    double sway_m_ = 0;
 };
 
 /// A recorded track: CSV "time_ms,yaw_deg,pitch_deg,roll_deg", linearly interpolated,
