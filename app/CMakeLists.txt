@@ -17,7 +17,8 @@ add_executable(panoview
   operator_command.cpp
   sim_command.cpp
   replay_command.cpp
-  eval_command.cpp)
+  eval_command.cpp
+  depth_probe.cpp)
 target_link_libraries(panoview PRIVATE panoview::core panoview::io panoview::renderer panoview::net panoview::robot panoview::sim panoview::operator panoview::xr panoview::serve panoview::eval
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json OpenCV::core OpenCV::imgproc OpenCV::imgcodecs OpenCV::videoio)
 target_compile_definitions(panoview PRIVATE

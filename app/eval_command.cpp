@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "depth_probe.hpp"
 #include "link_options.hpp"
 #include "panoview/core/error.hpp"
 #include "panoview/core/panorama_geometry.hpp"
@@ -124,7 +125,13 @@ struct RunSpec {
 };
 
 // Object distances for beta_off with the eyes' parallax (0 = infinitely far).
-constexpr std::array<double, 5> kDepthsM{0.5, 1.0, 3.0, 10.0, 0.0};
+constexpr std::array<double, 6> kDepthsM{0.3, 0.5, 1.0, 3.0, 10.0, 0.0};
+// Panoramic mode's rows beyond the sphere seen from a still head (docs/depth.md): the
+// sphere with the head swaying (eval::head_sway_m), and the depth-aware panorama with
+// each source, still and swaying.
+constexpr std::array<const char*, 5> kDepthRows{"sphere, head swaying", "depth true", "depth true, head swaying",
+                                                "depth stereo", "depth stereo, head swaying"};
+constexpr std::array<const char*, 5> kDepthRowKeys{"sphere_sway", "true", "true_sway", "stereo", "stereo_sway"};
 std::string depth_name(double d) { return d > 0 ? fmt::format("{:g} m", d) : std::string("far"); }
 
 struct FrameEval {
@@ -137,6 +144,8 @@ struct FrameEval {
     /// beta_off of the point on the camera's axis at each of kDepthsM, with the eyes'
     /// parallax: from where the operator's eye is, shown against true direction.
     std::array<double, kDepthsM.size()> beta_depth{};
+    /// Panoramic: the same for kDepthRows (unset in direct mode).
+    std::array<std::array<double, kDepthsM.size()>, kDepthRows.size()> beta_depth_rows{};
 };
 
 struct Run {
@@ -199,7 +208,8 @@ std::map<std::uint64_t, double> read_motion_to_photon(const fs::path& csv) {
     return out;
 }
 
-Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg, std::stop_token stop) {
+Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig& robot_cfg,
+            const std::vector<RangeProbe>& probes, std::stop_token stop) {
     const Preset& p = *spec.preset;
     const std::string& mode = spec.mode;
     const std::array<CameraModel, 2>& cams = robot_cfg.cameras;
@@ -330,6 +340,7 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         for (const auto& x : shown) covered.emplace_back(x.t, x.frame.has_value());
         run.fill_ms = eval::fill_episodes_ms(covered);
     }
+    std::size_t evaluated = 0;  // panoramic frames evaluated: picks each one's stereo range
     for (const auto& x : shown) {
         if (!x.frame) {
             ++run.uncovered;
@@ -356,6 +367,24 @@ Run run_one(const EvalOptions& o, const RunSpec& spec, const robot::RobotConfig&
         f.age_ms = ns_to_ms(x.t - tc);
         for (std::size_t k = 0; k < kDepthsM.size(); ++k)
             f.beta_depth[k] = eval::beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, direct, radius, kDepthsM[k]);
+        if (!direct) {
+            // Each frame takes one of the stereo matcher's measured ranges in turn (its
+            // noise, not only its median); a distance it could not match is the sphere.
+            const Vec3 sway = eval::head_sway_m(f.t_s);
+            for (std::size_t k = 0; k < kDepthsM.size(); ++k) {
+                const double d = kDepthsM[k];
+                const RangeProbe& pr = probes[k];
+                const double est_true = pr.truth_m;
+                const double est_stereo = pr.stereo_m.empty() ? 0.0 : pr.stereo_m[evaluated % pr.stereo_m.size()];
+                auto& rows = f.beta_depth_rows;
+                rows[0][k] = eval::beta_with_parallax(cams[0], f.truth, f.shown, f.hmd, false, radius, d, sway);
+                rows[1][k] = eval::beta_with_depth(cams[0], f.truth, f.shown, f.hmd, radius, d, est_true);
+                rows[2][k] = eval::beta_with_depth(cams[0], f.truth, f.shown, f.hmd, radius, d, est_true, sway);
+                rows[3][k] = eval::beta_with_depth(cams[0], f.truth, f.shown, f.hmd, radius, d, est_stereo);
+                rows[4][k] = eval::beta_with_depth(cams[0], f.truth, f.shown, f.hmd, radius, d, est_stereo, sway);
+            }
+            ++evaluated;
+        }
         {
             const TimeNs dt = 20'000'000;  // the head's speed over the last 20 ms of the HMD track
             f.speed_deg_s = rotation_angle_deg(eval::sample_at(hmd, x.t - dt), x.hmd) / (double(dt) * 1e-9);
@@ -418,6 +447,9 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
     fs::create_directories(o.out / "runs");
     // Before the runs: the report names what its numbers were measured with.
     const Provenance prov = read_provenance();
+    // The depth sources, measured at the parallax table's distances (docs/depth.md).
+    const std::vector<RangeProbe> probes =
+        probe_ranges(robot_cfg.cameras, std::vector<double>(kDepthsM.begin(), kDepthsM.end()));
     // Every run, planned first so the progress bar knows the whole.
     struct Planned {
         RunSpec spec;
@@ -467,7 +499,7 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
         std::fprintf(stderr, "\reval [%s%s] %zu/%zu  %s %s %s %.0fs #%d%s        ", std::string(filled, '#').c_str(),
                      std::string(w - filled, '.').c_str(), done, plan.size(), spec.preset->name.c_str(), spec.mode.c_str(),
                      spec.motion.c_str(), spec.period_s, spec.trial + 1, spec.tag.c_str());
-        into->push_back(run_one(o, spec, robot_cfg, stop));
+        into->push_back(run_one(o, spec, robot_cfg, probes, stop));
         ++done;
         const Run& r = into->back();
         write_run_csv(o.out / "runs" / (r.name + ".csv"), r);
@@ -581,7 +613,11 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
           "so turning the head also moves them, and the panorama sphere (3 m) is exact only for points on it. For the point "
           "on the capturing eye's axis at each distance: the angle between where it is drawn and where it belongs, both seen "
           "from the operator's eye position at display time (the simulated encoders' noise and quantisation are in the "
-          "stamps).\n\n| preset | mode |";
+          "stamps). The panoramic rows below it: the head also swaying (a seated operator: ±10 cm sideways, ±3 cm "
+          "forward, ±2 cm up, `eval::head_sway_m`), and the depth-aware panorama (docs/depth.md), whose splice puts the "
+          "point at the range its source gave: the simulator's true range, or the robot side's stereo matcher's, "
+          "measured on a photograph at each distance (each frame takes one of its matched ranges in turn; a distance "
+          "it could not match, and the far point, keep the sphere).\n\n| preset | mode |";
     for (double d : kDepthsM) md << ' ' << depth_name(d) << " RMS / max |";
     md << "\n|---|---|";
     for (std::size_t k = 0; k < kDepthsM.size(); ++k) md << "---|";
@@ -599,7 +635,39 @@ void run_eval(const EvalOptions& o, std::stop_token stop) {
                 summary[p.name][mode]["beta_parallax"][depth_name(kDepthsM[k])] = {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
             }
             md << "\n";
+            if (mode == "panoramic")
+                for (std::size_t row = 0; row < kDepthRows.size(); ++row) {
+                    md << "| " << p.name << " | panoramic, " << kDepthRows[row] << " |";
+                    for (std::size_t k = 0; k < kDepthsM.size(); ++k) {
+                        std::vector<double> b;
+                        for (const auto& r : runs)
+                            if (r.preset == p.name && r.mode == mode)
+                                for (const auto& f : r.frames) b.push_back(f.beta_depth_rows[row][k]);
+                        const Stat sb = stat(b);
+                        md << fmt::format(" {:.2f} / {:.2f} |", sb.rms, sb.max);
+                        summary[p.name][mode]["beta_parallax_" + std::string(kDepthRowKeys[row])][depth_name(kDepthsM[k])] =
+                            {{"rms", sb.rms}, {"max", sb.max}, {"n", sb.n}};
+                    }
+                    md << "\n";
+                }
         }
+    {
+        md << "\nThe depth sources at those distances (a photograph facing the left eye; the stereo matcher's ranges "
+              "over the 21 × 21 half-resolution pixels about the image centre):\n\n| distance | true range (m) | stereo "
+              "matched | stereo median (m) | stereo 5–95 % (m) |\n|---|---|---|---|---|\n";
+        for (const RangeProbe& pr : probes) {
+            if (!(pr.distance_m > 0)) continue;
+            std::vector<double> s = pr.stereo_m;
+            std::sort(s.begin(), s.end());
+            auto q = [&s](double f) { return s.empty() ? 0.0 : s[std::min(s.size() - 1, std::size_t(f * double(s.size())))]; };
+            md << fmt::format("| {} | {:.3f} | {:.0f} % | {:.3f} | {:.3f}–{:.3f} |\n", depth_name(pr.distance_m), pr.truth_m,
+                              100.0 * double(s.size()) / double(std::max<std::size_t>(1, pr.stereo_pixels)), q(0.5), q(0.05),
+                              q(0.95));
+            summary["depth_sources"][depth_name(pr.distance_m)] = {
+                {"true_m", pr.truth_m}, {"stereo_matched", double(s.size()) / double(std::max<std::size_t>(1, pr.stereo_pixels))},
+                {"stereo_median_m", q(0.5)}, {"stereo_p5_m", q(0.05)}, {"stereo_p95_m", q(0.95)}};
+        }
+    }
     {
         std::vector<const Run*> src;
         for (const auto& r : fill_runs) src.push_back(&r);
