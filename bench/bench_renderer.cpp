@@ -16,7 +16,8 @@
 // PANOVIEW_DIRECT_LENS_GRID=0 draws direct mode per pixel; PANOVIEW_SKIP_COVERED_BLEND=0
 // blends the unseen grid in fully covered cells too;
 // PANOVIEW_STEREO_PATH=grid|per-pixel|auto overrides what Auto picks for this GL;
-// PANOVIEW_SHADER_BACKEND=glsl|spirv. BM_PairedAB compares two settings in one process
+// PANOVIEW_SHADER_BACKEND=glsl|spirv; PANOVIEW_DEPTH=1 the depth-aware panorama (each demo
+// frame with a range image). BM_PairedAB compares two settings in one process
 // (the same names with PANOVIEW_B_ set renderer B's; see there).
 #include <benchmark/benchmark.h>
 
@@ -127,9 +128,39 @@ struct Setup {
             if (const char* c = env("DIRECT_LENS_GRID")) cfg.direct_lens_grid = std::atoi(c) != 0;
             if (const char* c = env("SKIP_COVERED_BLEND")) cfg.skip_covered_blend = std::atoi(c) != 0;
             if (const char* c = env("SHADER_DIR")) cfg.shader_dir = c;  // a shader edit against the tree's
+            if (const char* c = env("DEPTH")) cfg.depth = std::atoi(c) != 0;
         }
+        init(cfg, profile);
+    }
+    /// The depth-aware panorama on or off, whatever the environment says.
+    struct Depth {
+        bool on;
+    };
+    explicit Setup(Depth depth, const std::string& hmd = "dk2") {
+        context();
+        renderer::RendererConfig cfg;
+        cfg.shader_dir = bench::shader_dir();
+        cfg.depth = depth.on;
+        if (const char* c = std::getenv("PANOVIEW_DEPTH_ATLAS_DOWNSCALE")) cfg.depth_atlas_downscale = std::atoi(c);
+        init(cfg, hmd == "dk2" ? kAssets + "/hmd/dk2.json" : bench::profile_dir() + "/" + hmd + ".json");
+    }
+
+private:
+    void init(const renderer::RendererConfig& cfg, const std::string& profile) {
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         frames = bench::demo_frames();
+        if (cfg.depth) {
+            // A range image per frame: a surface from 0.6 m (left) to 1.4 m (right), the
+            // lookups moved by parallax everywhere (what the stereo pass's cost depends on
+            // is that every pixel looks its depth up, not what it finds).
+            for (auto& f : frames) {
+                auto d = std::make_shared<DepthImage>(f.image->width / 2, f.image->height / 2);
+                for (int y = 0; y < d->height; ++y)
+                    for (int x = 0; x < d->width; ++x)
+                        d->range_mm[std::size_t(y) * d->width + x] = std::uint16_t(600 + 800 * x / d->width);
+                f.depth = d;
+            }
+        }
     }
 };
 
@@ -240,6 +271,31 @@ PANOVIEW_BENCHMARK(BM_StereoPassDk2LookingUp)->Arg(45)->Arg(70)->Arg(90)->Unit(b
 void BM_StereoPassDk2LookingBehind(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayNone, 160); }
 PANOVIEW_BENCHMARK(BM_StereoPassDk2LookingBehind)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The depth-aware panorama (docs/depth.md): the same view, each lookup moved to its
+// surface (two depth lookups per pixel on the grid's cells). Paired against the sphere:
+// PANOVIEW_B_DEPTH=1 ... --benchmark_filter=BM_PairedAB.
+void BM_StereoPassDk2Depth(benchmark::State& st) {
+    Setup s(Setup::Depth{true});
+    stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
+}
+PANOVIEW_BENCHMARK(BM_StereoPassDk2Depth)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The splice with depth: each texel finds its surface in the frame's range image (three
+// projections and range lookups) over a footprint padded for the nearest trusted range.
+void BM_SpliceDepth(benchmark::State& st) {
+    Setup s(Setup::Depth{st.range(0) != 0});
+    TimeNs t = 10'000'000'000;
+    size_t i = 0;
+    for (auto _ : st) {
+        StampedFrame f = s.frames[i++ % s.frames.size()];
+        f.stamp.capture_time_ns = t += 1'000'000;
+        s.r->splice(f);
+        gl::finish();
+    }
+    st.counters["texels/frame"] = double(s.r->stats().texels_dispatched) / double(s.r->stats().frames_spliced);
+}
+PANOVIEW_BENCHMARK(BM_SpliceDepth)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The operator's default view: panoramic with the newest frame's footprint outlined.
 void BM_StereoPassDk2Footprint(benchmark::State& st) { stereo_pass_turning(st, 5, renderer::kOverlayFootprint); }
 PANOVIEW_BENCHMARK(BM_StereoPassDk2Footprint)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -310,9 +366,9 @@ void BM_PairedAB(benchmark::State& st) {
     static const char* const kHeadsets[3] = {"dk2", "valve_index", "meta_quest3"};
     const char* hmd = kHeadsets[std::clamp<std::int64_t>(st.range(3), 0, 2)];
     Setup a(hmd), b(hmd, {4096, 2048}, true);
-    for (const auto& f : a.frames) {
-        a.r->splice(f);
-        b.r->splice(f);
+    for (std::size_t i = 0; i < a.frames.size(); ++i) {
+        a.r->splice(a.frames[i]);
+        b.r->splice(b.frames[i]);  // (its own: with a range image where B has depth)
     }
     renderer::ViewParams v;
     v.overlays = std::uint32_t(st.range(1));
@@ -345,9 +401,13 @@ void BM_PairedSplice(benchmark::State& st) {
     TimeNs t = 10'000'000'000;
     std::size_t i = 0;
     for (auto _ : st) {
-        StampedFrame f = a.frames[i++ % a.frames.size()];
-        f.stamp.capture_time_ns = t += 1'000'000;
-        p.round([&](int side) { (side ? b : a).r->splice(f); });
+        const std::size_t k = i++ % a.frames.size();
+        t += 1'000'000;
+        p.round([&](int side) {
+            StampedFrame f = (side ? b : a).frames[k];
+            f.stamp.capture_time_ns = t;
+            (side ? b : a).r->splice(f);
+        });
     }
     p.report(st);
 }

@@ -9,6 +9,7 @@
 
 #include "panoview/gl/gl.hpp"
 #include "panoview/io/camera_yaml.hpp"
+#include "panoview/robot/stereo_depth.hpp"
 #include "panoview/sim/scene_renderer.hpp"
 #include "bandwidth.hpp"
 #include "bench_data.hpp"
@@ -34,6 +35,39 @@ void BM_SimulatedEyeCamera(benchmark::State& st) {
     for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
 }
 BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same eye with its true range image (the scene's second output, the lens pass on it,
+// the read-back and the 2x2 nearest range): --depth true's cost on the robot side.
+void BM_SimulatedEyeCameraWithRange(benchmark::State& st) {
+    context();
+    const std::string assets = bench::asset_dir();
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
+                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true, 2, true);
+    double yaw = 0;
+    DepthImage d;
+    for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}, &d));
+}
+BENCHMARK(BM_SimulatedEyeCameraWithRange)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Depth per stereo pair on the robot side (--depth stereo): both half-resolution images
+// rectified and matched both ways by OpenCV's SGBM, each eye's range image made.
+void BM_StereoDepthPair(benchmark::State& st) {
+    context();
+    const std::string assets = bench::asset_dir();
+    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
+                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true);
+    const Image left = r.render(0, {0, -10, 0}), right = r.render(1, {0, -10, 0});
+    robot::StereoDepth stereo(cams);
+    std::size_t known = 0;
+    for (auto _ : st) {
+        const auto d = stereo.compute(left, right);
+        known = d[0].known() + d[1].known();
+    }
+    st.counters["matched"] = double(known) / (2.0 * 320 * 240);
+}
+BENCHMARK(BM_StereoDepthPair)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -69,7 +69,9 @@ void main() {
     vec2 px;
 #ifdef DEPTH
     // The texel's prior surface (the sphere's where nothing better is known).
-    const float prior = 1.0 / max(imageLoad(atlas_depth, t).r, 1e-4);
+    const int depth_scale = int(splice.depth.w);
+    const ivec2 td = t / depth_scale;
+    const float prior = 1.0 / max(imageLoad(atlas_depth, td).r, 1e-4);
     if (!camera_pixel_from_centre(cam, prior * dir - cam.centre.xyz, px)) return;
     const float radius = surface_radius(cam, dir, prior, px);
 #else
@@ -100,6 +102,9 @@ void main() {
 #ifdef DEPTH
     // The texel's depth is the frame's that gives most of its colour: a newer frame's
     // feathered edge leaves the depth under it.
-    if (newer && radius != prior && (w >= 0.5 || old.a < 0.5)) imageStore(atlas_depth, t, vec4(1.0 / radius, 0.0, 0.0, 0.0));
+    // (A depth texel is written by its centre colour texel alone: one answer, not a race.)
+    const bool depth_centre = all(equal(t - td * depth_scale, ivec2(depth_scale / 2)));
+    if (newer && depth_centre && radius != prior && (w >= 0.5 || old.a < 0.5))
+        imageStore(atlas_depth, td, vec4(1.0 / radius, 0.0, 0.0, 0.0));
 #endif
 }

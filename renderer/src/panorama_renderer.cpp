@@ -95,6 +95,9 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
         if (!(cfg_.sphere_radius_m > 0)) throw Error("renderer", "depth needs a sphere radius > 0 (its texels' fallback)");
         if (!(cfg_.depth_near_m > 0) || !(cfg_.depth_near_m * 2 <= cfg_.sphere_radius_m))
             throw Error("renderer", "depth's nearest trusted range must be in (0, half the sphere radius]");
+        const int f = cfg_.depth_atlas_downscale;
+        if ((f != 1 && f != 2 && f != 4) || cfg_.atlas.width % f || cfg_.atlas.height % f)
+            throw Error("renderer", "the depth atlas's downscale must be 1, 2 or 4 and divide the atlas size");
     }
     if (cfg_.frame_slots < 2 || cfg_.frame_slots > 64) throw Error("renderer", "frame_slots must be 2..64");
     if (cfg_.lens_grid_cell_px < 4 || cfg_.lens_grid_cell_px > 512)
@@ -116,7 +119,8 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
         if (cfg_.depth) {
             // Half floats: 1/m from 1/65 km to 1/0.25 m with 11 bits of precision, linearly
             // filtered by the stereo pass (an edge's blend is a surface between the two).
-            s.atlas_depth = gl::Texture2D(cfg_.atlas.width, cfg_.atlas.height, gl::TexFormat::R16f);
+            const int f = cfg_.depth_atlas_downscale;
+            s.atlas_depth = gl::Texture2D(cfg_.atlas.width / f, cfg_.atlas.height / f, gl::TexFormat::R16f);
             s.atlas_depth.set_sampling(gl::Filter::Linear, gl::Wrap::RepeatXClampY);
         }
         s.coverage = AtlasCoverage(cfg_.atlas);

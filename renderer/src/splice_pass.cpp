@@ -17,6 +17,7 @@ Footprint SplicePass::dispatch(const gl::Program& program, EyeAtlas& eye, const 
     block.depth[0] = float(depth_scale);
     block.depth[1] = float(cfg.depth_near_m);
     block.depth[2] = cfg.depth && depth_scale > 0 ? 1.0f : 0.0f;
+    block.depth[3] = float(cfg.depth_atlas_downscale);
     program.use();
     // The shader's local size, whatever a reloaded splice.comp.glsl declares.
     const std::array<int, 3> group = program.work_group_size();

@@ -105,13 +105,19 @@ struct RendererConfig {
     /// The two eyes' lens grids (CPU, ~0.5 ms each) on two threads (2) or one (1).
     int lens_grid_threads = 2;
     /// The depth-aware panorama (docs/depth.md): each atlas keeps its texels' inverse range
-    /// (16 MB more per eye at 4096), frames bring range images (StampedFrame::depth), and
+    /// (at depth_atlas_downscale), frames bring range images (StampedFrame::depth), and
     /// the stereo pass views each texel's surface from where the eye is. Frames without
     /// depth, and texels without a consistent one, keep the sphere. Needs a sphere radius > 0.
     bool depth = false;
     /// Ranges nearer than this are not trusted: the view clamps to it, and the splice's
     /// footprint is padded for this much parallax (core DepthLimits).
     double depth_near_m = DepthLimits{}.near_m;
+    /// The depth atlas's texels per colour texel, each way (1, 2 or 4): the range images
+    /// are coarser than the atlas (a 640x480 camera's at half resolution: 0.19 deg per
+    /// pixel; the 4096 atlas's texel is 0.088 deg), and a smaller depth atlas stays in the
+    /// CPU rasteriser's caches (docs/depth.md measures what it buys). A depth texel takes
+    /// the surface found at its centre colour texel.
+    int depth_atlas_downscale = 4;
     /// Every program is built at start (a driver compiles most of it then); this also
     /// draws each once, hidden, for what a driver compiles only at a program's first draw
     /// with that draw's state (on llvmpipe a first frame takes 3.5 times as long without), so that nothing
@@ -235,7 +241,8 @@ public:
     Image read_output() const;  ///< top row first, RGBA
     Image read_atlas(Eye eye) const;
     std::vector<std::uint32_t> read_atlas_stamps(Eye eye) const;
-    /// The atlas's inverse range per texel (1/m, top row first); empty without depth.
+    /// The depth atlas's inverse range per texel (1/m, top row first; its size the atlas's
+    /// over depth_atlas_downscale); empty without depth.
     std::vector<float> read_atlas_depth(Eye eye) const;
 
     const RendererConfig& config() const;

@@ -27,7 +27,8 @@ struct SpliceBlock {
     std::int32_t rect[4];
     std::int32_t atlas_size[4];
     std::uint32_t stamp[4];
-    float depth[4];  ///< DEPTH: depth pixels per image pixel, nearest trusted range (m), 1 if the frame has depth
+    float depth[4];  ///< DEPTH: depth pixels per image pixel, nearest trusted range (m), 1 if the frame has depth,
+                     ///< colour texels per depth-atlas texel
 };
 static_assert(sizeof(SpliceBlock) == 208, "SpliceBlock must match std140");
 
