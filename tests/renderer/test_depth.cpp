@@ -117,16 +117,18 @@ TEST_F(DepthRender, TheAtlasKeepsEachTexelsInverseRange) {
     f.depth = constant_range(320, 240, 0.6);
     r.splice(f);
     const std::vector<float> w = r.read_atlas_depth(Eye::Left);
-    ASSERT_EQ(w.size(), std::size_t(1024 * 512));
+    const int f = cfg.depth_atlas_downscale, dw = 1024 / f;
+    ASSERT_EQ(w.size(), std::size_t(dw * (512 / f)));
     const PlacedCamera pc = place_camera(cams[0], P);
     const Vec3 centre_point = pc.centre_rel_m + 0.6 * (pc.R_world_cam * Vec3(0, 0, 1));
     const Vec2 t = atlas_pixel_from_direction(cfg.atlas, centre_point);
-    EXPECT_NEAR(w[std::size_t(t.y()) * 1024 + std::size_t(t.x())], 1.0 / centre_point.norm(), 2e-3);
+    const std::size_t at = std::size_t(t.y() / f) * dw + std::size_t(t.x() / f);
+    EXPECT_NEAR(w[at], 1.0 / centre_point.norm(), 2e-3);
     EXPECT_NEAR(w[0], 1.0 / 3.0, 1e-3);  // never seen: the sphere
     // A newer frame without depth (depth at a lower rate than frames) keeps what is known.
     r.splice(frame(Eye::Left, 2, P, test::smooth_texture(640, 480, 3)));
     const std::vector<float> kept = r.read_atlas_depth(Eye::Left);
-    EXPECT_EQ(kept[std::size_t(t.y()) * 1024 + std::size_t(t.x())], w[std::size_t(t.y()) * 1024 + std::size_t(t.x())]);
+    EXPECT_EQ(kept[at], w[at]);
     EXPECT_TRUE(r.read_atlas_depth(Eye::Right).size() == w.size());
     PanoramaRenderer off(config(1024, 512), cams, dk2());
     EXPECT_TRUE(off.read_atlas_depth(Eye::Left).empty());
