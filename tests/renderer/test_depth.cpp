@@ -117,12 +117,12 @@ TEST_F(DepthRender, TheAtlasKeepsEachTexelsInverseRange) {
     f.depth = constant_range(320, 240, 0.6);
     r.splice(f);
     const std::vector<float> w = r.read_atlas_depth(Eye::Left);
-    const int f = cfg.depth_atlas_downscale, dw = 1024 / f;
-    ASSERT_EQ(w.size(), std::size_t(dw * (512 / f)));
+    const int ds = cfg.depth_atlas_downscale, dw = 1024 / ds;
+    ASSERT_EQ(w.size(), std::size_t(dw * (512 / ds)));
     const PlacedCamera pc = place_camera(cams[0], P);
     const Vec3 centre_point = pc.centre_rel_m + 0.6 * (pc.R_world_cam * Vec3(0, 0, 1));
     const Vec2 t = atlas_pixel_from_direction(cfg.atlas, centre_point);
-    const std::size_t at = std::size_t(t.y() / f) * dw + std::size_t(t.x() / f);
+    const std::size_t at = std::size_t(t.y() / ds) * dw + std::size_t(t.x() / ds);
     EXPECT_NEAR(w[at], 1.0 / centre_point.norm(), 2e-3);
     EXPECT_NEAR(w[0], 1.0 / 3.0, 1e-3);  // never seen: the sphere
     // A newer frame without depth (depth at a lower rate than frames) keeps what is known.
