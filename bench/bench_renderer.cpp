@@ -135,6 +135,7 @@ struct Setup {
     /// The depth-aware panorama on or off, whatever the environment says.
     struct Depth {
         bool on;
+        bool near_object = false;  ///< a 0.4 m object in front of the wall (edges)
     };
     explicit Setup(Depth depth, const std::string& hmd = "dk2") {
         context();
@@ -142,22 +143,37 @@ struct Setup {
         cfg.shader_dir = bench::shader_dir();
         cfg.depth = depth.on;
         if (const char* c = std::getenv("PANOVIEW_DEPTH_ATLAS_DOWNSCALE")) cfg.depth_atlas_downscale = std::atoi(c);
-        init(cfg, hmd == "dk2" ? kAssets + "/hmd/dk2.json" : bench::profile_dir() + "/" + hmd + ".json");
+        init(cfg, hmd == "dk2" ? kAssets + "/hmd/dk2.json" : bench::profile_dir() + "/" + hmd + ".json", depth.near_object);
     }
 
 private:
-    void init(const renderer::RendererConfig& cfg, const std::string& profile) {
+    void init(const renderer::RendererConfig& cfg, const std::string& profile, bool near_object = false) {
         r = std::make_unique<renderer::PanoramaRenderer>(cfg, cams, io::load_hmd_profile(profile));
         frames = bench::demo_frames();
         if (cfg.depth) {
-            // A range image per frame: a surface from 0.6 m (left) to 1.4 m (right), the
-            // lookups moved by parallax everywhere (what the stereo pass's cost depends on
-            // is that every pixel looks its depth up, not what it finds).
+            // A range image per frame, of one world: a room (walls 1.5 to 2.5 m away, floor
+            // and ceiling; with near_object, a 20 cm ball 0.4 m ahead and a little down),
+            // every frame seeing it from where its camera was.
             for (auto& f : frames) {
+                const CameraModel& cam = cams[int(f.stamp.eye)];
+                const PlacedCamera pc = place_camera(cam, f.stamp.head);
                 auto d = std::make_shared<DepthImage>(f.image->width / 2, f.image->height / 2);
+                const Vec3 ball(0.4, 0.0, -0.1);
+                const Vec3 room_lo(-2.5, -2.0, -1.2), room_hi(1.5, 2.5, 1.8);
                 for (int y = 0; y < d->height; ++y)
-                    for (int x = 0; x < d->width; ++x)
-                        d->range_mm[std::size_t(y) * d->width + x] = std::uint16_t(600 + 800 * x / d->width);
+                    for (int x = 0; x < d->width; ++x) {
+                        const Vec3 u = (pc.R_world_cam * unproject_pixel(cam.intrinsics, {2.0 * x + 0.5, 2.0 * y + 0.5})).normalized();
+                        double range = 1e9;
+                        for (int a = 0; a < 3; ++a)
+                            if (std::abs(u[a]) > 1e-9)
+                                range = std::min(range, ((u[a] > 0 ? room_hi[a] : room_lo[a]) - pc.centre_rel_m[a]) / u[a]);
+                        if (near_object) {
+                            const Vec3 oc = pc.centre_rel_m - ball;
+                            const double b = oc.dot(u), disc = b * b - (oc.squaredNorm() - 0.1 * 0.1);
+                            if (disc > 0 && -b - std::sqrt(disc) > 0) range = -b - std::sqrt(disc);
+                        }
+                        d->range_mm[std::size_t(y) * d->width + x] = range_to_mm(range, 0.25);
+                    }
                 f.depth = d;
             }
         }
@@ -241,6 +257,7 @@ void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::
     st.counters["per_pixel_cells"] = rs.grid_cells_exact / cells;
     st.counters["drawn_cells"] = rs.grid_cells_drawn / cells;
     st.counters["unseen_cells"] = rs.grid_cells_unseen / cells;
+    st.counters["covered_cells"] = rs.grid_cells_covered / double(std::max<std::uint32_t>(1, rs.grid_cells_drawn));
 }
 void stereo_pass_turning(benchmark::State& st, double pitch_deg, std::uint32_t overlays, double yaw0_deg = 0) {
     Setup s;
@@ -274,16 +291,19 @@ PANOVIEW_BENCHMARK(BM_StereoPassDk2LookingBehind)->Unit(benchmark::kMillisecond)
 // The depth-aware panorama (docs/depth.md): the same view, each lookup moved to its
 // surface (two depth lookups per pixel on the grid's cells). Paired against the sphere:
 // PANOVIEW_B_DEPTH=1 ... --benchmark_filter=BM_PairedAB.
+// Arg 1: a near object in front of the wall (its edges look each pixel's depth up).
 void BM_StereoPassDk2Depth(benchmark::State& st) {
-    Setup s(Setup::Depth{true});
+    Setup s(Setup::Depth{true, st.range(0) != 0});
     stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
+    // Of the cells drawn (merged blocks one each), those over a depth edge.
+    st.counters["depth_edge_drawn"] = double(s.r->stats().grid_cells_depth_edge) / double(s.r->stats().grid_cells_drawn);
 }
-PANOVIEW_BENCHMARK(BM_StereoPassDk2Depth)->Unit(benchmark::kMillisecond)->UseRealTime();
+PANOVIEW_BENCHMARK(BM_StereoPassDk2Depth)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The splice with depth: each texel finds its surface in the frame's range image (three
 // projections and range lookups) over a footprint padded for the nearest trusted range.
 void BM_SpliceDepth(benchmark::State& st) {
-    Setup s(Setup::Depth{st.range(0) != 0});
+    Setup s(Setup::Depth{st.range(0) != 0, true});
     TimeNs t = 10'000'000'000;
     size_t i = 0;
     for (auto _ : st) {

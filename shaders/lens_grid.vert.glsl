@@ -35,8 +35,10 @@ const uint kWholeViewport = 0x80000000u;
 layout(std430, binding = BINDING_GRID_CAMERA) readonly buffer GridCamera { vec4 grid_camera[]; };
 #endif
 #if defined(DEPTH) && defined(INTERPOLATED_LOOKUP)
+#include "depth.inc.glsl"
 // Per vertex two vec4: the green ray's parallax polynomial (a.xy, b.xy), (c.xy, d.xy).
 layout(std430, binding = BINDING_GRID_DEPTH) readonly buffer GridDepth { vec4 grid_depth[]; };
+layout(binding = BINDING_STEREO_ATLAS_DEPTH) uniform sampler2D atlas_depth;  // inverse range 1/m, linear
 #endif
 #define LENS_GRID_VARYING out
 #include "lens_grid_varyings.inc.glsl"
@@ -102,10 +104,35 @@ void main() {
     }
 #endif
 #ifdef DEPTH
-    v_depth_a = grid_depth[2u * k].xy;
-    v_depth_b = grid_depth[2u * k].zw;
-    v_depth_c = grid_depth[2u * k + 1u].xy;
-    v_depth_d = grid_depth[2u * k + 1u].zw;
+    {
+#ifdef DEPTH_EDGE
+        v_depth_a = grid_depth[2u * k].xy;
+        v_depth_b = grid_depth[2u * k].zw;
+        v_depth_c = grid_depth[2u * k + 1u].xy;
+        v_depth_d = grid_depth[2u * k + 1u].zw;
+#else
+        // The fixed point at the vertex, exactly (core/depth.cpp's view_direction_with_depth):
+        // the eye's ray through the sphere point the vertex looks up, to its surface.
+        const vec2 uv = v.uv_g_b.xy;
+        const vec3 eye = pass.eye_origin.xyz;
+        const vec3 ray = normalize(pass.eye_origin.w * atlas_direction(uv, vec2(1.0)) - eye);
+        vec3 dir = atlas_direction(uv, vec2(1.0));
+        float wa = 0.0;
+        for (int i = 0; i < 2; ++i) {
+            wa = trusted_inverse_range(textureLod(atlas_depth, atlas_uv(dir), 0.0).r, pass.depth.y);
+            dir = sphere_direction(eye, ray, wa > 0.0 ? 1.0 / wa : 0.0);
+        }
+        // From the nearest trusted surface too (stereo.frag.glsl's surface_inverse_range).
+        vec3 db = sphere_direction(eye, ray, 1.0 / pass.depth.y);
+        const float wb = trusted_inverse_range(textureLod(atlas_depth, atlas_uv(db), 0.0).r, pass.depth.y);
+        db = sphere_direction(eye, ray, wb > 0.0 ? 1.0 / wb : 0.0);
+        const float wb2 = trusted_inverse_range(textureLod(atlas_depth, atlas_uv(db), 0.0).r, pass.depth.y);
+        if (wb > wa * 1.05 && abs(wb2 - wb) <= 0.03 * wb) dir = db;
+        vec2 s = atlas_uv(dir) - uv;
+        s.x -= round(s.x);  // (uv's u is unwrapped across the cell)
+        v_depth_shift = s;
+#endif
+    }
 #endif
 #ifdef OVERLAY_FOOTPRINT
     v_cam_px = grid_camera[k].xy;

@@ -23,30 +23,37 @@ layout(binding = BINDING_SPLICE_FRAME) uniform sampler2D frame;
 layout(binding = BINDING_SPLICE_ATLAS_DEPTH, r16f) uniform restrict image2D atlas_depth;  // read and written
 layout(binding = BINDING_SPLICE_FRAME_DEPTH) uniform usampler2D frame_depth;  // range mm, 0 unknown
 
-// The surface's distance from the sphere centre along `dir`, from the frame's range image
-// starting at the texel's prior one (returned unchanged where none is found); px: the
-// camera pixel that sees it (where the prior one is seen otherwise).
-float surface_radius(CameraBlock cam, vec3 dir, float prior, inout vec2 px) {
+// The fixed point from radius r (core/depth.cpp's splice_with_depth): the converged
+// surface's distance from the sphere centre along `dir`, or 0.
+float surface_search(CameraBlock cam, vec3 dir, float r, ivec2 dsize) {
     const vec4 depth = splice.depth;
-    if (depth.z <= 0.0) return prior;
-    const ivec2 dsize = textureSize(frame_depth, 0);
-    float r = prior;
     for (int i = 0; i < 3; ++i) {
         vec2 q_px;
-        if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return prior;
+        if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return 0.0;
         const ivec2 d = clamp(ivec2(floor((q_px + 0.5) * depth.x)), ivec2(0), dsize - 1);
         const float range = float(texelFetch(frame_depth, d, 0).r) * 0.001;
-        if (range < depth.y) return prior;  // unknown (0) or nearer than trusted
+        if (range < depth.y) return 0.0;  // unknown (0) or nearer than trusted
         const float r_next = length(cam.centre.xyz + range * normalize(r * dir - cam.centre.xyz));
         const bool done = abs(r_next - r) <= 0.01 * r_next;
         r = r_next;
-        if (done) {
-            if (!camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return prior;
-            px = q_px;
-            return r;
-        }
+        if (done) return r;
     }
-    return prior;  // no consistent surface (an occlusion edge)
+    return 0.0;  // no consistent surface from there (an occlusion edge)
+}
+
+// The surface along `dir` from the frame's range image: of the fixed points from the
+// texel's prior surface and from the nearest trusted range, the nearer (where the camera
+// sees past a near object's edge, the centre sees the object); the prior where neither
+// converges. px: the camera pixel that sees it (where the prior is seen otherwise).
+float surface_radius(CameraBlock cam, vec3 dir, float prior, inout vec2 px) {
+    if (splice.depth.z <= 0.0) return prior;
+    const ivec2 dsize = textureSize(frame_depth, 0);
+    const float a = surface_search(cam, dir, prior, dsize), b = surface_search(cam, dir, splice.depth.y * 1.02, dsize);
+    const float r = a > 0.0 && b > 0.0 ? min(a, b) : max(a, b);
+    vec2 q_px;
+    if (r <= 0.0 || !camera_pixel_from_centre(cam, r * dir - cam.centre.xyz, q_px)) return prior;
+    px = q_px;
+    return r;
 }
 #endif
 

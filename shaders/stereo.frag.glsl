@@ -24,7 +24,10 @@
 //                      interpolated coordinates quadratically (lens_grid.vert.glsl)
 //   DEPTH              panoramic: each lookup moves from the proxy sphere to the surface the
 //                      atlas's inverse range names, seen from where the eye is now
-//                      (docs/depth.md; core/depth.cpp's view_direction_with_depth)
+//                      (docs/depth.md; core/depth.cpp's view_direction_with_depth); on
+//                      interpolated cells the move found at the vertices, interpolated
+//   DEPTH_EDGE         with DEPTH and INTERPOLATED_LOOKUP: cells over an object's edge find
+//                      each pixel's move from its own depth lookups
 #include "bindings.inc.glsl"
 #include "frames.inc.glsl"
 #include "camera_model.inc.glsl"
@@ -51,20 +54,37 @@ float inverse_range_at(vec2 uv) { return trusted_inverse_range(textureLod(atlas_
 // look up w where the ray is now, move to where the ray is 1/w from the centre. Two
 // lookups (view_direction_with_depth's iterations = 2). Updates dir.
 float surface_inverse_range(vec3 ray, inout vec3 dir) {
-    float w = 0.0;
+    const vec3 eye = pass.eye_origin.xyz;
+    float wa = 0.0;
+    vec3 da = dir;
     for (int i = 0; i < 2; ++i) {
-        w = inverse_range_at(atlas_uv(dir));
-        dir = sphere_direction(pass.eye_origin.xyz, ray, w > 0.0 ? 1.0 / w : 0.0);
+        wa = inverse_range_at(atlas_uv(da));
+        da = sphere_direction(eye, ray, wa > 0.0 ? 1.0 / wa : 0.0);
     }
-    return w;
+    // From the nearest trusted surface too: a near object the ray meets first is a
+    // consistent surface nearer than the one found from the sphere behind it.
+    vec3 db = sphere_direction(eye, ray, 1.0 / pass.depth.y);
+    const float wb = inverse_range_at(atlas_uv(db));
+    db = sphere_direction(eye, ray, wb > 0.0 ? 1.0 / wb : 0.0);
+    const float wb2 = inverse_range_at(atlas_uv(db));
+    const bool nearer = wb > wa * 1.05 && abs(wb2 - wb) <= 0.03 * wb;
+    dir = nearer ? db : da;
+    return nearer ? wb : wa;
 }
-#if defined(INTERPOLATED_LOOKUP) && !defined(UNSEEN_ONLY)
+#if defined(DEPTH_EDGE) && !defined(UNSEEN_ONLY)
 // The same on interpolated coordinates: the vertices' parallax polynomial stands in for
 // the ray (renderer/cpu/depth_parallax.hpp). Returns the move from the sphere's uv.
 vec2 surface_shift(vec2 uv) {
     const float w_r = pass.depth.x;
-    vec2 shift = parallax_shift(inverse_range_at(uv) - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
-    return parallax_shift(inverse_range_at(uv + shift) - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    vec2 sa = parallax_shift(inverse_range_at(uv) - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    const float wa = inverse_range_at(uv + sa);
+    sa = parallax_shift(wa - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    // From the nearest trusted surface too (surface_inverse_range says why).
+    vec2 sb = parallax_shift(pass.depth.y - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    const float wb = inverse_range_at(uv + sb);
+    sb = parallax_shift(wb - w_r, v_depth_a, v_depth_b, v_depth_c, v_depth_d);
+    const float wb2 = inverse_range_at(uv + sb);
+    return wb > wa * 1.05 && abs(wb2 - wb) <= 0.03 * wb ? sb : sa;
 }
 #endif
 #if !defined(INTERPOLATED_LOOKUP)
@@ -152,7 +172,11 @@ void main() {
 #endif
 #if defined(DEPTH) && !defined(UNSEEN_ONLY)
     {
+#ifdef DEPTH_EDGE
         const vec2 shift = surface_shift(uv_g);
+#else
+        const vec2 shift = v_depth_shift;
+#endif
         uv_g += shift;
         uv_r += shift;
         uv_b += shift;

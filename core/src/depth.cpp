@@ -63,27 +63,34 @@ DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double ra
     out.px = *prior_px;
     out.radius_m = radius;
     if (!range_at) return out;
-    double r = radius;
-    for (int i = 0; i < iterations; ++i) {
-        const auto px = camera_pixel_for_direction(pc, d, r, r2_limit);
-        if (!px) return out;
-        const double range = range_at(*px);
-        if (!(range >= near_m)) return out;  // unknown (or NaN): the sphere
-        const Vec3 q = c + range * (r * d - c).normalized();
-        const double r_next = q.norm();
-        // Converged: the surface point lies on the direction within a hundredth of its range.
-        const bool done = std::abs(r_next - r) <= 0.01 * r_next;
-        r = r_next;
-        if (done) {
-            const auto final_px = camera_pixel_for_direction(pc, d, r, r2_limit);
-            if (!final_px) return out;
-            out.px = *final_px;
-            out.radius_m = r;
-            out.from_depth = true;
-            return out;
+    // The fixed point from `start`: the converged radius, or 0.
+    auto search = [&](double r) -> double {
+        for (int i = 0; i < iterations; ++i) {
+            const auto px = camera_pixel_for_direction(pc, d, r, r2_limit);
+            if (!px) return 0;
+            const double range = range_at(*px);
+            if (!(range >= near_m)) return 0;  // unknown (or NaN)
+            const double r_next = (c + range * (r * d - c).normalized()).norm();
+            // Converged: the surface point lies on the direction within a hundredth of its range.
+            const bool done = std::abs(r_next - r) <= 0.01 * r_next;
+            r = r_next;
+            if (done) return r;
         }
-    }
-    return out;  // no consistent surface along dir (an occlusion edge): the sphere
+        return 0;  // no consistent surface from there (an occlusion edge)
+    };
+    // Along the direction there may be two consistent surfaces where the camera, off the
+    // centre, sees past a near object's edge that the centre would not: from the prior
+    // (usually the far one) and from the nearest trusted range. The nearer is the one
+    // the centre sees first.
+    const double from_prior = search(radius), from_near = search(near_m * 1.02);
+    double r = from_prior > 0 && from_near > 0 ? std::min(from_prior, from_near) : std::max(from_prior, from_near);
+    if (!(r > 0)) return out;  // none: the prior surface
+    const auto final_px = camera_pixel_for_direction(pc, d, r, r2_limit);
+    if (!final_px) return out;
+    out.px = *final_px;
+    out.radius_m = r;
+    out.from_depth = true;
+    return out;
 }
 
 Vec3 seated_sway_m(double t_s, double a) {
@@ -93,12 +100,21 @@ Vec3 seated_sway_m(double t_s, double a) {
 Vec3 view_direction_with_depth(const Vec3& eye, const Vec3& ray, double radius,
                                const std::function<double(const Vec3&)>& inverse_range_at, double near_m,
                                int iterations) {
-    Vec3 d = sphere_direction(eye, ray, radius);
     const double w_max = 1.0 / near_m;
+    auto w_at = [&](const Vec3& dir) { return std::clamp(inverse_range_at(dir), 0.0, w_max); };
+    Vec3 d = sphere_direction(eye, ray, radius);
+    double wa = 0;
     for (int i = 0; i < iterations; ++i) {
-        const double w = std::clamp(inverse_range_at(d), 0.0, w_max);
-        d = sphere_direction(eye, ray, w > 0 ? 1.0 / w : 0.0);
+        wa = w_at(d);
+        d = sphere_direction(eye, ray, wa > 0 ? 1.0 / wa : 0.0);
     }
+    // From the nearest trusted surface too: a near object the ray meets first is a
+    // consistent surface nearer than the one found from the sphere behind it.
+    Vec3 db = sphere_direction(eye, ray, near_m);
+    const double wb = w_at(db);
+    db = sphere_direction(eye, ray, wb > 0 ? 1.0 / wb : 0.0);
+    const double wb2 = w_at(db);
+    if (wb > wa * 1.05 && std::abs(wb2 - wb) <= 0.03 * wb) return db;
     return d;
 }
 

@@ -8,6 +8,7 @@
 #include "panoview/core/stamped_frame.hpp"
 #include "panoview/gl/gl.hpp"
 #include "panoview/renderer/cpu/atlas_coverage.hpp"
+#include "panoview/renderer/cpu/depth_span_map.hpp"
 
 namespace panoview::renderer {
 
@@ -26,6 +27,7 @@ struct EyeAtlas {
     gl::Texture2D atlas_depth;  ///< inverse range per texel (R16f, 1/m), with RendererConfig::depth
     AtlasCoverage coverage;  ///< where the splices have written (coarse, conservative)
     AtlasCoverage full;      ///< where they have covered every texel fully (conservative inward)
+    DepthSpanMap depth_span; ///< with depth: the inverse ranges spliced, coarsely (where edges are)
     std::vector<UploadSlot> slots;
     int next_slot = 0;
     int newest_slot = -1;

@@ -125,6 +125,7 @@ PanoramaRenderer::Impl::Impl(const RendererConfig& cfg, const std::array<CameraM
         }
         s.coverage = AtlasCoverage(cfg_.atlas);
         s.full = AtlasCoverage(cfg_.atlas);
+        if (cfg_.depth) s.depth_span = DepthSpanMap(cfg_.atlas, 1.0 / cfg_.sphere_radius_m);
         const std::size_t bytes = static_cast<std::size_t>(K.width) * K.height * 4;
         for (int i = 0; i < cfg_.frame_slots; ++i) {
             UploadSlot slot{gl::Buffer(bytes, gl::Buffer::Usage::PersistentWrite),
@@ -204,6 +205,7 @@ void PanoramaRenderer::Impl::clear() {
         if (cfg_.depth) s.atlas_depth.clear_float(float(1.0 / cfg_.sphere_radius_m));  // the sphere everywhere
         s.coverage.clear();
         s.full.clear();
+        s.depth_span.clear();
         s.newest_slot = -1;
         s.newest_stamp = {};
         s.changes.assign(1, TexelRect{0, 0, cfg_.atlas.width, cfg_.atlas.height});
@@ -334,14 +336,33 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     // covered from now on, whatever arrives later. After the flush: the GPU splices
     // meanwhile (0.2 ms of CPU per frame here).
     for (const TexelRect& r : footprint) note_change(s, r);
+    if (depth_scale > 0)
+        s.depth_span.mark_frame(pc, *f.depth, cfg_.depth_near_m);
+    else if (cfg_.depth)
+        for (const TexelRect& r : footprint) s.depth_span.mark_sphere(r);
     if (cfg_.skip_covered_blend) {
-        // With depth a texel takes its colour up to f |c| (1/near - 1/radius) pixels from
-        // where the sphere puts it (c: the camera's offset from the centre): only texels
-        // that much further inside are surely at full weight.
-        const double parallax_px =
-            depth_scale > 0 ? std::max(cam.intrinsics.fx, cam.intrinsics.fy) * pc.centre_rel_m.norm() *
-                                  (1.0 / cfg_.depth_near_m - 1.0 / cfg_.sphere_radius_m) * 1.1
-                            : 0.0;
+        // With depth a texel takes its colour up to f |c| |w - 1/radius| pixels from where
+        // the sphere puts it (c: the camera's offset from the centre, w the inverse range of
+        // its surface: this frame's nearest, or one the atlas holds there): only texels that
+        // much further inside are surely at full weight.
+        double parallax_px = 0;
+        if (cfg_.depth) {
+            double w_max = 1.0 / cfg_.sphere_radius_m, w_min = w_max;
+            if (f.depth)
+                for (std::uint16_t mm : f.depth->range_mm)
+                    if (mm != 0) {
+                        w_max = std::max(w_max, 1000.0 / std::max<double>(mm, 1000.0 * cfg_.depth_near_m));
+                        w_min = std::min(w_min, 1000.0 / mm);
+                    }
+            for (const TexelRect& r : footprint) {
+                const auto [lo, hi] = s.depth_span.span(double(r.x0) / cfg_.atlas.width, double(r.x0 + r.w) / cfg_.atlas.width,
+                                                        double(r.y0) / cfg_.atlas.height, double(r.y0 + r.h) / cfg_.atlas.height);
+                w_max = std::max(w_max, double(hi));
+                w_min = std::min(w_min, double(lo));
+            }
+            const double dw = std::max(w_max - 1.0 / cfg_.sphere_radius_m, 1.0 / cfg_.sphere_radius_m - std::max(w_min, 0.0));
+            parallax_px = std::max(cam.intrinsics.fx, cam.intrinsics.fy) * pc.centre_rel_m.norm() * dw * 1.1;
+        }
         for (const TexelRect& r : footprint)
             s.full.mark_inside(pc, cfg_.sphere_radius_m, s.r2_limit, cfg_.feather_px + parallax_px, r);
     }

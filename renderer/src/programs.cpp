@@ -19,6 +19,7 @@ std::string stereo_program_key(const ProgramVariant& v) {
     if (!v.direct && v.covered && !v.unseen && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+COVERED";
     if (!v.direct && v.quadratic && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+QUADRATIC_BLOCKS";
     if (!v.direct && v.depth) k += "+DEPTH";
+    if (!v.direct && v.depth && v.depth_edge && v.lookup == ProgramVariant::Lookup::Coordinates) k += "+DEPTH_EDGE";
     return k;
 }
 
@@ -31,7 +32,7 @@ std::vector<gl::ShaderSource> program_sources(const std::string& key) {
         std::vector<std::pair<std::string, std::string>> defines;
         for (const char* d : {"DIRECT_MODE", "CHROMATIC", "OVERLAY_FOOTPRINT", "OVERLAY_AGE_TINT", "INTERPOLATED_LOOKUP",
                               "INTERPOLATED_DIRECTION", "UNSEEN_ONLY", "DIRECT_BORDER", "COVERED",
-                              "QUADRATIC_BLOCKS", "DEPTH"})
+                              "QUADRATIC_BLOCKS", "DEPTH", "DEPTH_EDGE"})
             if (key.find(std::string("+") + d) != std::string::npos) defines.emplace_back(d, "1");
         return {{"lens_grid.vert.glsl", ShaderStage::Vertex, defines}, {"stereo.frag.glsl", ShaderStage::Fragment, defines}};
     }
@@ -61,6 +62,12 @@ std::vector<ProgramVariant> stereo_variants(bool chromatic, const VariantSet& se
                     ProgramVariant covered = v;
                     covered.covered = true;
                     out.push_back(covered);
+                }
+                // Depth's edge cells: one variant per view, quadratic where blocks may be.
+                if (lookup == L::Coordinates && set.depth && quadratic == set.quadratic_blocks) {
+                    ProgramVariant edge = v;
+                    edge.depth_edge = true;
+                    out.push_back(edge);
                 }
             }
         }

@@ -4,6 +4,8 @@
 // newest frame head-locked through its fixed grid.
 #include "stereo_pass.hpp"
 
+#include <tuple>
+
 #include "panoview/renderer/cpu/depth_parallax.hpp"
 
 #include <spdlog/spdlog.h>
@@ -39,6 +41,13 @@ constexpr double kOutlineSlackPx = 1.0;
 // 0.25 atlas texels, and the eye cameras have about as many pixels per degree as the 4096
 // atlas).
 constexpr double kDirectGridMaxErrorPx = 0.25;
+
+// Depth on interpolated cells: the largest move (atlas texels) between the nearest and
+// farthest surface under a cell that may be taken at its vertices; beyond it, each pixel
+// looks its depth up (an object's edge). A cell's vertices interpolate the move found
+// at them, so this bounds how far a surface between them can be misplaced (2 texels of
+// the 4096 atlas: 0.18 deg), and a smooth surface is misplaced far less.
+constexpr double kDepthVertexMaxErrorTexels = 2.0;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
 
@@ -147,18 +156,6 @@ void StereoPass::prepare_eye_grid(int e, EyeGridJob& job) {
     LensGridFrame& f = grid_frames_[e];
     if (interpolate) {
         grids_[e].update_vertices(R_world_view, origin, ctx_.cfg.sphere_radius_m, f);
-        if (ctx_.cfg.depth) {
-            // Each vertex's parallax polynomial (renderer/cpu/depth_parallax.hpp), and how far
-            // a surface may move its lookup (for the cells' coverage tests below).
-            const ParallaxFit fit(ctx_.cfg.sphere_radius_m, ctx_.cfg.depth_near_m);
-            std::vector<float>& coeffs = grid_depth_[e];
-            std::vector<float>& reach = grid_reach_[e];
-            coeffs.resize(8 * f.vertices.size());
-            reach.resize(2 * f.vertices.size());
-            for (std::size_t k = 0; k < f.vertices.size(); ++k)
-                fit.coefficients(origin, grids_[e].vertex_direction(int(k)), &coeffs[8 * k], &reach[2 * k]);
-            std::memcpy(gs.depth.mapped() + e * eye_vertices * 8 * sizeof(float), coeffs.data(), coeffs.size() * sizeof(float));
-        }
         const std::uint8_t* regions = nullptr;
         if (outline) {
             // The outline's camera pixels, once per grid vertex (not per drawn vertex in
@@ -214,22 +211,101 @@ void StereoPass::prepare_eye_grid(int e, EyeGridJob& job) {
     const bool test_covered = ctx_.cfg.skip_covered_blend && interpolate && !s.full.empty();
     std::vector<std::uint8_t>& flags = grid_cell_flags_[e];
     flags.resize(f.vertices.size());
-    // With depth a lookup may move from the sphere's coordinates by its corners' reach.
-    auto cell_box = [&](std::uint32_t c) {
-        LensGridBox b = lens_grid_cell_box(grids_[e], f, c);
-        if (ctx_.cfg.depth && interpolate) {
-            const std::uint32_t k = lens_grid_cell_vertex(c), n = std::uint32_t(lens_grid_cell_span(c));
-            const std::uint32_t m = n * std::uint32_t(grids_[e].stride());
-            const std::vector<float>& reach = grid_reach_[e];
-            float du = 0, dv = 0;
-            for (std::uint32_t q : {k, k + n, k + m, k + m + n}) {
-                du = std::max(du, reach[2 * q]);
-                dv = std::max(dv, reach[2 * q + 1]);
-            }
-            b.u0 -= du, b.u1 += du, b.v0 -= dv, b.v1 += dv;
-        }
-        return b;
+    // With depth a lookup moves from the sphere's coordinates to its surface's. For an eye
+    // e from the sphere centre, a surface at inverse range w lies asin(p w) from the
+    // direction of the eye's ray v (p = |e x v|, the eye's offset across the ray: its
+    // parallax), so between the surfaces at w1 and w2 a lookup moves by the difference. The cell's box grows by the move from the sphere of the surfaces under it
+    // (found under the sphere's box, then under the grown one: a smooth surface's span
+    // hardly grows), and the span so found says whether its vertices can stand in for its
+    // pixels (the vertex stage finds the exact move at each) or it is over an object's
+    // edge: its own batch, each pixel looking its depth up through the vertices'
+    // polynomials (renderer/cpu/depth_parallax.hpp).
+    const double w_r = 1.0 / ctx_.cfg.sphere_radius_m, w_near = 1.0 / ctx_.cfg.depth_near_m;
+    // The offset across a cell's rays: the largest at its corners (whose rays bound its own
+    // to a fraction of a degree over a cell), with a margin.
+    auto across = [&](std::uint32_t c) {
+        const std::uint32_t k = lens_grid_cell_vertex(c), n = std::uint32_t(lens_grid_cell_span(c));
+        const std::uint32_t m = n * std::uint32_t(grids_[e].stride());
+        double p = 0;
+        for (std::uint32_t q : {k, k + n, k + m, k + m + n}) p = std::max(p, origin.cross(grids_[e].vertex_direction(int(q))).norm());
+        return std::min(p * 1.05 + 2e-3, 0.99 / w_near);
     };
+    double eye_off = 0;  // the cell's, set by depth_box
+    auto angle_at = [&](double w) { return std::asin(std::clamp(eye_off * std::clamp(w, 0.0, w_near), 0.0, 1.0)); };
+    // A move of `angle` as normalised atlas coordinates inside the box (longitude stretches
+    // by 1/cos(latitude) towards the poles).
+    auto uv_move = [](const LensGridBox& b, double angle) {
+        const double lat = std::max(std::abs(0.5 - b.v0), std::abs(0.5 - b.v1)) * kPi + angle;
+        return Vec2(angle / (2 * kPi * std::max(std::cos(std::min(lat, kPi / 2)), 0.02)), angle / kPi);
+    };
+    auto depth_box = [&](std::uint32_t c) {
+        DepthBox out{lens_grid_cell_box(grids_[e], f, c)};
+        if (!(ctx_.cfg.depth && interpolate)) return out;
+        const LensGridBox sphere_box = out.box;
+        eye_off = across(c);
+        out.across = eye_off;
+        auto grown = [&](float lo, float hi) {
+            const double a = std::max(std::abs(angle_at(lo) - angle_at(w_r)), std::abs(angle_at(hi) - angle_at(w_r)));
+            const Vec2 d = uv_move(sphere_box, a);
+            LensGridBox b = sphere_box;
+            b.u0 -= d.x(), b.u1 += d.x(), b.v0 -= d.y(), b.v1 += d.y();
+            return b;
+        };
+        auto [lo, hi] = s.depth_span.span(sphere_box.u0, sphere_box.u1, sphere_box.v0, sphere_box.v1);
+        if (lo > hi) return out;  // nothing spliced under it: nothing moves
+        const LensGridBox b1 = grown(lo, hi);
+        std::tie(lo, hi) = s.depth_span.span(b1.u0, b1.u1, b1.v0, b1.v1);
+        out.box = b1;
+        if (lo > hi) return out;
+        out.box = grown(lo, hi);
+        out.lo = lo, out.hi = hi;
+        return out;
+    };
+    // Worked out once per cell (by its head vertex): the edge test and the coverage tests
+    // below both read it.
+    std::vector<DepthBox>& boxes = grid_boxes_[e];
+    boxes.resize(f.vertices.size());
+    if (ctx_.cfg.depth && interpolate) {
+        for (std::uint32_t c : f.interpolated) boxes[lens_grid_cell_vertex(c)] = depth_box(c);
+        for (std::uint32_t c : f.direction) boxes[lens_grid_cell_vertex(c)] = depth_box(c);
+    }
+    auto cell_box = [&](std::uint32_t c) {
+        return ctx_.cfg.depth && interpolate ? boxes[lens_grid_cell_vertex(c)].box : lens_grid_cell_box(grids_[e], f, c);
+    };
+    std::vector<std::uint32_t>& edge = grid_edge_[e];
+    edge.clear();
+    if (ctx_.cfg.depth && interpolate) {
+        const double W = ctx_.cfg.atlas.width, H = ctx_.cfg.atlas.height;
+        auto is_edge = [&](std::uint32_t c) {
+            const DepthBox& db = boxes[lens_grid_cell_vertex(c)];
+            if (db.hi - db.lo <= 0) return false;
+            eye_off = db.across;
+            const Vec2 d = uv_move(db.box, angle_at(db.hi) - angle_at(db.lo));
+            return d.x() * W > kDepthVertexMaxErrorTexels || d.y() * H > kDepthVertexMaxErrorTexels;
+        };
+        const auto mid = std::stable_partition(f.interpolated.begin(), f.interpolated.end(), [&](std::uint32_t c) { return !is_edge(c); });
+        edge.assign(mid, f.interpolated.end());
+        f.interpolated.erase(mid, f.interpolated.end());
+        // The edge cells' corners get their parallax polynomials (the only vertices whose
+        // pixels look their depth up).
+        if (!edge.empty()) {
+            const ParallaxFit fit(ctx_.cfg.sphere_radius_m, ctx_.cfg.depth_near_m);
+            std::vector<float>& coeffs = grid_depth_[e];
+            coeffs.assign(8 * f.vertices.size(), 0.0f);
+            std::vector<std::uint8_t>& done = grid_depth_done_[e];
+            done.assign(f.vertices.size(), 0);
+            const int stride = grids_[e].stride();
+            for (std::uint32_t c : edge) {
+                const std::uint32_t k = lens_grid_cell_vertex(c), n = std::uint32_t(lens_grid_cell_span(c)), m = n * std::uint32_t(stride);
+                for (std::uint32_t q : {k, k + n, k + m, k + m + n})
+                    if (!done[q]) {
+                        fit.coefficients(origin, grids_[e].vertex_direction(int(q)), &coeffs[8 * q]);
+                        done[q] = 1;
+                    }
+            }
+            std::memcpy(gs.depth.mapped() + e * eye_vertices * 8 * sizeof(float), coeffs.data(), coeffs.size() * sizeof(float));
+        }
+    }
     if (test_unseen || test_covered)
         for (std::uint32_t c : f.interpolated) {
             const LensGridBox b = cell_box(c);
@@ -349,8 +425,15 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
     std::array<std::array<const gl::Program*, 5>, 2> interp_progs{};
     const gl::Program* direction_prog = nullptr;
     const gl::Program* direction_unseen_prog = nullptr;
+    const gl::Program* edge_prog = nullptr;  // depth's edge cells
     if (interpolate) {
         variant.lookup = ProgramVariant::Lookup::Coordinates;
+        if (variant.depth) {
+            ProgramVariant g = variant;
+            g.quadratic = ctx_.cfg.lens_grid_quadratic;  // (its linear cells draw the same with it)
+            g.depth_edge = true;
+            edge_prog = &ctx_.program(stereo_program_key(g));
+        }
         for (bool quadratic : {false, true}) {
             if (quadratic && !ctx_.cfg.lens_grid_quadratic) break;
             auto& progs = interp_progs[quadratic ? 1 : 0];
@@ -408,12 +491,13 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
         const gl::Program* prog = nullptr;
         int first = 0, count = 0;
     };
-    constexpr int kBatchesPerEye = 13;
+    constexpr int kBatchesPerEye = 14;
     std::array<std::array<Batch, kBatchesPerEye>, 2> batches{};
     std::uint32_t* cells = reinterpret_cast<std::uint32_t*>(gs.cells.mapped());
     std::size_t n_cells = 0;
     ctx_.stats.grid_cells_interpolated = ctx_.stats.grid_cells_direction = ctx_.stats.grid_cells_exact = 0;
     ctx_.stats.grid_cells_drawn = ctx_.stats.grid_cells_unseen = ctx_.stats.grid_cells_outline = ctx_.stats.grid_cells_covered = 0;
+    ctx_.stats.grid_cells_depth_edge = 0;
 
     std::vector<std::uint8_t>& ubo = eye_ubo_staging_;
     for (int e = 0; e < 2; ++e) {
@@ -459,6 +543,7 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
 
         eye_jobs_[e] = {R_world_view, origin, pc, footprint && has, interpolate, v.outline_px, &gs, eye_vertices, {0, 0}};
     }
+    for (auto& g : grid_edge_) g.clear();  // (refilled by the panoramic grids)
     if (direct_grid) {
         for (int e = 0; e < 2; ++e) prepare_direct_eye_grid(e, eye_jobs_[e]);  // copies and a few partitions
     } else {
@@ -487,6 +572,7 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
         parts[10] = {&f.direction, 0, dir_seen, direction_prog};
         parts[11] = {&f.direction, dir_seen, f.direction.size() - dir_seen, direction_unseen_prog};
         parts[12] = {&f.exact, 0, f.exact.size(), &exact_prog};
+        parts[13] = {&grid_edge_[e], 0, edge_prog ? grid_edge_[e].size() : 0, edge_prog};
         for (int i = 0; i < kBatchesPerEye; ++i) {
             batches[e][i] = {parts[i].prog, int(n_cells), int(parts[i].count)};
             if (parts[i].count > 0)  // (an empty list's data() may be null, which memcpy must not get)
@@ -499,13 +585,15 @@ void StereoPass::draw(const ViewParams& v, const gl::VertexArray& no_attributes,
         ctx_.stats.grid_cells_covered += std::uint32_t(covered_outline + covered_plain);
         std::uint32_t interpolated = 0;
         for (std::uint32_t c : f.interpolated) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
+        for (std::uint32_t c : grid_edge_[e]) interpolated += std::uint32_t(lens_grid_cell_span(c) * lens_grid_cell_span(c));
+        ctx_.stats.grid_cells_depth_edge += std::uint32_t(grid_edge_[e].size());
         // (Direct mode's border cells, drawn in the direction cells' slot, interpolate.)
         if (direct_grid) interpolated += std::uint32_t(f.direction.size());
         ctx_.stats.grid_cells_interpolated += interpolated;
         ctx_.stats.grid_cells_direction += direct_grid ? 0u : std::uint32_t(f.direction.size());
         ctx_.stats.grid_cells_exact += std::uint32_t(grids_[e].cell_count()) - interpolated -
                                    (direct_grid ? 0u : std::uint32_t(f.direction.size()));
-        const std::size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size();
+        const std::size_t drawn = f.interpolated.size() + f.direction.size() + f.exact.size() + grid_edge_[e].size();
         ctx_.stats.grid_cells_drawn += std::uint32_t(drawn);
         // Cells drawn with an outline variant: all but the plain ones (and direct mode's
         // outside cells, drawn without it where it cannot reach).

@@ -97,7 +97,15 @@ private:
     std::array<std::vector<std::uint8_t>, 2> grid_outline_;     ///< reused, per eye: kOutline* bits per vertex
     std::array<std::vector<std::uint8_t>, 2> grid_cell_flags_;  ///< reused, per eye: per cell head vertex, may see / covered
     std::array<std::vector<float>, 2> grid_depth_;   ///< reused, per eye: parallax polynomials (8 floats per vertex)
-    std::array<std::vector<float>, 2> grid_reach_;   ///< reused, per eye: how far depth moves a vertex's lookup (u, v)
+    std::array<std::vector<std::uint32_t>, 2> grid_edge_;  ///< reused, per eye: interpolated cells over a depth edge
+    /// A cell's lookups' box grown by its surfaces' moves, and their inverse ranges' span.
+    struct DepthBox {
+        LensGridBox box;
+        float lo = 0, hi = 0;
+        double across = 0;  ///< the eye's offset across the cell's rays (m)
+    };
+    std::array<std::vector<DepthBox>, 2> grid_boxes_;  ///< reused, per eye: per cell head vertex, with depth
+    std::array<std::vector<std::uint8_t>, 2> grid_depth_done_;  ///< reused, per eye: polynomial computed
     std::array<EyeGridJob, 2> eye_jobs_;
     std::unique_ptr<Worker> worker_;  ///< the second eye's grid beside the first's (lens_grid_threads = 2)
     std::array<GridSlot, 3> grid_slots_;  ///< persistent-mapped, fenced: never written while drawn

@@ -14,13 +14,17 @@ layout(location = 6) noperspective LENS_GRID_VARYING vec2 v_bary;
 layout(location = 7) noperspective LENS_GRID_VARYING vec2 v_bend_p;
 layout(location = 8) noperspective LENS_GRID_VARYING vec2 v_bend_q;
 #endif
-#ifdef DEPTH
+#ifdef DEPTH_EDGE
 // The green ray's parallax polynomial (renderer/cpu/depth_parallax.hpp): its coordinates'
 // move from the sphere's as the surface's inverse range moves from the sphere's.
 layout(location = 9) noperspective LENS_GRID_VARYING vec2 v_depth_a;
 layout(location = 10) noperspective LENS_GRID_VARYING vec2 v_depth_b;
 layout(location = 11) noperspective LENS_GRID_VARYING vec2 v_depth_c;
 layout(location = 12) noperspective LENS_GRID_VARYING vec2 v_depth_d;
+#elif defined(DEPTH)
+// The move to the surface, found at the vertex (cells whose depth varies too little to
+// need each pixel's own).
+layout(location = 9) noperspective LENS_GRID_VARYING vec2 v_depth_shift;
 #endif
 #ifdef OVERLAY_FOOTPRINT
 // Where the newest frame's camera sees the green ray, for its outline: smooth across a

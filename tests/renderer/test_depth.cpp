@@ -105,6 +105,46 @@ TEST_F(DepthRender, ANearMarkerLandsWhereThePointIsSeenFromTheEyeNow) {
     }
 }
 
+// An object's edge: the marker on a near surface whose right half of the image is far.
+// The cells over the edge look each pixel's depth up (counted), the others take it at
+// their vertices, and the marker lands where the point is all the same.
+TEST_F(DepthRender, CellsOverAnEdgeLookEachPixelsDepthUp) {
+    const std::array<CameraModel, 2> cams{test::icub_camera(0, true), test::icub_camera(1, true)};
+    const HmdProfile h = dk2();
+    const YprDeg P{25, -10, 5};
+    const Vec2 mpx{250.4, 225.8};
+    PanoramaRenderer r(depth_config(), cams, h);
+    std::array<Vec3, 2> point;
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        auto d = std::make_shared<DepthImage>(320, 240);
+        for (int y = 0; y < 240; ++y)
+            for (int x = 0; x < 320; ++x) d->range_mm[std::size_t(y) * 320 + x] = x < 150 ? 400 : 3000;
+        StampedFrame f = frame(e, 1, P, test::marker_frame(640, 480, mpx, 2.5));
+        f.depth = d;
+        r.splice(f);
+        const PlacedCamera pc = place_camera(cams[int(e)], P);
+        point[int(e)] = pc.centre_rel_m + 0.4 * (pc.R_world_cam * unproject_pixel(cams[int(e)].intrinsics, mpx)).normalized();
+    }
+    ViewParams v;
+    v.hmd = {27, -9, 3};
+    v.head_position_m = {0.0, 0.05, 0.01};
+    r.render(v);
+    EXPECT_GT(r.stats().grid_cells_depth_edge, 0u);
+    EXPECT_LT(r.stats().grid_cells_depth_edge, r.stats().grid_cells_drawn / 2) << "only the edge's cells";
+    const Image out = r.read_output();
+    for (Eye e : {Eye::Left, Eye::Right}) {
+        const auto expect = panel_px_of_point(h, cams[int(e)], e, v.hmd, v.head_position_m, point[int(e)]);
+        ASSERT_TRUE(expect);
+        const auto got = test::centroid(out, 1, 40, int(expect->x()) - 30, int(expect->y()) - 30, int(expect->x()) + 31,
+                                        int(expect->y()) + 31);
+        const auto anywhere = test::centroid(out, 1, 40, e == Eye::Left ? 0 : h.eye_width_px, 0,
+                                             e == Eye::Left ? h.eye_width_px : 2 * h.eye_width_px, h.eye_height_px);
+        ASSERT_TRUE(got) << eye_name(e) << " expected at " << expect->transpose() << ", the marker is at "
+                         << (anywhere ? *anywhere : Vec2(-1, -1)).transpose();
+        EXPECT_LT((*got - *expect).norm(), 1.0) << eye_name(e);
+    }
+}
+
 // The atlas keeps the surface's inverse range where the frame gave one, the sphere's
 // elsewhere.
 TEST_F(DepthRender, TheAtlasKeepsEachTexelsInverseRange) {

@@ -34,7 +34,6 @@ void ParallaxFit::coefficients(const Vec3& eye, const Vec3& sphere_dir, float ou
     const Vec3 ray = (radius_ * sphere_dir - eye).normalized();
     const Vec2 uv0 = uv_of(sphere_dir);
     Eigen::Matrix<double, kNodes, 2> o;
-    reach[0] = reach[1] = 0;
     for (int i = 0; i < kNodes; ++i) {
         const Vec2 uv = exact_uv(eye, ray, x_[i] + w_sphere_);
         o(i, 0) = std::remainder(uv.x() - uv0.x(), 1.0);
@@ -45,8 +44,10 @@ void ParallaxFit::coefficients(const Vec3& eye, const Vec3& sphere_dir, float ou
         out[2 * r] = float(k(r, 0));
         out[2 * r + 1] = float(k(r, 1));
     }
+    if (!reach) return;
+    reach[0] = reach[1] = 0;
     // The move need not be monotone (the lookup follows an arc): its extremes from the
-    // cubic at a dozen points across the span, plus the fit's own error.
+    // quartic at a dozen points across the span, plus the fit's own error.
     constexpr int kSamples = 12;
     constexpr float kFitSlack = 2e-4f;  // ~0.07 deg: above TheCubicFollowsTheExactMove's bound
     for (int i = 0; i <= kSamples; ++i) {

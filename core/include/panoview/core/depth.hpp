@@ -84,7 +84,9 @@ DepthSplice splice_with_depth(const PlacedCamera& pc, const Vec3& dir, double pr
 /// to the sphere centre) in direction `ray` meets the depth-aware panorama, whose inverse
 /// range at an atlas direction is `inverse_range_at` (1/m). Fixed-point iteration from the
 /// sphere: look up w at the current direction, move to where the ray is 1/w from the
-/// centre. `iterations` lookups; w is clamped to [0, 1/near_m] (0: infinitely far).
+/// centre (`iterations` lookups); and from the nearest trusted range (two lookups and a
+/// check): where the ray meets a near object before the surface found from the sphere,
+/// the nearer consistent one. w is clamped to [0, 1/near_m] (0: infinitely far).
 Vec3 view_direction_with_depth(const Vec3& eye, const Vec3& ray, double sphere_radius_m,
                                const std::function<double(const Vec3& dir)>& inverse_range_at, double near_m,
                                int iterations = 2);

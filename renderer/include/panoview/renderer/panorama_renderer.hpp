@@ -158,6 +158,9 @@ struct RendererStats {
     std::uint32_t grid_cells_outline = 0;
     /// Interpolated cells drawn without the unseen grid's blend (all their atlas covered).
     std::uint32_t grid_cells_covered = 0;
+    /// With depth: interpolated cells (drawn, merged or not) over an object's edge, which
+    /// look each pixel's depth up (the others take it at their vertices).
+    std::uint32_t grid_cells_depth_edge = 0;
     /// Programs built so far (all of them at start; more only after set_hmd or a reload).
     std::uint32_t programs_built = 0;
 };

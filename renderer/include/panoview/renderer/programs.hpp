@@ -36,6 +36,10 @@ struct ProgramVariant {
     /// DEPTH: panoramic lookups move from the proxy sphere to the surface the atlas's
     /// depth names (docs/depth.md; RendererConfig::depth).
     bool depth = false;
+    /// DEPTH_EDGE: with DEPTH, interpolated cells over an object's edge (the depth under
+    /// them spans more than their vertices can stand in for) look each pixel's depth up;
+    /// other interpolated cells take it at their vertices (renderer/cpu/depth_span_map.hpp).
+    bool depth_edge = false;
 };
 
 /// Which of the renderer's optional cell kinds a variant list includes.

@@ -22,9 +22,9 @@ public:
     /// One vertex: the ray from `eye` (relative to the sphere centre) through the sphere
     /// point in direction `sphere_dir`. out: a.xy, b.xy, c.xy, d.xy of
     /// shift(x) = x (a + x (b + x (c + x d)))
-    /// in normalised atlas coordinates (u unwrapped); reach: the largest |du|, |dv| a surface
-    /// between infinity and the nearest trusted range moves the lookup.
-    void coefficients(const Vec3& eye, const Vec3& sphere_dir, float out[8], float reach[2]) const;
+    /// in normalised atlas coordinates (u unwrapped); reach (optional): the largest |du|, |dv|
+    /// a surface between infinity and the nearest trusted range moves the lookup.
+    void coefficients(const Vec3& eye, const Vec3& sphere_dir, float out[8], float reach[2] = nullptr) const;
 
     /// shift(x) for a vertex's coefficients.
     static Vec2 shift(const float c[8], double x);
