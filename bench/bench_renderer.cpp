@@ -240,6 +240,7 @@ void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::
     double yaw = 0;
     GlTime gl_time;
     const bench::StageTimer timer;
+    double edge = 0, drawn = 0;
     for (auto _ : st) {
         v.hmd = {yaw0_deg + (yaw = std::fmod(yaw + 1.0, 40.0)), pitch_deg, 0};
         gl_time.begin();
@@ -247,7 +248,12 @@ void stereo_pass_turning(benchmark::State& st, Setup& s, double pitch_deg, std::
         gl_time.end();
         gl::finish();
         gl_time.add_after_finish();
+        edge += s.r->stats().grid_cells_depth_edge;
+        drawn += s.r->stats().grid_cells_drawn;
     }
+    // With depth: of the cells drawn (merged blocks one each), over all the poses, those
+    // over an object's edge (each pixel looks its depth up).
+    if (s.r->config().depth) st.counters["depth_edge_drawn"] = edge / std::max(drawn, 1.0);
     gl_time.report(st);
     st.counters["pixels"] = double(s.r->hmd().panel_width_px()) * s.r->hmd().panel_height_px();
     timer.report(st, bench::stereo_min_bytes(st.counters["pixels"]));
@@ -295,8 +301,6 @@ PANOVIEW_BENCHMARK(BM_StereoPassDk2LookingBehind)->Unit(benchmark::kMillisecond)
 void BM_StereoPassDk2Depth(benchmark::State& st) {
     Setup s(Setup::Depth{true, st.range(0) != 0});
     stereo_pass_turning(st, s, 5, renderer::kOverlayNone);
-    // Of the cells drawn (merged blocks one each), those over a depth edge.
-    st.counters["depth_edge_drawn"] = double(s.r->stats().grid_cells_depth_edge) / double(s.r->stats().grid_cells_drawn);
 }
 PANOVIEW_BENCHMARK(BM_StereoPassDk2Depth)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -45,9 +45,10 @@ constexpr double kDirectGridMaxErrorPx = 0.25;
 // Depth on interpolated cells: the largest move (atlas texels) between the nearest and
 // farthest surface under a cell that may be taken at its vertices; beyond it, each pixel
 // looks its depth up (an object's edge). A cell's vertices interpolate the move found
-// at them, so this bounds how far a surface between them can be misplaced (2 texels of
-// the 4096 atlas: 0.18 deg), and a smooth surface is misplaced far less.
-constexpr double kDepthVertexMaxErrorTexels = 2.0;
+// at them, so this bounds how far a surface between them can be misplaced (3 texels of
+// the 4096 atlas: 0.26 deg; 2 sent a fifth of a smooth room's cells per pixel, docs/depth.md),
+// and a smooth surface is misplaced far less.
+constexpr double kDepthVertexMaxErrorTexels = 3.0;
 
 std::size_t round_up(std::size_t v, std::size_t a) { return (v + a - 1) / a * a; }
 
