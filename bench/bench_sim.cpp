@@ -23,13 +23,16 @@ gl::HeadlessContext& context() {
     return *ctx;
 }
 
+std::array<CameraModel, 2> icub_cameras() {
+    const std::string assets = bench::asset_dir();
+    return {io::load_camera_yaml(assets + "/robots/icub_left.yaml"), io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+}
+
 // One 640x480 eye of the built-in room (2x supersampled pinhole with depth, then the lens
 // lookup) including the read-back the robot needs.
 void BM_SimulatedEyeCamera(benchmark::State& st) {
     context();
-    const std::string assets = bench::asset_dir();
-    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
-                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    const std::array<CameraModel, 2> cams = icub_cameras();
     sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true);
     double yaw = 0;
     for (auto _ : st) benchmark::DoNotOptimize(r.render(0, {yaw = std::fmod(yaw + 1, 40), 5, 0}));
@@ -40,9 +43,7 @@ BENCHMARK(BM_SimulatedEyeCamera)->Unit(benchmark::kMillisecond)->UseRealTime();
 // the read-back and the 2x2 nearest range): --depth true's cost on the robot side.
 void BM_SimulatedEyeCameraWithRange(benchmark::State& st) {
     context();
-    const std::string assets = bench::asset_dir();
-    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
-                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    const std::array<CameraModel, 2> cams = icub_cameras();
     sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true, 2, true);
     double yaw = 0;
     DepthImage d;
@@ -54,9 +55,7 @@ BENCHMARK(BM_SimulatedEyeCameraWithRange)->Unit(benchmark::kMillisecond)->UseRea
 // rectified and matched both ways by OpenCV's SGBM, each eye's range image made.
 void BM_StereoDepthPair(benchmark::State& st) {
     context();
-    const std::string assets = bench::asset_dir();
-    const std::array<CameraModel, 2> cams{io::load_camera_yaml(assets + "/robots/icub_left.yaml"),
-                                          io::load_camera_yaml(assets + "/robots/icub_right.yaml")};
+    const std::array<CameraModel, 2> cams = icub_cameras();
     sim::SceneRenderer r(robot::builtin_room(robot::default_photo_dir()), cams, bench::shader_dir(), true);
     const Image left = r.render(0, {0, -10, 0}), right = r.render(1, {0, -10, 0});
     robot::StereoDepth stereo(cams);

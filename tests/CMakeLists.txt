@@ -121,6 +121,10 @@ add_test(NAME cli.sim_robot
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47812
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_sim.cmake)
 set_tests_properties(cli.sim_robot PROPERTIES LABELS "gl;net" RESOURCE_LOCK port47812)
+add_test(NAME cli.sim_depth_stereo
+  COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DASSETS=${PANOVIEW_ASSET_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_depth.cmake)
+set_tests_properties(cli.sim_depth_stereo PROPERTIES LABELS "gl;net")
 add_test(NAME cli.operator_display_loop
   COMMAND ${CMAKE_COMMAND} -DPANOVIEW=$<TARGET_FILE:panoview> -DASSETS=${PANOVIEW_ASSET_DIR}
           -DOUT=${PANOVIEW_TEST_OUTPUT_DIR} -DPORT=47813 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_display.cmake)
