@@ -39,7 +39,9 @@ endif()
 # datagrams arrives whole 3 % of the time): 160 or so of the 180 (with `--fec-max 0.1`,
 # fewer than half as many frames arrive in the same time, and the run takes longer).
 link_run(ROBOT --once --duration 180 --link-loss 0.12 OPERATOR --until-frames 180 --duration 150)
-if(NOT out MATCHES "error correction raised to 0\\.[2-4]")
+# (The loss the robot measures over its first reports varies about the 12 %: 9.5 % raised
+# it to 0.19 once; a robot that kept 0.1 would still fail.)
+if(NOT out MATCHES "error correction raised to 0\\.(1[5-9]|[2-4])")
   message(FATAL_ERROR "the robot did not raise its error correction for 12 % loss:\n${out}")
 endif()
 operator_last_frames(last "${out}")

@@ -224,6 +224,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     out.display_ns = now;
     out.warm_up = warm_up_pending_;
     out.hmd = shown;
+    out.head_position_m = pos;
     out.sampled = view;
     out.predicted_ms = ahead_ms;
     out.mode = cfg_.mode;
@@ -232,6 +233,7 @@ DisplayFrame Compositor::frame(TimeNs now_hint) {
     out.newest_stamp[0] = newest_stamp_[0];
     out.newest_stamp[1] = newest_stamp_[1];
     out.frame_ms = elapsed_ms(t0);
+    last_ = out;
     return out;
 }
 

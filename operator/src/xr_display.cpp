@@ -41,6 +41,11 @@ YprDeg XrHeadPose::sample(TimeNs) {
     return ypr_;
 }
 
+Vec3 XrHeadPose::position(TimeNs) {
+    if (!located_) return Vec3::Zero();
+    return xr::rep_from_xr() * located_->position_m;
+}
+
 std::string XrSummary::json() const {
     nlohmann::json j{{"layers", xr::layer_mode_name(layers)},
                      {"frames_waited", frames_waited},
@@ -230,6 +235,7 @@ XrSummary XrDisplay::run(std::stop_token stop) {
             // latency records take the predicted display time as the photon time.
             m.comp.expect_photon_at(t.predicted_display_ns);
             m.display.step(monotonic_now_ns());
+            info.head_position_m = m.comp.last_frame().head_position_m;
             const auto& head = m.pose.located();
             info.pose_located_ns = m.pose.located_ns();
             info.head = head ? xr::ypr_from_xr(head->orientation) : YprDeg{};

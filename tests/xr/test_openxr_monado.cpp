@@ -160,6 +160,7 @@ TEST_F(OpenXr, ProjectionLayersShowTheHeadlessRenderersPicture) {
     for (const auto& f : scene.frames) ref.splice(f);
     renderer::ViewParams v;
     v.hmd = last.head;
+    v.head_position_m = last.head_position_m;  // (a 6-DoF runtime's head moves the eyes)
     v.overlays = ccfg.overlays;
     v.display_time_ns = 0;
     ref.render(v);

@@ -63,6 +63,7 @@ struct DisplayFrame {
     TimeNs display_ns = 0;       ///< when the pose was sampled (operator clock)
     YprDeg hmd;                  ///< pose rendered (after recentring; predicted where prediction is on)
     YprDeg sampled;              ///< pose as sampled (after recentring): what the robot is commanded
+    Vec3 head_position_m = Vec3::Zero();  ///< the head's position the view was drawn from (6-DoF; after recentring)
     double predicted_ms = 0;     ///< how far past display_ns `hmd` was predicted
     renderer::ViewMode mode{};
     int spliced = 0;
@@ -81,6 +82,8 @@ public:
                std::ostream* eye_csv = nullptr, std::ostream* display_csv = nullptr);
 
     DisplayFrame frame(TimeNs now);
+    /// What the last frame() returned (a frame loop someone else paces reads it).
+    const DisplayFrame& last_frame() const { return last_; }
     /// The picture of the last frame() went out (after the window's swap; headless right
     /// after frame()). Without it, a frame's present is its render.
     void presented();
@@ -119,6 +122,7 @@ public:
     std::uint64_t rejected_frames() const { return rejected_; }
 
 private:
+    DisplayFrame last_;
     renderer::PanoramaRenderer& r_;
     net::OperatorEndpoint* link_;
     PoseSource& pose_;

@@ -34,6 +34,9 @@ public:
     YprDeg sample(TimeNs now) override;
     /// The runtime predicted it for the display time already.
     bool predictable() const override { return false; }
+    /// The head's position in the app's space (6-DoF runtimes), REP-103 axes, located with
+    /// the orientation: the eyes move with it (docs/depth.md).
+    Vec3 position(TimeNs) override;
     /// The frame whose display time sample() locates for.
     void for_frame(const xr::FrameTiming& t) { frame_ = t; }
     /// The pose sample() last located (OpenXR's axes) and when.
@@ -67,6 +70,7 @@ struct XrFrameInfo {
     xr::LayerMode layers = xr::LayerMode::Projection;  ///< what this frame submitted
     std::optional<std::array<xr::View, 2>> views;
     YprDeg head;                  ///< the pose rendered and commanded
+    Vec3 head_position_m = Vec3::Zero();  ///< the head's position the view was drawn from
     TimeNs pose_located_ns = -1;  ///< when the runtime was asked for it
     bool rendered = false;        ///< layers were submitted (shouldRender, views known)
 };
