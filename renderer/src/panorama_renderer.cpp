@@ -343,17 +343,12 @@ PanoramaRenderer::SpliceMarks PanoramaRenderer::Impl::splice(const StampedFrame&
     if (cfg_.skip_covered_blend) {
         // With depth a texel takes its colour up to f |c| |w - 1/radius| pixels from where
         // the sphere puts it (c: the camera's offset from the centre, w the inverse range of
-        // its surface: this frame's nearest, or one the atlas holds there): only texels that
-        // much further inside are surely at full weight.
+        // its surface): only texels that much further inside are surely at full weight. The
+        // span map, marked with this frame just above, holds its surfaces and those the
+        // atlas kept there.
         double parallax_px = 0;
         if (cfg_.depth) {
             double w_max = 1.0 / cfg_.sphere_radius_m, w_min = w_max;
-            if (f.depth)
-                for (std::uint16_t mm : f.depth->range_mm)
-                    if (mm != 0) {
-                        w_max = std::max(w_max, 1000.0 / std::max<double>(mm, 1000.0 * cfg_.depth_near_m));
-                        w_min = std::min(w_min, 1000.0 / mm);
-                    }
             for (const TexelRect& r : footprint) {
                 const auto [lo, hi] = s.depth_span.span(double(r.x0) / cfg_.atlas.width, double(r.x0 + r.w) / cfg_.atlas.width,
                                                         double(r.y0) / cfg_.atlas.height, double(r.y0 + r.h) / cfg_.atlas.height);
